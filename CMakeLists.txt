@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(gaitopt VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+option(GAITOPT_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(GAITOPT_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+
+# Bundled models, found by tests and benchmarks without a working-directory convention.
+set(GAITOPT_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
+
+if(GAITOPT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  # One test binary per source test file, registered test by test with ctest.
+  function(gaitopt_add_test name)
+    cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${ARG_SOURCES})
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE GAITOPT_MODELS_DIR="${GAITOPT_MODELS_DIR}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endfunction()
+endif()
+
+add_subdirectory(core)
+add_subdirectory(api)
+add_subdirectory(tests)
+if(GAITOPT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,21 @@
+# core: the robot model, dynamics, gait problem and solver. Pure computation: no files,
+# sockets, JSON, threads or global state.
+add_library(gaitopt_core
+  model/model.cpp
+  model/urdf_parser.cpp
+  dynamics/workspace.cpp
+  dynamics/kinematics.cpp
+  dynamics/contact_kinematics.cpp
+  dynamics/contact_solve.cpp
+  dynamics/rnea.cpp
+  dynamics/rnea_derivatives.cpp
+  dynamics/crba.cpp
+  dynamics/flight_dynamics.cpp
+  dynamics/support_dynamics.cpp
+  dynamics/impact_map.cpp
+  dynamics/energy.cpp
+)
+target_include_directories(gaitopt_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gaitopt_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
+target_compile_options(gaitopt_core PRIVATE -O3)
+

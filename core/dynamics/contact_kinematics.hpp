@@ -1,0 +1,59 @@
+// Kinematics of contact points (point feet): world position, velocity, classical acceleration,
+// the point Jacobian Jc = [J, R, I] of eq. 3 and its time derivative (eq. 4).
+//
+// All in world axes [m, m/s, m/s^2]. Jacobians have Model::contact_dim rows: (x, z) for a
+// planar base, (x, y, z) for a free one.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "core/dynamics/workspace.hpp"
+#include "core/model/model.hpp"
+
+namespace gaitopt {
+
+// World position of contact point `contact` (index into Model::contacts), after forwardPass.
+template <typename S>
+spatial::Vec3<S> contactPosition(const Model& model, const TreeData<S>& tree, int contact) {
+  const ContactPoint& c = model.contacts[contact];
+  const spatial::Placement<S>& X = tree.worldMbody[c.body];
+  return X.R * c.point_B + X.p;
+}
+
+// World velocity of the contact point, after forwardPass with velocities.
+template <typename S>
+spatial::Vec3<S> contactVelocity(const Model& model, const TreeData<S>& tree, int contact) {
+  const ContactPoint& c = model.contacts[contact];
+  const spatial::Motion<S>& v = tree.v[c.body];
+  return tree.worldMbody[c.body].R * (v.v + v.w.cross(c.point_B));
+}
+
+// World classical acceleration of the contact point, after forwardPass with accelerations and
+// no gravity offset.
+template <typename S>
+spatial::Vec3<S> contactAcceleration(const Model& model, const TreeData<S>& tree, int contact) {
+  const ContactPoint& c = model.contacts[contact];
+  const spatial::Motion<S>& v = tree.v[c.body];
+  const spatial::Motion<S>& a = tree.a[c.body];
+  const spatial::Vec3<S> v_point = v.v + v.w.cross(c.point_B);
+  return tree.worldMbody[c.body].R * (a.v + a.w.cross(c.point_B) + v.w.cross(v_point));
+}
+
+// The constraint rows (Model::contactAxis) of a world vector.
+template <typename S>
+Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 3, 1> constraintRows(const Model& model,
+                                                            const spatial::Vec3<S>& w) {
+  Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 3, 1> r(model.contact_dim());
+  for (int i = 0; i < model.contact_dim(); ++i) r(i) = w(model.contactAxis(i));
+  return r;
+}
+
+// Point Jacobian of the contact, d(position)/dx (contact_dim x nq), into ws.Jc; needs
+// forwardKinematics at q. Its base-position block is the identity (eq. 3: Jc = [J, R, I]).
+const Eigen::MatrixXd& contactJacobian(const Model& model, Workspace& ws, int contact);
+
+// Time derivative of the point Jacobian at (q, qd), into ws.Jc_dot; needs forwardKinematics at
+// (q, qd). Jc_dot * qd is the contact acceleration at zero xddot (eq. 4).
+const Eigen::MatrixXd& contactJacobianTimeDerivative(const Model& model, Workspace& ws, int contact);
+
+}  // namespace gaitopt

@@ -1,0 +1,42 @@
+#include "core/dynamics/flight_dynamics.hpp"
+
+#include "core/dynamics/crba.hpp"
+#include "core/dynamics/rnea.hpp"
+#include "core/dynamics/rnea_derivatives.hpp"
+
+namespace gaitopt {
+
+FlightDynamics::FlightDynamics(const Model& model)
+    : xdd(Eigen::VectorXd::Zero(model.nq)),
+      dxdd_dx(Eigen::MatrixXd::Zero(model.nq, model.nq)),
+      dxdd_dxd(Eigen::MatrixXd::Zero(model.nq, model.nq)),
+      dxdd_dn(Eigen::MatrixXd::Zero(model.nq, model.n_actuated)) {}
+
+void flightForwardDynamics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& xd,
+                           const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out) {
+  crba(model, ws, x);
+  ws.H_llt.compute(ws.H);
+  nonLinearEffects(model, ws, x, xd);
+  out.xdd = -ws.bias;
+  out.xdd.head(model.n_actuated) += n;
+  ws.H_llt.solveInPlace(out.xdd);
+}
+
+void flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
+                                      const Eigen::Ref<const Eigen::VectorXd>& x,
+                                      const Eigen::Ref<const Eigen::VectorXd>& xd,
+                                      const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out) {
+  const int nq = model.nq;
+  flightForwardDynamics(model, ws, x, xd, n, out);
+  rneaDerivatives(model, ws, x, xd, out.xdd);
+  out.dxdd_dx = -ws.dtau_dstate.leftCols(nq);
+  ws.H_llt.solveInPlace(out.dxdd_dx);
+  out.dxdd_dxd = -ws.dtau_dstate.rightCols(nq);
+  ws.H_llt.solveInPlace(out.dxdd_dxd);
+  out.dxdd_dn.setZero();
+  out.dxdd_dn.topRows(model.n_actuated).setIdentity();
+  ws.H_llt.solveInPlace(out.dxdd_dn);
+}
+
+}  // namespace gaitopt

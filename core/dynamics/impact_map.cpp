@@ -1,0 +1,80 @@
+#include "core/dynamics/impact_map.hpp"
+
+#include "core/dynamics/contact_kinematics.hpp"
+#include "core/dynamics/contact_solve.hpp"
+#include "core/dynamics/crba.hpp"
+#include "core/dynamics/kinematics.hpp"
+#include "core/dynamics/rnea.hpp"
+
+namespace gaitopt {
+
+ImpactMap::ImpactMap(const Model& model)
+    : xd_post(Eigen::VectorXd::Zero(model.nq)),
+      impulse(Eigen::VectorXd::Zero(model.contact_dim())),
+      dxdpost_dx(Eigen::MatrixXd::Zero(model.nq, model.nq)),
+      dxdpost_dxd(Eigen::MatrixXd::Zero(model.nq, model.nq)),
+      dimpulse_dx(Eigen::MatrixXd::Zero(model.contact_dim(), model.nq)),
+      dimpulse_dxd(Eigen::MatrixXd::Zero(model.contact_dim(), model.nq)) {}
+
+void impactMap(const Model& model, Workspace& ws, int contact, const Eigen::Ref<const Eigen::VectorXd>& x,
+               const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out) {
+  crba(model, ws, x);  // leaves placements at x
+  ws.H_llt.compute(ws.H);
+  contactJacobian(model, ws, contact);
+  factorContactSystem(ws);
+  // [H -Jc^T; Jc 0] [xd_post - xd_pre; F] = [0; -Jc xd_pre]  (eq. 28)
+  out.xd_post.setZero();
+  out.impulse.noalias() = -ws.Jc * xd_pre;
+  solveContactSystem(ws, out.xd_post, out.impulse);
+  out.xd_post += xd_pre;
+}
+
+void impactMapDerivatives(const Model& model, Workspace& ws, int contact,
+                          const Eigen::Ref<const Eigen::VectorXd>& x,
+                          const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out) {
+  impactMap(model, ws, contact, x, xd_pre, out);
+  const int nq = model.nq;
+  const int nc = model.contact_dim();
+
+  // d/dx of the residuals H(x) (xd_post - xd_pre) - Jc(x)^T F and Jc(x) xd_post: the first
+  // is inverse dynamics without gravity at zero velocity and acceleration xd_post - xd_pre.
+  for (int i = 0; i < nq; ++i) ws.qdd_ad(i) = constantDual(out.xd_post(i) - xd_pre(i));
+  Dual impulse_ad[3];
+  for (int r = 0; r < nc; ++r) impulse_ad[r] = constantDual(out.impulse(r));
+  for (int start = 0; start < nq; start += kDualDirections) {
+    const int count = std::min(kDualDirections, nq - start);
+    for (int i = 0; i < nq; ++i) {
+      ws.q_ad(i) = constantDual(x(i));
+      ws.qd_ad(i) = constantDual(0.0);
+    }
+    for (int k = 0; k < count; ++k) ws.q_ad(start + k).derivatives()(k) = 1.0;
+    rneaPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), ws.qdd_ad.data(), false,
+                   contact, impulse_ad);
+    for (int i = 0; i < nq; ++i) {
+      ws.dres_dstate.row(i).segment(start, count) =
+          ws.tree_ad.tau(i).derivatives().head(count).transpose();
+    }
+    for (int i = 0; i < nq; ++i) ws.qd_ad(i) = constantDual(out.xd_post(i));
+    forwardPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), nullptr, false);
+    const spatial::Vec3<Dual> v_c = contactVelocity(model, ws.tree_ad, contact);
+    for (int r = 0; r < nc; ++r) {
+      ws.dcon_dstate.row(r).segment(start, count) =
+          v_c(model.contactAxis(r)).derivatives().head(count).transpose();
+    }
+  }
+  auto dxd = ws.mat_q.leftCols(nq);
+  auto dF = ws.mat_c.leftCols(nq);
+  dxd = ws.dres_dstate.leftCols(nq);
+  dF = ws.dcon_dstate.leftCols(nq);
+  solveContactSystem(ws, dxd, dF);
+  out.dxdpost_dx = -dxd;
+  out.dimpulse_dx = -dF;
+
+  // d/d xd_pre: K^-1 [H; 0] = [I - H^-1 Jc^T Omega Jc; -Omega Jc].
+  out.dimpulse_dxd = -ws.Jc;
+  ws.gram_llt.solveInPlace(out.dimpulse_dxd);
+  out.dxdpost_dxd.setIdentity();
+  out.dxdpost_dxd.noalias() += ws.Hinv_JcT * out.dimpulse_dxd;
+}
+
+}  // namespace gaitopt

@@ -1,0 +1,40 @@
+// Forward kinematics: placement, spatial velocity and spatial acceleration of every body.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "core/dynamics/workspace.hpp"
+#include "core/model/model.hpp"
+
+namespace gaitopt {
+
+// The recursive forward pass over the tree, in scalar S (double or Dual), from raw coordinate
+// arrays of length nq (qd, qdd may be null to stop after placements or velocities).
+// Accelerations start from a root acceleration of -gravity when `gravity_offset` is set (the
+// RNEA trick that puts gravity into every body's inertial force), from zero otherwise (true
+// accelerations, for contact kinematics).
+template <typename S>
+void forwardPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd, const S* qdd,
+                 bool gravity_offset);
+
+extern template void forwardPass<double>(const Model&, TreeData<double>&, const double*,
+                                         const double*, const double*, bool);
+extern template void forwardPass<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*,
+                                       const Dual*, bool);
+
+// Placements of every body at coordinates q (nq) into ws.tree.
+void forwardKinematics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q);
+// Placements and spatial velocities at (q, qd).
+void forwardKinematics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& qd);
+// Placements, velocities and true accelerations (no gravity offset) at (q, qd, qdd).
+void forwardKinematics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& qd,
+                       const Eigen::Ref<const Eigen::VectorXd>& qdd);
+
+// Pose of a body in the world after forwardKinematics.
+inline const spatial::Placement<double>& worldPlacement(const Workspace& ws, int body) {
+  return ws.tree.worldMbody[body];
+}
+
+}  // namespace gaitopt

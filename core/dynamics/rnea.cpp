@@ -1,0 +1,63 @@
+#include "core/dynamics/rnea.hpp"
+
+#include "core/dynamics/kinematics.hpp"
+
+namespace gaitopt {
+
+template <typename S>
+void rneaPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd, const S* qdd,
+              bool gravity, int contact, const S* contact_force) {
+  forwardPass<S>(model, tree, q, qd, qdd, gravity);
+  const int nb = static_cast<int>(model.bodies.size());
+  // Forward: each body's inertial force I a + v x* I v.
+  for (int i = 0; i < nb; ++i) {
+    const spatial::Inertia& I = model.bodies[i].inertia_B;
+    const spatial::Force<S> ma = spatial::apply(I, tree.a[i]);
+    const spatial::Force<S> gyro = spatial::crossForce(tree.v[i], spatial::apply(I, tree.v[i]));
+    tree.f[i] = {ma.n + gyro.n, ma.f + gyro.f};
+  }
+  if (contact >= 0) {
+    // The ground pushes on the body: subtract the external force, moved to the body origin.
+    const ContactPoint& c = model.contacts[contact];
+    spatial::Vec3<S> f_W = spatial::Vec3<S>::Zero();
+    for (int r = 0; r < model.contact_dim(); ++r) f_W(model.contactAxis(r)) = contact_force[r];
+    const spatial::Vec3<S> f_B = tree.worldMbody[c.body].R.transpose() * f_W;
+    tree.f[c.body].f -= f_B;
+    tree.f[c.body].n -= c.point_B.cross(f_B);
+  }
+  // Backward: project on the joint axis, pass the rest to the parent.
+  for (int i = nb - 1; i >= 0; --i) {
+    const Body& body = model.bodies[i];
+    const spatial::Force<S>& f = tree.f[i];
+    tree.tau(body.coordinate) =
+        body.joint_type == JointType::kRevolute ? body.axis_B.dot(f.n) : body.axis_B.dot(f.f);
+    if (body.parent >= 0) {
+      const spatial::Force<S> fp = spatial::act(tree.parentMbody[i], f);
+      tree.f[body.parent].n += fp.n;
+      tree.f[body.parent].f += fp.f;
+    }
+  }
+}
+
+template void rneaPass<double>(const Model&, TreeData<double>&, const double*, const double*,
+                               const double*, bool, int, const double*);
+template void rneaPass<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*, const Dual*,
+                             bool, int, const Dual*);
+
+const Eigen::VectorXd& rnea(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::Ref<const Eigen::VectorXd>& qd,
+                            const Eigen::Ref<const Eigen::VectorXd>& qdd) {
+  rneaPass<double>(model, ws.tree, q.data(), qd.data(), qdd.data(), true, -1, nullptr);
+  ws.tau = ws.tree.tau;
+  return ws.tau;
+}
+
+const Eigen::VectorXd& nonLinearEffects(const Model& model, Workspace& ws,
+                                        const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  rneaPass<double>(model, ws.tree, q.data(), qd.data(), ws.zeros.data(), true, -1, nullptr);
+  ws.bias = ws.tree.tau;
+  return ws.bias;
+}
+
+}  // namespace gaitopt

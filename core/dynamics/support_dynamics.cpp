@@ -1,0 +1,129 @@
+#include "core/dynamics/support_dynamics.hpp"
+
+#include "core/dynamics/contact_kinematics.hpp"
+#include "core/dynamics/contact_solve.hpp"
+#include "core/dynamics/crba.hpp"
+#include "core/dynamics/kinematics.hpp"
+#include "core/dynamics/rnea.hpp"
+
+namespace gaitopt {
+
+template <typename S>
+void completeSupportState(const Model& model, TreeData<S>& tree, int stance, VectorX<S>& q,
+                          VectorX<S>& qd) {
+  const int ns = model.n_support();
+  // The base translations are the first joints of the tree, so y = h(theta, phi) + p.
+  q.tail(model.n_position).setZero();
+  qd.tail(model.n_position).setZero();
+  forwardPass<S>(model, tree, q.data(), qd.data(), nullptr, false);
+  const spatial::Vec3<S> h = contactPosition(model, tree, stance);
+  const spatial::Vec3<S> h_dot = contactVelocity(model, tree, stance);
+  for (int r = 0; r < model.n_position; ++r) {
+    q(ns + r) = -h(model.contactAxis(r));
+    qd(ns + r) = -h_dot(model.contactAxis(r));
+  }
+}
+
+template void completeSupportState<double>(const Model&, TreeData<double>&, int, VectorX<double>&,
+                                           VectorX<double>&);
+template void completeSupportState<Dual>(const Model&, TreeData<Dual>&, int, VectorX<Dual>&,
+                                         VectorX<Dual>&);
+
+SupportDynamics::SupportDynamics(const Model& model)
+    : x(Eigen::VectorXd::Zero(model.nq)),
+      xd(Eigen::VectorXd::Zero(model.nq)),
+      xdd(Eigen::VectorXd::Zero(model.nq)),
+      grf(Eigen::VectorXd::Zero(model.contact_dim())),
+      dxdd_dxs(Eigen::MatrixXd::Zero(model.n_support(), model.n_support())),
+      dxdd_dxsd(Eigen::MatrixXd::Zero(model.n_support(), model.n_support())),
+      dxdd_dn(Eigen::MatrixXd::Zero(model.n_support(), model.n_actuated)),
+      dgrf_dxs(Eigen::MatrixXd::Zero(model.contact_dim(), model.n_support())),
+      dgrf_dxsd(Eigen::MatrixXd::Zero(model.contact_dim(), model.n_support())),
+      dgrf_dn(Eigen::MatrixXd::Zero(model.contact_dim(), model.n_actuated)) {}
+
+void supportForwardDynamics(const Model& model, Workspace& ws, int stance,
+                            const Eigen::Ref<const Eigen::VectorXd>& x_s,
+                            const Eigen::Ref<const Eigen::VectorXd>& xd_s,
+                            const Eigen::Ref<const Eigen::VectorXd>& n, SupportDynamics& out) {
+  const int ns = model.n_support();
+  out.x.head(ns) = x_s;
+  out.xd.head(ns) = xd_s;
+  completeSupportState<double>(model, ws.tree, stance, out.x, out.xd);
+
+  crba(model, ws, out.x);
+  ws.H_llt.compute(ws.H);
+  nonLinearEffects(model, ws, out.x, out.xd);  // leaves placements and velocities at (x, xd)
+  contactJacobian(model, ws, stance);
+  contactJacobianTimeDerivative(model, ws, stance);
+  factorContactSystem(ws);
+
+  // [H -Jc^T; Jc 0] [xdd; grf] = [S^T n - b; -Jc_dot xd]
+  out.xdd = -ws.bias;
+  out.xdd.head(model.n_actuated) += n;
+  out.grf.noalias() = -ws.Jc_dot * out.xd;
+  solveContactSystem(ws, out.xdd, out.grf);
+}
+
+void supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int stance,
+                                       const Eigen::Ref<const Eigen::VectorXd>& x_s,
+                                       const Eigen::Ref<const Eigen::VectorXd>& xd_s,
+                                       const Eigen::Ref<const Eigen::VectorXd>& n, SupportDynamics& out) {
+  supportForwardDynamics(model, ws, stance, x_s, xd_s, n, out);
+  const int nq = model.nq;
+  const int ns = model.n_support();
+  const int nc = model.contact_dim();
+  const int na = model.n_actuated;
+
+  // Residuals of the constrained dynamics at the solution, differentiated w.r.t. the support
+  // state through the state completion: d(H xdd + b - Jc^T grf) and d(contact acceleration).
+  for (int i = 0; i < nq; ++i) ws.qdd_ad(i) = constantDual(out.xdd(i));
+  Dual grf_ad[3];
+  for (int r = 0; r < nc; ++r) grf_ad[r] = constantDual(out.grf(r));
+  for (int start = 0; start < 2 * ns; start += kDualDirections) {
+    for (int i = 0; i < ns; ++i) {
+      ws.q_ad(i) = constantDual(x_s(i));
+      ws.qd_ad(i) = constantDual(xd_s(i));
+    }
+    const int count = std::min(kDualDirections, 2 * ns - start);
+    for (int k = 0; k < count; ++k) {
+      const int d = start + k;
+      Dual& seeded = d < ns ? ws.q_ad(d) : ws.qd_ad(d - ns);
+      seeded.derivatives()(k) = 1.0;
+    }
+    completeSupportState<Dual>(model, ws.tree_ad, stance, ws.q_ad, ws.qd_ad);
+    rneaPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), ws.qdd_ad.data(), true,
+                   stance, grf_ad);
+    // The RNEA pass offsets every acceleration by -gravity; add it back for the true one.
+    const spatial::Vec3<Dual> a_c =
+        contactAcceleration(model, ws.tree_ad, stance) + model.gravity_W.cast<Dual>();
+    for (int i = 0; i < nq; ++i) {
+      ws.dres_dstate.row(i).segment(start, count) =
+          ws.tree_ad.tau(i).derivatives().head(count).transpose();
+    }
+    for (int r = 0; r < nc; ++r) {
+      ws.dcon_dstate.row(r).segment(start, count) =
+          a_c(model.contactAxis(r)).derivatives().head(count).transpose();
+    }
+  }
+  auto dxdd = ws.mat_q.leftCols(2 * ns);
+  auto dgrf = ws.mat_c.leftCols(2 * ns);
+  dxdd = ws.dres_dstate.leftCols(2 * ns);
+  dgrf = ws.dcon_dstate.leftCols(2 * ns);
+  solveContactSystem(ws, dxdd, dgrf);
+  out.dxdd_dxs = -dxdd.topLeftCorner(ns, ns);
+  out.dxdd_dxsd = -dxdd.block(0, ns, ns, ns);
+  out.dgrf_dxs = -dgrf.leftCols(ns);
+  out.dgrf_dxsd = -dgrf.middleCols(ns, ns);
+
+  // Torques enter as [S^T n; 0].
+  auto dxdd_n = ws.mat_q.leftCols(na);
+  auto dgrf_n = ws.mat_c.leftCols(na);
+  dxdd_n.setZero();
+  dxdd_n.topRows(na).setIdentity();
+  dgrf_n.setZero();
+  solveContactSystem(ws, dxdd_n, dgrf_n);
+  out.dxdd_dn = dxdd_n.topRows(ns);
+  out.dgrf_dn = dgrf_n;
+}
+
+}  // namespace gaitopt

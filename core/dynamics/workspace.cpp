@@ -1,0 +1,46 @@
+#include "core/dynamics/workspace.hpp"
+
+namespace gaitopt {
+
+template <typename S>
+TreeData<S>::TreeData(const Model& model)
+    : parentMbody(model.bodies.size(), spatial::Placement<S>::Identity()),
+      worldMbody(model.bodies.size(), spatial::Placement<S>::Identity()),
+      v(model.bodies.size(), spatial::Motion<S>::Zero()),
+      a(model.bodies.size(), spatial::Motion<S>::Zero()),
+      f(model.bodies.size(), spatial::Force<S>::Zero()),
+      tau(VectorX<S>::Zero(model.nq)) {}
+
+template struct TreeData<double>;
+template struct TreeData<Dual>;
+
+Workspace::Workspace(const Model& model)
+    : nq(model.nq),
+      nc(model.contact_dim()),
+      tree(model),
+      tree_ad(model),
+      q_ad(VectorX<Dual>::Zero(model.nq)),
+      qd_ad(VectorX<Dual>::Zero(model.nq)),
+      qdd_ad(VectorX<Dual>::Zero(model.nq)),
+      composite(model.bodies.size()),
+      H(Eigen::MatrixXd::Zero(nq, nq)),
+      H_llt(nq),
+      bias(Eigen::VectorXd::Zero(nq)),
+      tau(Eigen::VectorXd::Zero(nq)),
+      dtau_dstate(Eigen::MatrixXd::Zero(nq, 2 * nq)),
+      zeros(Eigen::VectorXd::Zero(nq)),
+      Jc(Eigen::MatrixXd::Zero(nc, nq)),
+      Jc_dot(Eigen::MatrixXd::Zero(nc, nq)),
+      Jc_dot_qd(Eigen::VectorXd::Zero(nc)),
+      Hinv_JcT(Eigen::MatrixXd::Zero(nq, nc)),
+      contact_gram(Eigen::MatrixXd::Zero(nc, nc)),
+      gram_llt(nc),
+      vec_q(Eigen::VectorXd::Zero(nq)),
+      vec_q2(Eigen::VectorXd::Zero(nq)),
+      vec_c(Eigen::VectorXd::Zero(nc)),
+      dres_dstate(Eigen::MatrixXd::Zero(nq, 2 * nq)),
+      dcon_dstate(Eigen::MatrixXd::Zero(nc, 2 * nq)),
+      mat_q(Eigen::MatrixXd::Zero(nq, 2 * nq)),
+      mat_c(Eigen::MatrixXd::Zero(nc, 2 * nq)) {}
+
+}  // namespace gaitopt

@@ -1,0 +1,67 @@
+// Per-thread scratch memory of the dynamics algorithms, sized once from a Model.
+//
+// Every algorithm in core/dynamics takes (const Model&, Workspace&, ...) and allocates nothing:
+// all intermediate arrays are here. A Workspace belongs to one thread at a time; the Model it
+// was made from may be shared by any number of threads.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <vector>
+
+#include "core/math/autodiff.hpp"
+#include "core/math/spatial.hpp"
+#include "core/model/model.hpp"
+
+namespace gaitopt {
+
+template <typename S>
+using VectorX = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+
+// State of every body of the tree after a recursive pass, in scalar S (double or Dual).
+template <typename S>
+struct TreeData {
+  explicit TreeData(const Model& model);
+  std::vector<spatial::Placement<S>> parentMbody;  // body in its parent body (world for roots)
+  std::vector<spatial::Placement<S>> worldMbody;   // body in the world
+  std::vector<spatial::Motion<S>> v;  // spatial velocity, body frame [rad/s, m/s]
+  std::vector<spatial::Motion<S>> a;  // spatial acceleration, body frame; RNEA adds -gravity
+  std::vector<spatial::Force<S>> f;   // RNEA: force transmitted by the body's joint, body frame
+  VectorX<S> tau;                     // RNEA output, (nq) [N m or N]
+};
+
+struct Workspace {
+  explicit Workspace(const Model& model);
+
+  int nq;
+  int nc;  // rows of one contact constraint (Model::contact_dim)
+
+  TreeData<double> tree;
+  TreeData<Dual> tree_ad;
+  VectorX<Dual> q_ad, qd_ad, qdd_ad;  // (nq) seeded inputs of the differentiated passes
+  std::vector<spatial::Inertia> composite;  // CRBA: composite inertia of each subtree, body frame
+
+  Eigen::MatrixXd H;                 // inertia matrix (nq x nq) [kg, kg m, kg m^2]
+  Eigen::LLT<Eigen::MatrixXd> H_llt; // its Cholesky factor
+  Eigen::VectorXd bias;              // C xdot + g (nq)
+  Eigen::VectorXd tau;               // inverse dynamics output (nq)
+  Eigen::MatrixXd dtau_dstate;       // d tau / d(x, xd) (nq x 2 nq)
+  Eigen::VectorXd zeros;             // (nq) of zeros
+  Eigen::MatrixXd Jc;                // contact Jacobian (nc x nq), world axes
+  Eigen::MatrixXd Jc_dot;            // its time derivative (nc x nq)
+  Eigen::VectorXd Jc_dot_qd;         // contact acceleration at zero xddot (nc) [m/s^2]
+
+  // Scratch of the constrained (support, impact) solves.
+  Eigen::MatrixXd Hinv_JcT;               // H^-1 Jc^T (nq x nc)
+  Eigen::MatrixXd contact_gram;           // Jc H^-1 Jc^T (nc x nc)
+  Eigen::LLT<Eigen::MatrixXd> gram_llt;   // its Cholesky factor
+  Eigen::VectorXd vec_q, vec_q2;          // (nq)
+  Eigen::VectorXd vec_c;                  // (nc)
+  Eigen::MatrixXd dres_dstate;            // residual derivatives (nq x 2 nq)
+  Eigen::MatrixXd dcon_dstate;            // constraint derivatives (nc x 2 nq)
+  Eigen::MatrixXd mat_q;                  // (nq x 2 nq)
+  Eigen::MatrixXd mat_c;                  // (nc x 2 nq)
+};
+
+}  // namespace gaitopt

@@ -1,0 +1,23 @@
+// Forward-mode automatic differentiation for the exact derivatives of the dynamics.
+//
+// The recursive algorithms are templates on the scalar; instantiated with Dual they carry
+// kDualDirections directional derivatives along with every value. Derivatives with respect
+// to more inputs are taken in chunks of kDualDirections (chunked forward mode): exact to
+// rounding, no finite differences, and no heap allocation (the derivative vector is fixed-size).
+#pragma once
+
+#include <unsupported/Eigen/AutoDiff>
+
+namespace gaitopt {
+
+inline constexpr int kDualDirections = 8;
+using DualDerivatives = Eigen::Matrix<double, kDualDirections, 1>;
+using Dual = Eigen::AutoDiffScalar<DualDerivatives>;
+
+// A dual number with value v and no derivative.
+inline Dual constantDual(double v) { return Dual(v, DualDerivatives::Zero()); }
+
+// A dual number with value v and unit derivative along direction k (0 <= k < kDualDirections).
+inline Dual seededDual(double v, int k) { return Dual(v, DualDerivatives::Unit(k)); }
+
+}  // namespace gaitopt
