@@ -19,3 +19,19 @@ target_include_directories(gaitopt_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gaitopt_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
 target_compile_options(gaitopt_core PRIVATE -O3)
 
+
+if(GAITOPT_BUILD_TESTS)
+  # Unit tests beside the algorithms they check.
+  foreach(test
+      model/urdf_parser_test
+      dynamics/crba_test
+      dynamics/contact_kinematics_test
+      dynamics/rnea_derivatives_test
+      dynamics/flight_dynamics_test
+      dynamics/support_dynamics_test
+      dynamics/impact_map_test
+      dynamics/energy_test)
+    get_filename_component(name ${test} NAME)
+    gaitopt_add_test(${name} SOURCES ${test}.cpp LIBS gaitopt_test_support)
+  endforeach()
+endif()

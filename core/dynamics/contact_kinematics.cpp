@@ -1,5 +1,7 @@
 #include "core/dynamics/contact_kinematics.hpp"
 
+#include "core/dynamics/kinematics.hpp"
+
 namespace gaitopt {
 
 const Eigen::MatrixXd& contactJacobian(const Model& model, Workspace& ws, int contact) {
@@ -35,6 +37,25 @@ const Eigen::MatrixXd& contactJacobianTimeDerivative(const Model& model, Workspa
     for (int r = 0; r < ws.nc; ++r) ws.Jc_dot(r, body.coordinate) = col(model.contactAxis(r));
   }
   return ws.Jc_dot;
+}
+
+const Eigen::MatrixXd& contactVelocityDerivative(const Model& model, Workspace& ws, int contact,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& xd) {
+  const int nq = model.nq;
+  for (int i = 0; i < nq; ++i) ws.qd_ad(i) = constantDual(xd(i));
+  for (int start = 0; start < nq; start += kDualDirections) {
+    const int count = std::min(kDualDirections, nq - start);
+    for (int i = 0; i < nq; ++i) ws.q_ad(i) = constantDual(x(i));
+    for (int k = 0; k < count; ++k) ws.q_ad(start + k).derivatives()(k) = 1.0;
+    forwardPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), nullptr, false);
+    const spatial::Vec3<Dual> v = contactVelocity(model, ws.tree_ad, contact);
+    for (int r = 0; r < ws.nc; ++r) {
+      ws.dvc_dx.row(r).segment(start, count) =
+          v(model.contactAxis(r)).derivatives().head(count).transpose();
+    }
+  }
+  return ws.dvc_dx;
 }
 
 }  // namespace gaitopt

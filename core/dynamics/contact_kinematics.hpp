@@ -39,15 +39,6 @@ spatial::Vec3<S> contactAcceleration(const Model& model, const TreeData<S>& tree
   return tree.worldMbody[c.body].R * (a.v + a.w.cross(c.point_B) + v.w.cross(v_point));
 }
 
-// The constraint rows (Model::contactAxis) of a world vector.
-template <typename S>
-Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 3, 1> constraintRows(const Model& model,
-                                                            const spatial::Vec3<S>& w) {
-  Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 3, 1> r(model.contact_dim());
-  for (int i = 0; i < model.contact_dim(); ++i) r(i) = w(model.contactAxis(i));
-  return r;
-}
-
 // Point Jacobian of the contact, d(position)/dx (contact_dim x nq), into ws.Jc; needs
 // forwardKinematics at q. Its base-position block is the identity (eq. 3: Jc = [J, R, I]).
 const Eigen::MatrixXd& contactJacobian(const Model& model, Workspace& ws, int contact);
@@ -55,5 +46,11 @@ const Eigen::MatrixXd& contactJacobian(const Model& model, Workspace& ws, int co
 // Time derivative of the point Jacobian at (q, qd), into ws.Jc_dot; needs forwardKinematics at
 // (q, qd). Jc_dot * qd is the contact acceleration at zero xddot (eq. 4).
 const Eigen::MatrixXd& contactJacobianTimeDerivative(const Model& model, Workspace& ws, int contact);
+
+// d(contact velocity)/dx at (x, xd) (contact_dim x nq), into ws.dvc_dx, by forward-mode
+// differentiation of the velocity pass; d(contact velocity)/dxd is Jc itself.
+const Eigen::MatrixXd& contactVelocityDerivative(const Model& model, Workspace& ws, int contact,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& xd);
 
 }  // namespace gaitopt

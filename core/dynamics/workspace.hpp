@@ -50,18 +50,16 @@ struct Workspace {
   Eigen::VectorXd zeros;             // (nq) of zeros
   Eigen::MatrixXd Jc;                // contact Jacobian (nc x nq), world axes
   Eigen::MatrixXd Jc_dot;            // its time derivative (nc x nq)
-  Eigen::VectorXd Jc_dot_qd;         // contact acceleration at zero xddot (nc) [m/s^2]
+  Eigen::MatrixXd dvc_dx;            // d(contact velocity)/dx (nc x nq)
 
   // Scratch of the constrained (support, impact) solves.
   Eigen::MatrixXd Hinv_JcT;               // H^-1 Jc^T (nq x nc)
   Eigen::MatrixXd contact_gram;           // Jc H^-1 Jc^T (nc x nc)
   Eigen::LLT<Eigen::MatrixXd> gram_llt;   // its Cholesky factor
-  Eigen::VectorXd vec_q, vec_q2;          // (nq)
-  Eigen::VectorXd vec_c;                  // (nc)
   Eigen::MatrixXd dres_dstate;            // residual derivatives (nq x 2 nq)
   Eigen::MatrixXd dcon_dstate;            // constraint derivatives (nc x 2 nq)
-  Eigen::MatrixXd mat_q;                  // (nq x 2 nq)
-  Eigen::MatrixXd mat_c;                  // (nc x 2 nq)
+  Eigen::MatrixXd mat_q;                  // solve scratch (nq x 2 nq)
+  Eigen::MatrixXd mat_c;                  // solve scratch (nc x 2 nq)
 };
 
 }  // namespace gaitopt

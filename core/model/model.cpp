@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/model/model_error.hpp"
+
 namespace gaitopt {
 namespace {
 
@@ -24,6 +26,24 @@ int Model::contactIndex(const std::string& name) const {
 
 int Model::linkIndex(const std::string& name) const {
   return indexOf(links, name, [](const LinkFrame& l) { return l.name; });
+}
+
+int Model::requireCoordinateIndex(const std::string& name) const {
+  const int i = coordinateIndex(name);
+  if (i < 0) {
+    throw ModelError(ModelError::Code::kUnknownJoint, name,
+                     "model '" + this->name + "' has no joint or coordinate '" + name + "'");
+  }
+  return i;
+}
+
+int Model::requireContactIndex(const std::string& name) const {
+  const int i = contactIndex(name);
+  if (i < 0) {
+    throw ModelError(ModelError::Code::kUnknownLink, name,
+                     "model '" + this->name + "' has no contact point '" + name + "'");
+  }
+  return i;
 }
 
 }  // namespace gaitopt

@@ -57,6 +57,13 @@ Placement<double> toPlacement(const urdf::Pose& pose) {
                          "URDF joint '" + joint + "' refers to unknown link '" + std::string(l) + "'");
       }
     }
+    const char* type = j->Attribute("type");
+    const std::string t = type ? type : "";
+    if ((t == "revolute" || t == "prismatic") && j->FirstChildElement("limit") == nullptr) {
+      throw ModelError(Code::kUnparsable, joint,
+                       "URDF joint '" + joint + "' of type " + t +
+                           " needs a <limit> element (lower, upper, effort, velocity)");
+    }
     auto [it, inserted] = parent_joint_of.emplace(cl, joint);
     if (!inserted) {
       throw ModelError(Code::kLoop, cl,

@@ -1,0 +1,121 @@
+#include "core/dynamics/support_dynamics.hpp"
+
+#include <gtest/gtest.h>
+
+#include "core/dynamics/contact_kinematics.hpp"
+#include "core/dynamics/crba.hpp"
+#include "core/dynamics/kinematics.hpp"
+#include "core/dynamics/rnea.hpp"
+#include "tests/support/finite_difference.hpp"
+#include "tests/support/test_models.hpp"
+
+namespace gaitopt {
+namespace {
+
+using testing::centralDifference;
+using testing::relativeError;
+
+class SupportDynamicsTest : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {
+ protected:
+  void SetUp() override {
+    model = GetParam()();
+    ns = model->n_support();
+    na = model->n_actuated;
+  }
+  std::shared_ptr<const Model> model;
+  int ns = 0, na = 0;
+};
+
+// The result satisfies the full model with the ground force (eq. 1) and keeps the stance
+// foot at the origin with zero velocity and acceleration (eq. 2-4).
+TEST_P(SupportDynamicsTest, SatisfiesFullModelAndContact) {
+  Workspace ws(*model);
+  SupportDynamics out(*model);
+  std::mt19937 rng(21);
+  for (int trial = 0; trial < 10; ++trial) {
+    const int stance = trial % 2;
+    const Eigen::VectorXd xs = testing::randomCoordinates(*model, rng).head(ns);
+    const Eigen::VectorXd xsd = testing::randomVelocities(*model, rng).head(ns);
+    const Eigen::VectorXd n = testing::randomVector(na, 50.0, rng);
+    supportForwardDynamics(*model, ws, stance, xs, xsd, n, out);
+    EXPECT_EQ(out.x.head(ns), xs);
+
+    forwardKinematics(*model, ws, out.x, out.xd, out.xdd);
+    EXPECT_LT(testing::constraintRows(*model, contactPosition(*model, ws.tree, stance)).norm(), 1e-14);
+    EXPECT_LT(testing::constraintRows(*model, contactVelocity(*model, ws.tree, stance)).norm(), 1e-13);
+    EXPECT_LT(testing::constraintRows(*model, contactAcceleration(*model, ws.tree, stance)).norm(), 1e-10);
+
+    const Eigen::MatrixXd Jc = contactJacobian(*model, ws, stance);
+    Eigen::VectorXd u = Jc.transpose() * out.grf;
+    u.head(na) += n;
+    EXPECT_LT(relativeError(rnea(*model, ws, out.x, out.xd, out.xdd), u), 1e-10);
+  }
+}
+
+// The reduced equations of eq. 5 built explicitly, H_s xdd_s + C_s xd_s + g_s = u_s with
+// x = Z x_s + (0, p): an independent derivation of the support accelerations.
+TEST_P(SupportDynamicsTest, MatchesReducedEquationsOfMotion) {
+  Workspace ws(*model);
+  SupportDynamics out(*model);
+  std::mt19937 rng(22);
+  const Eigen::VectorXd xs = testing::randomCoordinates(*model, rng).head(ns);
+  const Eigen::VectorXd xsd = testing::randomVelocities(*model, rng).head(ns);
+  const Eigen::VectorXd n = testing::randomVector(na, 50.0, rng);
+  supportForwardDynamics(*model, ws, 0, xs, xsd, n, out);
+
+  const Eigen::MatrixXd H = crba(*model, ws, out.x);
+  const Eigen::VectorXd b = nonLinearEffects(*model, ws, out.x, out.xd);
+  const Eigen::MatrixXd Jc = contactJacobian(*model, ws, 0);
+  const Eigen::MatrixXd Jc_dot = contactJacobianTimeDerivative(*model, ws, 0);
+  // xd = Z xd_s with Z = [I; -[J R]]; xdd = Z xdd_s - [0; Jc_dot xd].
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(model->nq, ns);
+  Z.topRows(ns).setIdentity();
+  Z.bottomRows(model->n_position) = -Jc.leftCols(ns);
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(model->nq);
+  e.tail(model->n_position) = -Jc_dot * out.xd;
+  const Eigen::MatrixXd Hs = Z.transpose() * H * Z;
+  Eigen::VectorXd us = Eigen::VectorXd::Zero(ns);
+  us.head(na) = n;
+  const Eigen::VectorXd xdd_s = Hs.ldlt().solve(us - Z.transpose() * (b + H * e));
+  EXPECT_LT(relativeError(out.xdd.head(ns), xdd_s), 1e-10);
+  EXPECT_LT(relativeError(out.xd, Z * xsd), 1e-13);
+}
+
+// d(xdd_s, grf) / d(x_s, xd_s, n) against central differences (relative error below 1e-6).
+TEST_P(SupportDynamicsTest, DerivativesMatchFiniteDifferences) {
+  Workspace ws(*model);
+  SupportDynamics out(*model), probe(*model);
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 4; ++trial) {
+    const int stance = trial % 2;
+    const Eigen::VectorXd xs = testing::randomCoordinates(*model, rng).head(ns);
+    const Eigen::VectorXd xsd = testing::randomVelocities(*model, rng).head(ns);
+    const Eigen::VectorXd n = testing::randomVector(na, 50.0, rng);
+    supportForwardDynamicsDerivatives(*model, ws, stance, xs, xsd, n, out);
+    // Stack (xdd_s, grf) so one difference checks both.
+    auto f = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& v, const Eigen::VectorXd& t) {
+      supportForwardDynamics(*model, ws, stance, a, v, t, probe);
+      Eigen::VectorXd r(ns + model->contact_dim());
+      r << probe.xdd.head(ns), probe.grf;
+      return r;
+    };
+    auto stacked = [&](const Eigen::MatrixXd& top, const Eigen::MatrixXd& bottom) {
+      Eigen::MatrixXd m(top.rows() + bottom.rows(), top.cols());
+      m << top, bottom;
+      return m;
+    };
+    EXPECT_LT(relativeError(stacked(out.dxdd_dxs, out.dgrf_dxs),
+                            centralDifference([&](const Eigen::VectorXd& y) { return f(y, xsd, n); }, xs)), 1e-6);
+    EXPECT_LT(relativeError(stacked(out.dxdd_dxsd, out.dgrf_dxsd),
+                            centralDifference([&](const Eigen::VectorXd& y) { return f(xs, y, n); }, xsd)), 1e-6);
+    EXPECT_LT(relativeError(stacked(out.dxdd_dn, out.dgrf_dn),
+                            centralDifference([&](const Eigen::VectorXd& y) { return f(xs, xsd, y); }, n)), 1e-6);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, SupportDynamicsTest,
+                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
+                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+
+}  // namespace
+}  // namespace gaitopt

@@ -1,0 +1,30 @@
+// Bundled models and random states for the tests.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "core/model/model.hpp"
+
+namespace gaitopt::testing {
+
+// The text of a file under models/ (GAITOPT_MODELS_DIR).
+std::string readModelFile(const std::string& file_name);
+
+// The reference's five-link runner on a planar base, contacts left_foot and right_foot.
+std::shared_ptr<const Model> fiveLinkRunner();
+// The 12-joint 3D biped on a free base, contacts left_foot and right_foot.
+std::shared_ptr<const Model> biped12();
+
+// A random state away from singularities: joint angles and base orientation in
+// [-0.6, 0.6] rad, base position in [-1, 1] m, velocities in [-2, 2] per second.
+Eigen::VectorXd randomCoordinates(const Model& model, std::mt19937& rng);
+Eigen::VectorXd randomVelocities(const Model& model, std::mt19937& rng);
+Eigen::VectorXd randomVector(int n, double scale, std::mt19937& rng);
+
+// The contact-constraint rows (Model::contactAxis) of a world vector: (x, z) planar, all free.
+Eigen::VectorXd constraintRows(const Model& model, const Eigen::Vector3d& w);
+
+}  // namespace gaitopt::testing
