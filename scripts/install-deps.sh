@@ -9,8 +9,9 @@ packages=(
   build-essential cmake pkg-config clang-format
   # core: linear algebra, URDF parsing, ODE integration with adjoints
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libsundials-dev
-  # tests and benchmarks; MuJoCo is the independent peer for cross-checks
-  libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev
+  # tests and benchmarks; MuJoCo is the independent peer for cross-checks (its CMake
+  # config names libqhull's include directory without depending on the package)
+  libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev libqhull-dev
 )
 
 missing=()

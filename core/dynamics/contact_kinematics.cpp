@@ -19,7 +19,8 @@ const Eigen::MatrixXd& contactJacobian(const Model& model, Workspace& ws, int co
   return ws.Jc;
 }
 
-const Eigen::MatrixXd& contactJacobianTimeDerivative(const Model& model, Workspace& ws, int contact) {
+const Eigen::MatrixXd& contactJacobianTimeDerivative(const Model& model, Workspace& ws,
+                                                     int contact) {
   const Eigen::Vector3d y = contactPosition(model, ws.tree, contact);
   const Eigen::Vector3d y_dot = contactVelocity(model, ws.tree, contact);
   ws.Jc_dot.setZero();

@@ -45,7 +45,8 @@ const Eigen::MatrixXd& contactJacobian(const Model& model, Workspace& ws, int co
 
 // Time derivative of the point Jacobian at (q, qd), into ws.Jc_dot; needs forwardKinematics at
 // (q, qd). Jc_dot * qd is the contact acceleration at zero xddot (eq. 4).
-const Eigen::MatrixXd& contactJacobianTimeDerivative(const Model& model, Workspace& ws, int contact);
+const Eigen::MatrixXd& contactJacobianTimeDerivative(const Model& model, Workspace& ws,
+                                                     int contact);
 
 // d(contact velocity)/dx at (x, xd) (contact_dim x nq), into ws.dvc_dx, by forward-mode
 // differentiation of the velocity pass; d(contact velocity)/dxd is Jc itself.

@@ -19,7 +19,8 @@ class ContactKinematics : public ::testing::TestWithParam<std::shared_ptr<const 
     forwardKinematics(*model, ws, x);
     return testing::constraintRows(*model, contactPosition(*model, ws.tree, c));
   }
-  Eigen::VectorXd velocity(Workspace& ws, int c, const Eigen::VectorXd& x, const Eigen::VectorXd& xd) {
+  Eigen::VectorXd velocity(Workspace& ws, int c, const Eigen::VectorXd& x,
+                           const Eigen::VectorXd& xd) {
     forwardKinematics(*model, ws, x, xd);
     return testing::constraintRows(*model, contactVelocity(*model, ws.tree, c));
   }
@@ -40,12 +41,19 @@ TEST_P(ContactKinematics, JacobiansMatchFiniteDifferences) {
       const Eigen::MatrixXd Jc_dot = contactJacobianTimeDerivative(*model, ws, c);
       const Eigen::MatrixXd dv_dx = contactVelocityDerivative(*model, ws, c, x, xd);
 
-      EXPECT_LT(relativeError(Jc, centralDifference([&](const Eigen::VectorXd& y) { return position(ws, c, y); }, x)), 1e-6);
+      EXPECT_LT(
+          relativeError(Jc, centralDifference(
+                                [&](const Eigen::VectorXd& y) { return position(ws, c, y); }, x)),
+          1e-6);
       // The base-position block of Jc = [J, R, I] is the identity (eq. 3).
       EXPECT_TRUE(Jc.rightCols(model->n_position).isIdentity(0.0));
       // Velocity is Jc xd, and its derivative w.r.t. xd is Jc.
       EXPECT_LT(relativeError(velocity(ws, c, x, xd), Jc * xd), 1e-13);
-      EXPECT_LT(relativeError(dv_dx, centralDifference([&](const Eigen::VectorXd& y) { return velocity(ws, c, y, xd); }, x)), 1e-6);
+      EXPECT_LT(
+          relativeError(dv_dx,
+                        centralDifference(
+                            [&](const Eigen::VectorXd& y) { return velocity(ws, c, y, xd); }, x)),
+          1e-6);
       // Jc_dot = d/dt Jc(x + t xd) at t = 0.
       const Eigen::MatrixXd Jc_dot_fd = centralDifference(
           [&](const Eigen::VectorXd& t) {
@@ -54,11 +62,14 @@ TEST_P(ContactKinematics, JacobiansMatchFiniteDifferences) {
             return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(J.data(), J.size()));
           },
           Eigen::VectorXd::Zero(1));
-      EXPECT_LT(relativeError(Eigen::Map<const Eigen::VectorXd>(Jc_dot.data(), Jc_dot.size()), Jc_dot_fd), 1e-6);
+      EXPECT_LT(
+          relativeError(Eigen::Map<const Eigen::VectorXd>(Jc_dot.data(), Jc_dot.size()), Jc_dot_fd),
+          1e-6);
       // The classical acceleration of the point is Jc xdd + Jc_dot xd (eq. 4).
       const Eigen::VectorXd xdd = testing::randomVector(model->nq, 3.0, rng);
       forwardKinematics(*model, ws, x, xd, xdd);
-      const Eigen::VectorXd acc = testing::constraintRows(*model, contactAcceleration(*model, ws.tree, c));
+      const Eigen::VectorXd acc =
+          testing::constraintRows(*model, contactAcceleration(*model, ws.tree, c));
       EXPECT_LT(relativeError(acc, Jc * xdd + Jc_dot * xd), 1e-12);
     }
   }

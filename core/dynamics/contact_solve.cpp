@@ -10,7 +10,8 @@ bool factorContactSystem(Workspace& ws) {
   return ws.gram_llt.info() == Eigen::Success;
 }
 
-void solveContactSystem(const Workspace& ws, Eigen::Ref<Eigen::MatrixXd> r, Eigen::Ref<Eigen::MatrixXd> c) {
+void solveContactSystem(const Workspace& ws, Eigen::Ref<Eigen::MatrixXd> r,
+                        Eigen::Ref<Eigen::MatrixXd> c) {
   // a = H^-1 (r + Jc^T f),  f = (Jc H^-1 Jc^T)^-1 (c - Jc H^-1 r)
   ws.H_llt.solveInPlace(r);
   c.noalias() -= ws.Jc * r;

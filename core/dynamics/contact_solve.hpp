@@ -15,6 +15,7 @@ namespace gaitopt {
 bool factorContactSystem(Workspace& ws);
 
 // Solves in place for any number of right-hand sides: r (nq x m) becomes a, c (nc x m) becomes f.
-void solveContactSystem(const Workspace& ws, Eigen::Ref<Eigen::MatrixXd> r, Eigen::Ref<Eigen::MatrixXd> c);
+void solveContactSystem(const Workspace& ws, Eigen::Ref<Eigen::MatrixXd> r,
+                        Eigen::Ref<Eigen::MatrixXd> c);
 
 }  // namespace gaitopt

@@ -4,7 +4,8 @@
 
 namespace gaitopt {
 
-const Eigen::MatrixXd& crba(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) {
+const Eigen::MatrixXd& crba(const Model& model, Workspace& ws,
+                            const Eigen::Ref<const Eigen::VectorXd>& q) {
   forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, false);
   const int nb = static_cast<int>(model.bodies.size());
   // Backward: composite inertia of each subtree, in the subtree root's frame.
@@ -24,7 +25,8 @@ const Eigen::MatrixXd& crba(const Model& model, Workspace& ws, const Eigen::Ref<
     spatial::Force<double> F = spatial::apply(ws.composite[i], s);
     for (int j = i;;) {
       const Body& bj = model.bodies[j];
-      const double h = bj.joint_type == JointType::kRevolute ? bj.axis_B.dot(F.n) : bj.axis_B.dot(F.f);
+      const double h =
+          bj.joint_type == JointType::kRevolute ? bj.axis_B.dot(F.n) : bj.axis_B.dot(F.f);
       ws.H(body.coordinate, bj.coordinate) = h;
       ws.H(bj.coordinate, body.coordinate) = h;
       if (bj.parent < 0) break;

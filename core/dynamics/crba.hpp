@@ -10,6 +10,7 @@ namespace gaitopt {
 
 // H(q) (nq x nq, symmetric positive definite away from Euler-angle singularities) into ws.H;
 // also leaves the body placements at q in ws.tree. Kinetic energy is xd^T H xd / 2.
-const Eigen::MatrixXd& crba(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q);
+const Eigen::MatrixXd& crba(const Model& model, Workspace& ws,
+                            const Eigen::Ref<const Eigen::VectorXd>& q);
 
 }  // namespace gaitopt

@@ -35,7 +35,8 @@ TEST_P(Crba, SymmetricPositiveDefiniteAndConsistentWithRnea) {
       H_rnea.col(j) = rnea(*model, ws, x, zero, Eigen::VectorXd::Unit(model->nq, j)) - g;
     }
     EXPECT_LT(testing::relativeError(H, H_rnea), 1e-13);
-    EXPECT_NEAR(0.5 * xd.dot(H * xd), kineticEnergy(*model, ws, x, xd), 1e-12 * (1 + xd.dot(H * xd)));
+    EXPECT_NEAR(0.5 * xd.dot(H * xd), kineticEnergy(*model, ws, x, xd),
+                1e-12 * (1 + xd.dot(H * xd)));
   }
 }
 
@@ -48,7 +49,10 @@ TEST_P(Crba, GravityIsGradientOfPotentialEnergy) {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model->nq);
   const Eigen::VectorXd g = nonLinearEffects(*model, ws, x, zero);
   const Eigen::MatrixXd dV = testing::centralDifference(
-      [&](const Eigen::VectorXd& y) { return Eigen::VectorXd::Constant(1, potentialEnergy(*model, ws, y)); }, x);
+      [&](const Eigen::VectorXd& y) {
+        return Eigen::VectorXd::Constant(1, potentialEnergy(*model, ws, y));
+      },
+      x);
   EXPECT_LT(testing::relativeError(g.transpose(), dV), 1e-8);
 }
 
@@ -64,12 +68,15 @@ TEST_P(Crba, CoriolisPowerBalance) {
   const Eigen::VectorXd g = nonLinearEffects(*model, ws, x, zero);
   const Eigen::VectorXd Cxd = nonLinearEffects(*model, ws, x, xd) - g;
   const Eigen::MatrixXd H_dot = testing::centralDifference(
-      [&](const Eigen::VectorXd& t) { return Eigen::VectorXd::Constant(1, xd.dot(crba(*model, ws, x + t(0) * xd) * xd)); },
+      [&](const Eigen::VectorXd& t) {
+        return Eigen::VectorXd::Constant(1, xd.dot(crba(*model, ws, x + t(0) * xd) * xd));
+      },
       Eigen::VectorXd::Zero(1));
   EXPECT_NEAR(xd.dot(Cxd), 0.5 * H_dot(0, 0), 1e-6 * std::abs(H_dot(0, 0)));
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, Crba, ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
+INSTANTIATE_TEST_SUITE_P(Models, Crba,
+                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
                          [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
 
 }  // namespace

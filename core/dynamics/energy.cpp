@@ -16,7 +16,8 @@ double kineticEnergy(const Model& model, Workspace& ws, const Eigen::Ref<const E
   return T;
 }
 
-double potentialEnergy(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& x) {
+double potentialEnergy(const Model& model, Workspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& x) {
   forwardKinematics(model, ws, x);
   double V = 0.0;
   for (size_t i = 0; i < model.bodies.size(); ++i) {

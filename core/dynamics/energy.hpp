@@ -13,13 +13,15 @@ namespace gaitopt {
 double kineticEnergy(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& x,
                      const Eigen::Ref<const Eigen::VectorXd>& xd);
 
-// Potential energy -m g . c of the robot in gravity [J], zero with the centre of mass at the origin.
-double potentialEnergy(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& x);
+// Potential energy -m g . c of the robot in gravity [J], zero with the centre of mass at the
+// origin.
+double potentialEnergy(const Model& model, Workspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& x);
 
 struct Momentum {
-  Eigen::Vector3d com_W;         // centre of mass [m]
-  Eigen::Vector3d linear_W;      // linear momentum [kg m/s]
-  Eigen::Vector3d angular_W;     // angular momentum about the world origin [kg m^2/s]
+  Eigen::Vector3d com_W;      // centre of mass [m]
+  Eigen::Vector3d linear_W;   // linear momentum [kg m/s]
+  Eigen::Vector3d angular_W;  // angular momentum about the world origin [kg m^2/s]
   // Angular momentum about a world point [kg m^2/s].
   Eigen::Vector3d angularAbout(const Eigen::Vector3d& point_W) const {
     return angular_W - point_W.cross(linear_W);

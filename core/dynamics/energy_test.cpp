@@ -22,9 +22,12 @@ TEST_P(EnergyTest, MomentumMatchesCentreOfMassAndInertiaMatrix) {
   const Eigen::VectorXd xd = testing::randomVelocities(*model, rng);
   const Momentum m = momentum(*model, ws, x, xd);
   const Eigen::MatrixXd com_rate = testing::centralDifference(
-      [&](const Eigen::VectorXd& t) { return Eigen::VectorXd(momentum(*model, ws, x + t(0) * xd, xd).com_W); },
+      [&](const Eigen::VectorXd& t) {
+        return Eigen::VectorXd(momentum(*model, ws, x + t(0) * xd, xd).com_W);
+      },
       Eigen::VectorXd::Zero(1));
-  EXPECT_LT((m.linear_W - model->total_mass * com_rate.col(0)).norm(), 1e-7 * (1 + m.linear_W.norm()));
+  EXPECT_LT((m.linear_W - model->total_mass * com_rate.col(0)).norm(),
+            1e-7 * (1 + m.linear_W.norm()));
 
   const Eigen::VectorXd Hxd = crba(*model, ws, x) * xd;
   const int base_x = model->coordinateIndex("base_x");
@@ -33,7 +36,8 @@ TEST_P(EnergyTest, MomentumMatchesCentreOfMassAndInertiaMatrix) {
   EXPECT_NEAR(Hxd(base_z), m.linear_W.z(), 1e-11 * (1 + m.linear_W.norm()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, EnergyTest, ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
+INSTANTIATE_TEST_SUITE_P(Models, EnergyTest,
+                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
                          [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
 
 }  // namespace

@@ -12,7 +12,8 @@ FlightDynamics::FlightDynamics(const Model& model)
       dxdd_dxd(Eigen::MatrixXd::Zero(model.nq, model.nq)),
       dxdd_dn(Eigen::MatrixXd::Zero(model.nq, model.n_actuated)) {}
 
-void flightForwardDynamics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& x,
+void flightForwardDynamics(const Model& model, Workspace& ws,
+                           const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& xd,
                            const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out) {
   crba(model, ws, x);
@@ -26,7 +27,8 @@ void flightForwardDynamics(const Model& model, Workspace& ws, const Eigen::Ref<c
 void flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
                                       const Eigen::Ref<const Eigen::VectorXd>& x,
                                       const Eigen::Ref<const Eigen::VectorXd>& xd,
-                                      const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out) {
+                                      const Eigen::Ref<const Eigen::VectorXd>& n,
+                                      FlightDynamics& out) {
   const int nq = model.nq;
   flightForwardDynamics(model, ws, x, xd, n, out);
   rneaDerivatives(model, ws, x, xd, out.xdd);

@@ -18,7 +18,8 @@ struct FlightDynamics {
 };
 
 // xdd at state (x, xd) (nq each) and joint torques n (N) [N m, N], into out.xdd.
-void flightForwardDynamics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& x,
+void flightForwardDynamics(const Model& model, Workspace& ws,
+                           const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& xd,
                            const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out);
 
@@ -27,6 +28,7 @@ void flightForwardDynamics(const Model& model, Workspace& ws, const Eigen::Ref<c
 void flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
                                       const Eigen::Ref<const Eigen::VectorXd>& x,
                                       const Eigen::Ref<const Eigen::VectorXd>& xd,
-                                      const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out);
+                                      const Eigen::Ref<const Eigen::VectorXd>& n,
+                                      FlightDynamics& out);
 
 }  // namespace gaitopt

@@ -42,13 +42,23 @@ TEST_P(FlightDynamicsTest, DerivativesMatchFiniteDifferences) {
     const Eigen::VectorXd xd = testing::randomVelocities(*model, rng);
     const Eigen::VectorXd n = testing::randomVector(model->n_actuated, 50.0, rng);
     flightForwardDynamicsDerivatives(*model, ws, x, xd, n, out);
-    auto xdd = [&](const Eigen::VectorXd& xx, const Eigen::VectorXd& vv, const Eigen::VectorXd& nn) {
+    auto xdd = [&](const Eigen::VectorXd& xx, const Eigen::VectorXd& vv,
+                   const Eigen::VectorXd& nn) {
       flightForwardDynamics(*model, ws, xx, vv, nn, probe);
       return Eigen::VectorXd(probe.xdd);
     };
-    EXPECT_LT(relativeError(out.dxdd_dx, centralDifference([&](const Eigen::VectorXd& y) { return xdd(y, xd, n); }, x)), 1e-6);
-    EXPECT_LT(relativeError(out.dxdd_dxd, centralDifference([&](const Eigen::VectorXd& y) { return xdd(x, y, n); }, xd)), 1e-6);
-    EXPECT_LT(relativeError(out.dxdd_dn, centralDifference([&](const Eigen::VectorXd& y) { return xdd(x, xd, y); }, n)), 1e-6);
+    EXPECT_LT(
+        relativeError(out.dxdd_dx, centralDifference(
+                                       [&](const Eigen::VectorXd& y) { return xdd(y, xd, n); }, x)),
+        1e-6);
+    EXPECT_LT(relativeError(
+                  out.dxdd_dxd,
+                  centralDifference([&](const Eigen::VectorXd& y) { return xdd(x, y, n); }, xd)),
+              1e-6);
+    EXPECT_LT(
+        relativeError(out.dxdd_dn, centralDifference(
+                                       [&](const Eigen::VectorXd& y) { return xdd(x, xd, y); }, n)),
+        1e-6);
   }
 }
 

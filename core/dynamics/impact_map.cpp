@@ -16,7 +16,8 @@ ImpactMap::ImpactMap(const Model& model)
       dimpulse_dx(Eigen::MatrixXd::Zero(model.contact_dim(), model.nq)),
       dimpulse_dxd(Eigen::MatrixXd::Zero(model.contact_dim(), model.nq)) {}
 
-void impactMap(const Model& model, Workspace& ws, int contact, const Eigen::Ref<const Eigen::VectorXd>& x,
+void impactMap(const Model& model, Workspace& ws, int contact,
+               const Eigen::Ref<const Eigen::VectorXd>& x,
                const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out) {
   crba(model, ws, x);  // leaves placements at x
   ws.H_llt.compute(ws.H);

@@ -12,16 +12,17 @@ namespace gaitopt {
 // Post-impact velocity, impulse and their exact derivatives; sized once from the model.
 struct ImpactMap {
   explicit ImpactMap(const Model& model);
-  Eigen::VectorXd xd_post;       // (nq)
-  Eigen::VectorXd impulse;       // of the ground on the landing foot (contact_dim), world axes [N s]
-  Eigen::MatrixXd dxdpost_dx;    // d xd_post / d x       (nq x nq)
-  Eigen::MatrixXd dxdpost_dxd;   // d xd_post / d xd_pre  (nq x nq), the matrix of eq. 29
-  Eigen::MatrixXd dimpulse_dx;   // (contact_dim x nq)
+  Eigen::VectorXd xd_post;      // (nq)
+  Eigen::VectorXd impulse;      // of the ground on the landing foot (contact_dim), world axes [N s]
+  Eigen::MatrixXd dxdpost_dx;   // d xd_post / d x       (nq x nq)
+  Eigen::MatrixXd dxdpost_dxd;  // d xd_post / d xd_pre  (nq x nq), the matrix of eq. 29
+  Eigen::MatrixXd dimpulse_dx;  // (contact_dim x nq)
   Eigen::MatrixXd dimpulse_dxd;  // (contact_dim x nq)
 };
 
 // xd_post = (I - H^-1 Jc^T (Jc H^-1 Jc^T)^-1 Jc) xd_pre at coordinates x, landing on `contact`.
-void impactMap(const Model& model, Workspace& ws, int contact, const Eigen::Ref<const Eigen::VectorXd>& x,
+void impactMap(const Model& model, Workspace& ws, int contact,
+               const Eigen::Ref<const Eigen::VectorXd>& x,
                const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out);
 
 // The same, plus the derivatives w.r.t. the pre-impact state, by the implicit function theorem

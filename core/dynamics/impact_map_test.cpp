@@ -45,9 +45,12 @@ TEST_P(ImpactMapTest, ConservationLaws) {
     const Momentum m_pre = momentum(*model, ws, x, xd);
     const Momentum m_post = momentum(*model, ws, x, out.xd_post);
     Eigen::Vector3d impulse_W = Eigen::Vector3d::Zero();
-    for (int r = 0; r < model->contact_dim(); ++r) impulse_W(model->contactAxis(r)) = out.impulse(r);
-    EXPECT_LT((m_post.linear_W - m_pre.linear_W - impulse_W).norm(), 1e-10 * (1 + impulse_W.norm()));
-    EXPECT_LT((m_post.angularAbout(y) - m_pre.angularAbout(y)).norm(), 1e-10 * (1 + m_pre.angularAbout(y).norm()));
+    for (int r = 0; r < model->contact_dim(); ++r)
+      impulse_W(model->contactAxis(r)) = out.impulse(r);
+    EXPECT_LT((m_post.linear_W - m_pre.linear_W - impulse_W).norm(),
+              1e-10 * (1 + impulse_W.norm()));
+    EXPECT_LT((m_post.angularAbout(y) - m_pre.angularAbout(y)).norm(),
+              1e-10 * (1 + m_pre.angularAbout(y).norm()));
   }
 }
 
@@ -73,10 +76,14 @@ TEST_P(ImpactMapTest, DerivativesMatchFiniteDifferences) {
       m << top, bottom;
       return m;
     };
-    EXPECT_LT(relativeError(stacked(out.dxdpost_dx, out.dimpulse_dx),
-                            centralDifference([&](const Eigen::VectorXd& y) { return f(y, xd); }, x)), 1e-6);
-    EXPECT_LT(relativeError(stacked(out.dxdpost_dxd, out.dimpulse_dxd),
-                            centralDifference([&](const Eigen::VectorXd& y) { return f(x, y); }, xd)), 1e-6);
+    EXPECT_LT(
+        relativeError(stacked(out.dxdpost_dx, out.dimpulse_dx),
+                      centralDifference([&](const Eigen::VectorXd& y) { return f(y, xd); }, x)),
+        1e-6);
+    EXPECT_LT(
+        relativeError(stacked(out.dxdpost_dxd, out.dimpulse_dxd),
+                      centralDifference([&](const Eigen::VectorXd& y) { return f(x, y); }, xd)),
+        1e-6);
   }
 }
 

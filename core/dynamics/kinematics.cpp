@@ -26,9 +26,9 @@ spatial::Motion<S> jointMotion(const Body& body, const S& rate) {
 template <typename S>
 void forwardPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd, const S* qdd,
                  bool gravity_offset) {
-  const spatial::Motion<S> root_a{spatial::Vec3<S>::Zero(),
-                                  gravity_offset ? spatial::Vec3<S>(-model.gravity_W.cast<S>())
-                                                 : spatial::Vec3<S>::Zero()};
+  const spatial::Motion<S> root_a{
+      spatial::Vec3<S>::Zero(),
+      gravity_offset ? spatial::Vec3<S>(-model.gravity_W.cast<S>()) : spatial::Vec3<S>::Zero()};
   const int nb = static_cast<int>(model.bodies.size());
   for (int i = 0; i < nb; ++i) {
     const Body& body = model.bodies[i];
@@ -60,16 +60,19 @@ template void forwardPass<double>(const Model&, TreeData<double>&, const double*
 template void forwardPass<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*,
                                 const Dual*, bool);
 
-void forwardKinematics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q) {
+void forwardKinematics(const Model& model, Workspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& q) {
   forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, false);
 }
 
-void forwardKinematics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+void forwardKinematics(const Model& model, Workspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd) {
   forwardPass<double>(model, ws.tree, q.data(), qd.data(), nullptr, false);
 }
 
-void forwardKinematics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+void forwardKinematics(const Model& model, Workspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd,
                        const Eigen::Ref<const Eigen::VectorXd>& qdd) {
   forwardPass<double>(model, ws.tree, q.data(), qd.data(), qdd.data(), false);

@@ -23,12 +23,15 @@ extern template void forwardPass<Dual>(const Model&, TreeData<Dual>&, const Dual
                                        const Dual*, bool);
 
 // Placements of every body at coordinates q (nq) into ws.tree.
-void forwardKinematics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q);
+void forwardKinematics(const Model& model, Workspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& q);
 // Placements and spatial velocities at (q, qd).
-void forwardKinematics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+void forwardKinematics(const Model& model, Workspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd);
 // Placements, velocities and true accelerations (no gravity offset) at (q, qd, qdd).
-void forwardKinematics(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+void forwardKinematics(const Model& model, Workspace& ws,
+                       const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd,
                        const Eigen::Ref<const Eigen::VectorXd>& qdd);
 

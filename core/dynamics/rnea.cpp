@@ -44,7 +44,8 @@ template void rneaPass<double>(const Model&, TreeData<double>&, const double*, c
 template void rneaPass<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*, const Dual*,
                              bool, int, const Dual*);
 
-const Eigen::VectorXd& rnea(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+const Eigen::VectorXd& rnea(const Model& model, Workspace& ws,
+                            const Eigen::Ref<const Eigen::VectorXd>& q,
                             const Eigen::Ref<const Eigen::VectorXd>& qd,
                             const Eigen::Ref<const Eigen::VectorXd>& qdd) {
   rneaPass<double>(model, ws.tree, q.data(), qd.data(), qdd.data(), true, -1, nullptr);

@@ -16,15 +16,16 @@ template <typename S>
 void rneaPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd, const S* qdd,
               bool gravity, int contact, const S* contact_force);
 
-extern template void rneaPass<double>(const Model&, TreeData<double>&, const double*,
-                                      const double*, const double*, bool, int, const double*);
+extern template void rneaPass<double>(const Model&, TreeData<double>&, const double*, const double*,
+                                      const double*, bool, int, const double*);
 extern template void rneaPass<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*,
                                     const Dual*, bool, int, const Dual*);
 
 // Generalized forces (nq) [N m, N] that produce acceleration qdd at (q, qd), with gravity,
 // into ws.tau. The base rows are the forces the base "joints" would need (zero for a motion a
 // free robot can make on its own).
-const Eigen::VectorXd& rnea(const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+const Eigen::VectorXd& rnea(const Model& model, Workspace& ws,
+                            const Eigen::Ref<const Eigen::VectorXd>& q,
                             const Eigen::Ref<const Eigen::VectorXd>& qd,
                             const Eigen::Ref<const Eigen::VectorXd>& qdd);
 

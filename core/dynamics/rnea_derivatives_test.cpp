@@ -29,7 +29,8 @@ TEST_P(RneaDerivatives, MatchFiniteDifferences) {
       state << x, xd;
       const Eigen::MatrixXd d_fd = testing::centralDifference(
           [&](const Eigen::VectorXd& s) {
-            rneaPass<double>(*model, ws.tree, s.data(), s.data() + nq, xdd.data(), true, contact, f.data());
+            rneaPass<double>(*model, ws.tree, s.data(), s.data() + nq, xdd.data(), true, contact,
+                             f.data());
             return Eigen::VectorXd(ws.tree.tau);
           },
           state);

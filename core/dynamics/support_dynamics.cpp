@@ -67,7 +67,8 @@ void supportForwardDynamics(const Model& model, Workspace& ws, int stance,
 void supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int stance,
                                        const Eigen::Ref<const Eigen::VectorXd>& x_s,
                                        const Eigen::Ref<const Eigen::VectorXd>& xd_s,
-                                       const Eigen::Ref<const Eigen::VectorXd>& n, SupportDynamics& out) {
+                                       const Eigen::Ref<const Eigen::VectorXd>& n,
+                                       SupportDynamics& out) {
   supportForwardDynamics(model, ws, stance, x_s, xd_s, n, out);
   const int nq = model.nq;
   const int ns = model.n_support();

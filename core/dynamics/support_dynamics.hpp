@@ -20,25 +20,26 @@ void completeSupportState(const Model& model, TreeData<S>& tree, int stance, Vec
 
 extern template void completeSupportState<double>(const Model&, TreeData<double>&, int,
                                                   VectorX<double>&, VectorX<double>&);
-extern template void completeSupportState<Dual>(const Model&, TreeData<Dual>&, int,
-                                                VectorX<Dual>&, VectorX<Dual>&);
+extern template void completeSupportState<Dual>(const Model&, TreeData<Dual>&, int, VectorX<Dual>&,
+                                                VectorX<Dual>&);
 
 // Support-phase dynamics and their exact derivatives; sized once from the model.
 struct SupportDynamics {
   explicit SupportDynamics(const Model& model);
-  Eigen::VectorXd x, xd;        // full coordinates and velocities (nq) the support state implies
-  Eigen::VectorXd xdd;          // full accelerations (nq); the support ones are xdd.head(n_support)
-  Eigen::VectorXd grf;          // force of the ground on the stance foot (contact_dim), world axes [N]
-  Eigen::MatrixXd dxdd_dxs;     // d xdd_s / d x_s  (n_support x n_support)
-  Eigen::MatrixXd dxdd_dxsd;    // d xdd_s / d xd_s (n_support x n_support)
-  Eigen::MatrixXd dxdd_dn;      // d xdd_s / d n    (n_support x N), = H_s^-1 P_s of eq. 40
-  Eigen::MatrixXd dgrf_dxs;     // (contact_dim x n_support)
-  Eigen::MatrixXd dgrf_dxsd;    // (contact_dim x n_support)
-  Eigen::MatrixXd dgrf_dn;      // (contact_dim x N)
+  Eigen::VectorXd x, xd;     // full coordinates and velocities (nq) the support state implies
+  Eigen::VectorXd xdd;       // full accelerations (nq); the support ones are xdd.head(n_support)
+  Eigen::VectorXd grf;       // force of the ground on the stance foot (contact_dim), world axes [N]
+  Eigen::MatrixXd dxdd_dxs;  // d xdd_s / d x_s  (n_support x n_support)
+  Eigen::MatrixXd dxdd_dxsd;  // d xdd_s / d xd_s (n_support x n_support)
+  Eigen::MatrixXd dxdd_dn;    // d xdd_s / d n    (n_support x N), = H_s^-1 P_s of eq. 40
+  Eigen::MatrixXd dgrf_dxs;   // (contact_dim x n_support)
+  Eigen::MatrixXd dgrf_dxsd;  // (contact_dim x n_support)
+  Eigen::MatrixXd dgrf_dn;    // (contact_dim x N)
 };
 
 // Accelerations and ground force at support state (x_s, xd_s) (n_support each) with joint
-// torques n (N), contact `stance` fixed: H xdd + C xd + g = S^T n + Jc^T grf and Jc xdd + Jc_dot xd = 0.
+// torques n (N), contact `stance` fixed: H xdd + C xd + g = S^T n + Jc^T grf and Jc xdd + Jc_dot xd
+// = 0.
 void supportForwardDynamics(const Model& model, Workspace& ws, int stance,
                             const Eigen::Ref<const Eigen::VectorXd>& x_s,
                             const Eigen::Ref<const Eigen::VectorXd>& xd_s,
@@ -49,6 +50,7 @@ void supportForwardDynamics(const Model& model, Workspace& ws, int stance,
 void supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int stance,
                                        const Eigen::Ref<const Eigen::VectorXd>& x_s,
                                        const Eigen::Ref<const Eigen::VectorXd>& xd_s,
-                                       const Eigen::Ref<const Eigen::VectorXd>& n, SupportDynamics& out);
+                                       const Eigen::Ref<const Eigen::VectorXd>& n,
+                                       SupportDynamics& out);
 
 }  // namespace gaitopt

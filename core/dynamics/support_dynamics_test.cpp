@@ -41,9 +41,12 @@ TEST_P(SupportDynamicsTest, SatisfiesFullModelAndContact) {
     EXPECT_EQ(out.x.head(ns), xs);
 
     forwardKinematics(*model, ws, out.x, out.xd, out.xdd);
-    EXPECT_LT(testing::constraintRows(*model, contactPosition(*model, ws.tree, stance)).norm(), 1e-14);
-    EXPECT_LT(testing::constraintRows(*model, contactVelocity(*model, ws.tree, stance)).norm(), 1e-13);
-    EXPECT_LT(testing::constraintRows(*model, contactAcceleration(*model, ws.tree, stance)).norm(), 1e-10);
+    EXPECT_LT(testing::constraintRows(*model, contactPosition(*model, ws.tree, stance)).norm(),
+              1e-14);
+    EXPECT_LT(testing::constraintRows(*model, contactVelocity(*model, ws.tree, stance)).norm(),
+              1e-13);
+    EXPECT_LT(testing::constraintRows(*model, contactAcceleration(*model, ws.tree, stance)).norm(),
+              1e-10);
 
     const Eigen::MatrixXd Jc = contactJacobian(*model, ws, stance);
     Eigen::VectorXd u = Jc.transpose() * out.grf;
@@ -104,12 +107,18 @@ TEST_P(SupportDynamicsTest, DerivativesMatchFiniteDifferences) {
       m << top, bottom;
       return m;
     };
-    EXPECT_LT(relativeError(stacked(out.dxdd_dxs, out.dgrf_dxs),
-                            centralDifference([&](const Eigen::VectorXd& y) { return f(y, xsd, n); }, xs)), 1e-6);
-    EXPECT_LT(relativeError(stacked(out.dxdd_dxsd, out.dgrf_dxsd),
-                            centralDifference([&](const Eigen::VectorXd& y) { return f(xs, y, n); }, xsd)), 1e-6);
-    EXPECT_LT(relativeError(stacked(out.dxdd_dn, out.dgrf_dn),
-                            centralDifference([&](const Eigen::VectorXd& y) { return f(xs, xsd, y); }, n)), 1e-6);
+    EXPECT_LT(relativeError(
+                  stacked(out.dxdd_dxs, out.dgrf_dxs),
+                  centralDifference([&](const Eigen::VectorXd& y) { return f(y, xsd, n); }, xs)),
+              1e-6);
+    EXPECT_LT(relativeError(
+                  stacked(out.dxdd_dxsd, out.dgrf_dxsd),
+                  centralDifference([&](const Eigen::VectorXd& y) { return f(xs, y, n); }, xsd)),
+              1e-6);
+    EXPECT_LT(relativeError(
+                  stacked(out.dxdd_dn, out.dgrf_dn),
+                  centralDifference([&](const Eigen::VectorXd& y) { return f(xs, xsd, y); }, n)),
+              1e-6);
   }
 }
 

@@ -25,7 +25,7 @@ struct TreeData {
   explicit TreeData(const Model& model);
   std::vector<spatial::Placement<S>> parentMbody;  // body in its parent body (world for roots)
   std::vector<spatial::Placement<S>> worldMbody;   // body in the world
-  std::vector<spatial::Motion<S>> v;  // spatial velocity, body frame [rad/s, m/s]
+  std::vector<spatial::Motion<S>> v;               // spatial velocity, body frame [rad/s, m/s]
   std::vector<spatial::Motion<S>> a;  // spatial acceleration, body frame; RNEA adds -gravity
   std::vector<spatial::Force<S>> f;   // RNEA: force transmitted by the body's joint, body frame
   VectorX<S> tau;                     // RNEA output, (nq) [N m or N]
@@ -39,27 +39,27 @@ struct Workspace {
 
   TreeData<double> tree;
   TreeData<Dual> tree_ad;
-  VectorX<Dual> q_ad, qd_ad, qdd_ad;  // (nq) seeded inputs of the differentiated passes
+  VectorX<Dual> q_ad, qd_ad, qdd_ad;        // (nq) seeded inputs of the differentiated passes
   std::vector<spatial::Inertia> composite;  // CRBA: composite inertia of each subtree, body frame
 
-  Eigen::MatrixXd H;                 // inertia matrix (nq x nq) [kg, kg m, kg m^2]
-  Eigen::LLT<Eigen::MatrixXd> H_llt; // its Cholesky factor
-  Eigen::VectorXd bias;              // C xdot + g (nq)
-  Eigen::VectorXd tau;               // inverse dynamics output (nq)
-  Eigen::MatrixXd dtau_dstate;       // d tau / d(x, xd) (nq x 2 nq)
-  Eigen::VectorXd zeros;             // (nq) of zeros
-  Eigen::MatrixXd Jc;                // contact Jacobian (nc x nq), world axes
-  Eigen::MatrixXd Jc_dot;            // its time derivative (nc x nq)
-  Eigen::MatrixXd dvc_dx;            // d(contact velocity)/dx (nc x nq)
+  Eigen::MatrixXd H;                  // inertia matrix (nq x nq) [kg, kg m, kg m^2]
+  Eigen::LLT<Eigen::MatrixXd> H_llt;  // its Cholesky factor
+  Eigen::VectorXd bias;               // C xdot + g (nq)
+  Eigen::VectorXd tau;                // inverse dynamics output (nq)
+  Eigen::MatrixXd dtau_dstate;        // d tau / d(x, xd) (nq x 2 nq)
+  Eigen::VectorXd zeros;              // (nq) of zeros
+  Eigen::MatrixXd Jc;                 // contact Jacobian (nc x nq), world axes
+  Eigen::MatrixXd Jc_dot;             // its time derivative (nc x nq)
+  Eigen::MatrixXd dvc_dx;             // d(contact velocity)/dx (nc x nq)
 
   // Scratch of the constrained (support, impact) solves.
-  Eigen::MatrixXd Hinv_JcT;               // H^-1 Jc^T (nq x nc)
-  Eigen::MatrixXd contact_gram;           // Jc H^-1 Jc^T (nc x nc)
-  Eigen::LLT<Eigen::MatrixXd> gram_llt;   // its Cholesky factor
-  Eigen::MatrixXd dres_dstate;            // residual derivatives (nq x 2 nq)
-  Eigen::MatrixXd dcon_dstate;            // constraint derivatives (nc x 2 nq)
-  Eigen::MatrixXd mat_q;                  // solve scratch (nq x 2 nq)
-  Eigen::MatrixXd mat_c;                  // solve scratch (nc x 2 nq)
+  Eigen::MatrixXd Hinv_JcT;              // H^-1 Jc^T (nq x nc)
+  Eigen::MatrixXd contact_gram;          // Jc H^-1 Jc^T (nc x nc)
+  Eigen::LLT<Eigen::MatrixXd> gram_llt;  // its Cholesky factor
+  Eigen::MatrixXd dres_dstate;           // residual derivatives (nq x 2 nq)
+  Eigen::MatrixXd dcon_dstate;           // constraint derivatives (nc x 2 nq)
+  Eigen::MatrixXd mat_q;                 // solve scratch (nq x 2 nq)
+  Eigen::MatrixXd mat_c;                 // solve scratch (nc x 2 nq)
 };
 
 }  // namespace gaitopt

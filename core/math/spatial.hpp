@@ -54,8 +54,10 @@ struct Inertia {
   Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
 
   // From mass, centre of mass c and rotational inertia I_c about the centre of mass.
-  static Inertia FromMassComInertia(double m, const Eigen::Vector3d& c, const Eigen::Matrix3d& I_c) {
-    return {m, m * c, I_c + m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose())};
+  static Inertia FromMassComInertia(double m, const Eigen::Vector3d& c,
+                                    const Eigen::Matrix3d& I_c) {
+    return {m, m * c,
+            I_c + m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose())};
   }
   Eigen::Vector3d com() const { return m > 0.0 ? Eigen::Vector3d(h / m) : Eigen::Vector3d::Zero(); }
   // Rotational inertia about the centre of mass.
@@ -88,8 +90,7 @@ Motion<Promote<SX, SV>> act(const Placement<SX>& aMb, const Motion<SV>& m_b) {
 // Motion in a re-expressed in b.
 template <typename SX, typename SV>
 Motion<Promote<SX, SV>> actInv(const Placement<SX>& aMb, const Motion<SV>& m_a) {
-  return {aMb.R.transpose() * m_a.w,
-          aMb.R.transpose() * (m_a.v - aMb.p.cross(m_a.w))};
+  return {aMb.R.transpose() * m_a.w, aMb.R.transpose() * (m_a.v - aMb.p.cross(m_a.w))};
 }
 
 // Force in b re-expressed in a.
@@ -103,8 +104,7 @@ Force<Promote<SX, SF>> act(const Placement<SX>& aMb, const Force<SF>& f_b) {
 // Force in a re-expressed in b.
 template <typename SX, typename SF>
 Force<Promote<SX, SF>> actInv(const Placement<SX>& aMb, const Force<SF>& f_a) {
-  return {aMb.R.transpose() * (f_a.n - aMb.p.cross(f_a.f)),
-          aMb.R.transpose() * f_a.f};
+  return {aMb.R.transpose() * (f_a.n - aMb.p.cross(f_a.f)), aMb.R.transpose() * f_a.f};
 }
 
 // Spatial cross product of motions, m1 x m2.

@@ -50,24 +50,25 @@ struct Body {
   // Pose of this body's frame at zero joint coordinate in the parent body's frame
   // (URDF joint origin, composed with any merged fixed joints).
   spatial::Placement<double> parentMjoint = spatial::Placement<double>::Identity();
-  spatial::Inertia inertia_B;  // about this body's origin, in its frame; merged fixed links included
-  int coordinate = -1;         // index of this joint's coordinate in x
-  bool actuated = false;       // true for URDF joints, false for the base coordinates
+  spatial::Inertia
+      inertia_B;          // about this body's origin, in its frame; merged fixed links included
+  int coordinate = -1;    // index of this joint's coordinate in x
+  bool actuated = false;  // true for URDF joints, false for the base coordinates
   JointLimits limits;
 };
 
 // A URDF link and where it sits on the moving body it was merged into.
 struct LinkFrame {
   std::string name;
-  int body = -1;                                                          // Model::bodies index
+  int body = -1;  // Model::bodies index
   spatial::Placement<double> bodyMlink = spatial::Placement<double>::Identity();  // link in body
 };
 
 // A named point fixed on a body (a point foot).
 struct ContactPoint {
   std::string name;
-  std::string link_name;               // URDF link the point was given on
-  int body = -1;                       // Model::bodies index of the moving body carrying it
+  std::string link_name;  // URDF link the point was given on
+  int body = -1;          // Model::bodies index of the moving body carrying it
   Eigen::Vector3d point_B = Eigen::Vector3d::Zero();  // in the body's frame [m]
 };
 
@@ -101,9 +102,9 @@ struct Model {
   int contact_dim() const { return n_position; }
 
   std::vector<std::string> coordinate_names;  // names of x, in order
-  std::vector<Body> bodies;        // parents before children; virtual base bodies first
-  std::vector<int> body_of_coordinate;  // inverse of Body::coordinate
-  std::vector<LinkFrame> links;    // every URDF link, merged or not
+  std::vector<Body> bodies;                   // parents before children; virtual base bodies first
+  std::vector<int> body_of_coordinate;        // inverse of Body::coordinate
+  std::vector<LinkFrame> links;               // every URDF link, merged or not
   std::vector<ContactPoint> contacts;
   double total_mass = 0.0;  // [kg]
 

@@ -10,16 +10,16 @@ namespace gaitopt {
 class ModelError : public std::invalid_argument {
  public:
   enum class Code {
-    kUnparsable,          // not XML, or not a URDF urdfdom accepts
-    kSeveralRoots,        // more than one link is no joint's child
-    kLoop,                // a link with two parents, or no root at all
-    kUnknownLink,         // a name that is no link of the model
-    kUnknownJoint,        // a name that is no joint of the model
-    kUnsupportedJoint,    // floating or planar URDF joints, zero axes
-    kBadInertia,          // zero mass or non-positive-definite inertia on a moving body
-    kTooLarge,            // more moving bodies than ModelOptions::max_bodies
-    kNotPlanar,           // a planar base with joints that move out of the x-z plane
-    kBadOption,           // a ModelOptions value out of range
+    kUnparsable,        // not XML, or not a URDF urdfdom accepts
+    kSeveralRoots,      // more than one link is no joint's child
+    kLoop,              // a link with two parents, or no root at all
+    kUnknownLink,       // a name that is no link of the model
+    kUnknownJoint,      // a name that is no joint of the model
+    kUnsupportedJoint,  // floating or planar URDF joints, zero axes
+    kBadInertia,        // zero mass or non-positive-definite inertia on a moving body
+    kTooLarge,          // more moving bodies than ModelOptions::max_bodies
+    kNotPlanar,         // a planar base with joints that move out of the x-z plane
+    kBadOption,         // a ModelOptions value out of range
   };
 
   ModelError(Code code, std::string subject, const std::string& message)

@@ -1,12 +1,12 @@
 #include "core/model/urdf_parser.hpp"
 
 #include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <map>
 #include <set>
-#include <urdf_parser/urdf_parser.h>
 
 namespace gaitopt {
 namespace {
@@ -36,7 +36,8 @@ Placement<double> toPlacement(const urdf::Pose& pose) {
     throw ModelError(Code::kUnparsable, "", "URDF has no <robot> element");
   }
   std::set<std::string> links;
-  for (const TiXmlElement* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+  for (const TiXmlElement* l = robot->FirstChildElement("link"); l;
+       l = l->NextSiblingElement("link")) {
     if (const char* name = l->Attribute("name")) links.insert(name);
   }
   std::map<std::string, std::string> parent_joint_of;  // child link -> joint
@@ -49,12 +50,14 @@ Placement<double> toPlacement(const urdf::Pose& pose) {
     const char* pl = parent ? parent->Attribute("link") : nullptr;
     const char* cl = child ? child->Attribute("link") : nullptr;
     if (pl == nullptr || cl == nullptr) {
-      throw ModelError(Code::kUnparsable, joint, "URDF joint '" + joint + "' lacks a parent or child link");
+      throw ModelError(Code::kUnparsable, joint,
+                       "URDF joint '" + joint + "' lacks a parent or child link");
     }
     for (const char* l : {pl, cl}) {
       if (!links.count(l)) {
-        throw ModelError(Code::kUnknownLink, l,
-                         "URDF joint '" + joint + "' refers to unknown link '" + std::string(l) + "'");
+        throw ModelError(
+            Code::kUnknownLink, l,
+            "URDF joint '" + joint + "' refers to unknown link '" + std::string(l) + "'");
       }
     }
     const char* type = j->Attribute("type");
@@ -83,7 +86,8 @@ Placement<double> toPlacement(const urdf::Pose& pose) {
   if (roots.empty() && !links.empty()) {
     throw ModelError(Code::kLoop, "", "URDF has no root link: its joints form a loop");
   }
-  throw ModelError(Code::kUnparsable, "", "urdfdom rejected the URDF (missing or malformed element)");
+  throw ModelError(Code::kUnparsable, "",
+                   "urdfdom rejected the URDF (missing or malformed element)");
 }
 
 // Mass, centre of mass and rotational inertia of a URDF link, about the link origin, in the
@@ -200,9 +204,10 @@ int addFloatingBase(Model& model, const std::string& base_link) {
 
 void assignCoordinates(Model& model) {
   // theta in tree order, then phi, then p (eq. 1).
-  const std::vector<std::string> phi = model.base == FloatingBase::kPlanar
-                                           ? std::vector<std::string>{"base_pitch"}
-                                           : std::vector<std::string>{"base_yaw", "base_pitch", "base_roll"};
+  const std::vector<std::string> phi =
+      model.base == FloatingBase::kPlanar
+          ? std::vector<std::string>{"base_pitch"}
+          : std::vector<std::string>{"base_yaw", "base_pitch", "base_roll"};
   const std::vector<std::string> p = model.base == FloatingBase::kPlanar
                                          ? std::vector<std::string>{"base_x", "base_z"}
                                          : std::vector<std::string>{"base_x", "base_y", "base_z"};
@@ -221,7 +226,8 @@ void assignCoordinates(Model& model) {
   model.body_of_coordinate.assign(model.nq, -1);
   for (size_t i = 0; i < model.bodies.size(); ++i) {
     Body& b = model.bodies[i];
-    const auto it = std::find(model.coordinate_names.begin(), model.coordinate_names.end(), b.joint_name);
+    const auto it =
+        std::find(model.coordinate_names.begin(), model.coordinate_names.end(), b.joint_name);
     b.coordinate = static_cast<int>(it - model.coordinate_names.begin());
     model.body_of_coordinate[b.coordinate] = static_cast<int>(i);
   }
@@ -232,8 +238,9 @@ void checkInertias(const Model& model, int base_body) {
     const Body& b = model.bodies[i];
     if (!(b.inertia_B.m > 0.0)) {
       throw ModelError(Code::kBadInertia, b.link_name,
-                       "moving body '" + b.link_name + "' has zero mass (give its URDF link an "
-                       "<inertial>, or merge it with a fixed joint)");
+                       "moving body '" + b.link_name +
+                           "' has zero mass (give its URDF link an "
+                           "<inertial>, or merge it with a fixed joint)");
     }
     const Eigen::Matrix3d I_c = b.inertia_B.inertiaAboutCom();
     const double smallest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I_c).eigenvalues()(0);
@@ -241,7 +248,8 @@ void checkInertias(const Model& model, int base_body) {
       throw ModelError(Code::kBadInertia, b.link_name,
                        "moving body '" + b.link_name +
                            "' has a rotational inertia that is not positive definite (smallest "
-                           "principal moment " + std::to_string(smallest) + " kg m^2)");
+                           "principal moment " +
+                           std::to_string(smallest) + " kg m^2)");
     }
   }
 }
@@ -258,9 +266,10 @@ void checkPlanar(const Model& model, int base_body) {
     const bool ok = b.joint_type == JointType::kRevolute ? along_y > 1.0 - 1e-9 : along_y < 1e-9;
     if (!ok) {
       throw ModelError(Code::kNotPlanar, b.joint_name,
-                       "joint '" + b.joint_name + "' moves out of the x-z plane, so the model "
-                       "cannot have a planar base (revolute axes must be along y, prismatic "
-                       "axes perpendicular to it); use the free base");
+                       "joint '" + b.joint_name +
+                           "' moves out of the x-z plane, so the model "
+                           "cannot have a planar base (revolute axes must be along y, prismatic "
+                           "axes perpendicular to it); use the free base");
     }
   }
 }
@@ -304,11 +313,12 @@ std::shared_ptr<const Model> parseUrdf(const std::string& urdf_xml, const ModelO
                        "contact '" + spec.name + "' is on unknown link '" + spec.link + "'");
     }
     if (model->contactIndex(spec.name) >= 0) {
-      throw ModelError(Code::kBadOption, spec.name, "contact name '" + spec.name + "' is used twice");
+      throw ModelError(Code::kBadOption, spec.name,
+                       "contact name '" + spec.name + "' is used twice");
     }
     const LinkFrame& frame = model->links[link];
-    model->contacts.push_back({spec.name, spec.link, frame.body,
-                               frame.bodyMlink.R * spec.point_L + frame.bodyMlink.p});
+    model->contacts.push_back(
+        {spec.name, spec.link, frame.body, frame.bodyMlink.R * spec.point_L + frame.bodyMlink.p});
   }
   return model;
 }

@@ -43,7 +43,8 @@ TEST(UrdfParser, Biped12FreeBaseAndFixedJointMerging) {
   EXPECT_EQ(model->n_actuated, 12);
   EXPECT_EQ(model->nq, 18);
   EXPECT_EQ(model->contact_dim(), 3);
-  const std::vector<std::string> base(model->coordinate_names.end() - 6, model->coordinate_names.end());
+  const std::vector<std::string> base(model->coordinate_names.end() - 6,
+                                      model->coordinate_names.end());
   EXPECT_EQ(base, (std::vector<std::string>{"base_yaw", "base_pitch", "base_roll", "base_x",
                                             "base_y", "base_z"}));
   EXPECT_EQ(model->coordinate_names[0], "left_hip_yaw");
@@ -144,10 +145,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadUrdf{"no robot", "<robbot/>", planar(), Code::kUnparsable, "", "no <robot>"},
         BadUrdf{"two roots", robot(link("a") + link("b")), planar(), Code::kSeveralRoots, "a",
                 "several root links"},
-        BadUrdf{"two parents", robot(link("a") + link("b") + link("c") + joint("j1", "a", "c") +
-                                     joint("j2", "b", "c")),
+        BadUrdf{"two parents",
+                robot(link("a") + link("b") + link("c") + joint("j1", "a", "c") +
+                      joint("j2", "b", "c")),
                 planar(), Code::kLoop, "c", "two parent joints"},
-        BadUrdf{"cycle", robot(link("a") + link("b") + joint("j1", "a", "b") + joint("j2", "b", "a")),
+        BadUrdf{"cycle",
+                robot(link("a") + link("b") + joint("j1", "a", "b") + joint("j2", "b", "a")),
                 planar(), Code::kLoop, "", "loop"},
         BadUrdf{"joint to unknown link", robot(link("a") + joint("j1", "a", "ghost")), planar(),
                 Code::kUnknownLink, "ghost", "unknown link 'ghost'"},
@@ -162,11 +165,14 @@ INSTANTIATE_TEST_SUITE_P(
                       joint("j", "a", "b")),
                 planar(), Code::kBadInertia, "b", "not positive definite"},
         BadUrdf{"too many bodies",
-                robot(link("a") + link("b") + link("c") + joint("j1", "a", "b") + joint("j2", "b", "c")),
+                robot(link("a") + link("b") + link("c") + joint("j1", "a", "b") +
+                      joint("j2", "b", "c")),
                 maxBodies(2), Code::kTooLarge, "r", "over the limit of 2"},
-        BadUrdf{"revolute without limit", robot(link("a") + link("b") + joint("hip", "a", "b", "revolute")),
-                planar(), Code::kUnparsable, "hip", "needs a <limit> element"},
-        BadUrdf{"out of plane", robot(link("a") + link("b") + joint("hip", "a", "b", "continuous", "1 0 0")),
+        BadUrdf{"revolute without limit",
+                robot(link("a") + link("b") + joint("hip", "a", "b", "revolute")), planar(),
+                Code::kUnparsable, "hip", "needs a <limit> element"},
+        BadUrdf{"out of plane",
+                robot(link("a") + link("b") + joint("hip", "a", "b", "continuous", "1 0 0")),
                 planar(), Code::kNotPlanar, "hip", "out of the x-z plane"},
         BadUrdf{"floating joint", robot(link("a") + link("b") + joint("j", "a", "b", "floating")),
                 planar(), Code::kUnsupportedJoint, "j", "unsupported type"}),

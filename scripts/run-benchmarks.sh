@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Runs every benchmark program under BUILD_DIR/bench and prints its figures (ns per call).
+# Usage: scripts/run-benchmarks.sh BUILD_DIR [extra Google Benchmark flags...]
+# A short --benchmark_min_time keeps the whole run under ~2 minutes; exits non-zero if any
+# program fails or none is found.
+set -euo pipefail
+
+if [ $# -lt 1 ]; then
+  echo "usage: $0 BUILD_DIR [benchmark flags...]" >&2
+  exit 2
+fi
+build_dir=$1
+shift
+min_time=${GAITOPT_BENCH_MIN_TIME:-0.25}  # seconds per benchmark (Google Benchmark 1.7 syntax)
+
+programs=()
+for f in "$build_dir"/bench/*; do
+  if [ -f "$f" ] && [ -x "$f" ]; then programs+=("$f"); fi
+done
+if [ ${#programs[@]} -eq 0 ]; then
+  echo "run-benchmarks: no benchmark programs in $build_dir/bench (build first)" >&2
+  exit 1
+fi
+
+status=0
+for p in "${programs[@]}"; do
+  echo "== $p"
+  if ! "$p" --benchmark_min_time="$min_time" "$@"; then
+    echo "run-benchmarks: $p failed" >&2
+    status=1
+  fi
+done
+exit $status

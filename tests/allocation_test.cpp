@@ -1,0 +1,129 @@
+// Hot paths allocate nothing per call: this binary replaces malloc and friends with counting
+// forwarders to glibc's, so every heap allocation (operator new, Eigen's aligned_malloc, ...)
+// made between the markers is seen.
+#include <gtest/gtest.h>
+#include <malloc.h>
+
+#include <atomic>
+#include <cstdlib>
+
+#include "core/dynamics/contact_kinematics.hpp"
+#include "core/dynamics/crba.hpp"
+#include "core/dynamics/energy.hpp"
+#include "core/dynamics/flight_dynamics.hpp"
+#include "core/dynamics/impact_map.hpp"
+#include "core/dynamics/kinematics.hpp"
+#include "core/dynamics/rnea.hpp"
+#include "core/dynamics/rnea_derivatives.hpp"
+#include "core/dynamics/support_dynamics.hpp"
+#include "tests/support/test_models.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+extern "C" {
+void* __libc_malloc(size_t);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void* __libc_memalign(size_t, size_t);
+
+void* malloc(size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+void* calloc(size_t n, size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, size);
+}
+void* memalign(size_t alignment, size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(size_t alignment, size_t size) { return memalign(alignment, size); }
+int posix_memalign(void** out, size_t alignment, size_t size) {
+  *out = memalign(alignment, size);
+  return *out ? 0 : ENOMEM;
+}
+}
+
+namespace gaitopt {
+namespace {
+
+// Heap allocations made by `f` on its second and later calls (the first may size caches).
+template <typename F>
+long allocationsPerCall(F&& f) {
+  f();
+  const long before = g_allocations.load();
+  for (int i = 0; i < 5; ++i) f();
+  return (g_allocations.load() - before) / 5;
+}
+
+class Allocation : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {};
+
+TEST_P(Allocation, CountingAllocatorSeesAllocations) {
+  // The counter itself must work, or the test below could not fail.
+  EXPECT_GE(allocationsPerCall([] {
+              Eigen::VectorXd v(100);
+              v.setZero();
+            }),
+            1);
+}
+
+TEST_P(Allocation, HotPathsAllocateNothing) {
+  const auto model = GetParam()();
+  Workspace ws(*model);
+  FlightDynamics flight(*model);
+  SupportDynamics support(*model);
+  ImpactMap impact(*model);
+  std::mt19937 rng(1);
+  const Eigen::VectorXd x = testing::randomCoordinates(*model, rng);
+  const Eigen::VectorXd xd = testing::randomVelocities(*model, rng);
+  const Eigen::VectorXd xdd = testing::randomVelocities(*model, rng);
+  const Eigen::VectorXd n = testing::randomVector(model->n_actuated, 10.0, rng);
+  const Eigen::VectorXd f = testing::randomVector(model->contact_dim(), 100.0, rng);
+  const int ns = model->n_support();
+
+  EXPECT_EQ(allocationsPerCall([&] { forwardKinematics(*model, ws, x, xd, xdd); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { crba(*model, ws, x); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { nonLinearEffects(*model, ws, x, xd); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { rnea(*model, ws, x, xd, xdd); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { rneaDerivatives(*model, ws, x, xd, xdd, 0, f.data()); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] {
+              forwardKinematics(*model, ws, x, xd);
+              contactJacobian(*model, ws, 0);
+              contactJacobianTimeDerivative(*model, ws, 0);
+            }),
+            0);
+  EXPECT_EQ(allocationsPerCall([&] { contactVelocityDerivative(*model, ws, 1, x, xd); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { flightForwardDynamics(*model, ws, x, xd, n, flight); }), 0);
+  EXPECT_EQ(
+      allocationsPerCall([&] { flightForwardDynamicsDerivatives(*model, ws, x, xd, n, flight); }),
+      0);
+  EXPECT_EQ(allocationsPerCall([&] {
+              supportForwardDynamics(*model, ws, 0, x.head(ns), xd.head(ns), n, support);
+            }),
+            0);
+  EXPECT_EQ(allocationsPerCall([&] {
+              supportForwardDynamicsDerivatives(*model, ws, 0, x.head(ns), xd.head(ns), n, support);
+            }),
+            0);
+  EXPECT_EQ(allocationsPerCall([&] { impactMap(*model, ws, 1, x, xd, impact); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { impactMapDerivatives(*model, ws, 1, x, xd, impact); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] {
+              static_cast<void>(kineticEnergy(*model, ws, x, xd) + potentialEnergy(*model, ws, x));
+            }),
+            0);
+  EXPECT_EQ(allocationsPerCall([&] { momentum(*model, ws, x, xd); }), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, Allocation,
+                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
+                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+
+}  // namespace
+}  // namespace gaitopt
