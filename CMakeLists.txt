@@ -11,6 +11,14 @@ endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 option(GAITOPT_BUILD_TESTS "Build the GoogleTest suites" ON)
+# The building machine's vector instructions (AVX2) roughly halve the time of the
+# differentiated passes; turn off for binaries that run on other machines (container images,
+# packages). AVX-512 is left out: it measured no faster here, and g++ 12 raises false
+# -Wmaybe-uninitialized warnings from its AVX-512 intrinsics inlined into Eigen's products.
+option(GAITOPT_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
+if(GAITOPT_NATIVE)
+  add_compile_options(-march=native -mno-avx512f)
+endif()
 option(GAITOPT_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

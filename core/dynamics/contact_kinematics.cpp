@@ -49,7 +49,8 @@ const Eigen::MatrixXd& contactVelocityDerivative(const Model& model, Workspace& 
     const int count = std::min(kDualDirections, nq - start);
     for (int i = 0; i < nq; ++i) ws.q_ad(i) = constantDual(x(i));
     for (int k = 0; k < count; ++k) ws.q_ad(start + k).derivatives()(k) = 1.0;
-    forwardPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), nullptr, false);
+    forwardPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), nullptr,
+                      kWorldPlacements);
     const spatial::Vec3<Dual> v = contactVelocity(model, ws.tree_ad, contact);
     for (int r = 0; r < ws.nc; ++r) {
       ws.dvc_dx.row(r).segment(start, count) =

@@ -6,7 +6,11 @@ namespace gaitopt {
 
 const Eigen::MatrixXd& crba(const Model& model, Workspace& ws,
                             const Eigen::Ref<const Eigen::VectorXd>& q) {
-  forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, false);
+  forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, kLocalOnly);
+  return crbaFromPlacements(model, ws);
+}
+
+const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws) {
   const int nb = static_cast<int>(model.bodies.size());
   // Backward: composite inertia of each subtree, in the subtree root's frame.
   for (int i = 0; i < nb; ++i) ws.composite[i] = model.bodies[i].inertia_B;

@@ -9,8 +9,13 @@
 namespace gaitopt {
 
 // H(q) (nq x nq, symmetric positive definite away from Euler-angle singularities) into ws.H;
-// also leaves the body placements at q in ws.tree. Kinetic energy is xd^T H xd / 2.
+// leaves the placements of the bodies in their parents at q in ws.tree. Kinetic energy is xd^T H xd
+// / 2.
 const Eigen::MatrixXd& crba(const Model& model, Workspace& ws,
                             const Eigen::Ref<const Eigen::VectorXd>& q);
+
+// H at the placements already in ws.tree (after any forward pass at the same q), into ws.H:
+// lets forward dynamics share one pass between H and the bias.
+const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws);
 
 }  // namespace gaitopt

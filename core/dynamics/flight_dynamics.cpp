@@ -16,9 +16,9 @@ void flightForwardDynamics(const Model& model, Workspace& ws,
                            const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& xd,
                            const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out) {
-  crba(model, ws, x);
-  ws.H_llt.compute(ws.H);
   nonLinearEffects(model, ws, x, xd);
+  crbaFromPlacements(model, ws);
+  ws.H_llt.compute(ws.H);
   out.xdd = -ws.bias;
   out.xdd.head(model.n_actuated) += n;
   ws.H_llt.solveInPlace(out.xdd);

@@ -19,7 +19,8 @@ ImpactMap::ImpactMap(const Model& model)
 void impactMap(const Model& model, Workspace& ws, int contact,
                const Eigen::Ref<const Eigen::VectorXd>& x,
                const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out) {
-  crba(model, ws, x);  // leaves placements at x
+  forwardKinematics(model, ws, x);
+  crbaFromPlacements(model, ws);
   ws.H_llt.compute(ws.H);
   contactJacobian(model, ws, contact);
   factorContactSystem(ws);
@@ -49,14 +50,15 @@ void impactMapDerivatives(const Model& model, Workspace& ws, int contact,
       ws.qd_ad(i) = constantDual(0.0);
     }
     for (int k = 0; k < count; ++k) ws.q_ad(start + k).derivatives()(k) = 1.0;
-    rneaPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), ws.qdd_ad.data(), false,
+    rneaPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), ws.qdd_ad.data(), kLocalOnly,
                    contact, impulse_ad);
     for (int i = 0; i < nq; ++i) {
       ws.dres_dstate.row(i).segment(start, count) =
           ws.tree_ad.tau(i).derivatives().head(count).transpose();
     }
     for (int i = 0; i < nq; ++i) ws.qd_ad(i) = constantDual(out.xd_post(i));
-    forwardPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), nullptr, false);
+    forwardPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), nullptr,
+                      kWorldPlacements);
     const spatial::Vec3<Dual> v_c = contactVelocity(model, ws.tree_ad, contact);
     for (int r = 0; r < nc; ++r) {
       ws.dcon_dstate.row(r).segment(start, count) =

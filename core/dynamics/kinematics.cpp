@@ -3,13 +3,20 @@
 namespace gaitopt {
 namespace {
 
-// Pose of the body frame in the joint frame, for joint coordinate q.
+// Pose of the body in its parent for joint coordinate q: the joint's fixed placement composed
+// with the joint motion, skipping the products a principal axis or an unrotated joint frame
+// make trivial.
 template <typename S>
-spatial::Placement<S> jointPlacement(const Body& body, const S& q) {
-  if (body.joint_type == JointType::kRevolute) {
-    return {spatial::axisRotation(body.axis_B, q), spatial::Vec3<S>::Zero()};
+spatial::Placement<S> parentPlacement(const Body& body, const S& q) {
+  const spatial::Placement<double>& X0 = body.parentMjoint;
+  if (body.joint_type == JointType::kPrismatic) {
+    return {X0.R.cast<S>(), X0.p + X0.R * (body.axis_B * q)};
   }
-  return {spatial::Mat3<S>::Identity(), body.axis_B * q};
+  const spatial::Mat3<S> Rj = body.principal_axis >= 0
+                                  ? spatial::principalRotation(body.principal_axis, body.axis_B, q)
+                                  : spatial::axisRotation(body.axis_B, q);
+  if (body.joint_rotation_identity) return {Rj, X0.p.cast<S>()};
+  return {X0.R * Rj, X0.p.cast<S>()};
 }
 
 // Motion subspace times a joint rate: the joint's contribution to the body's spatial velocity.
@@ -25,18 +32,21 @@ spatial::Motion<S> jointMotion(const Body& body, const S& rate) {
 
 template <typename S>
 void forwardPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd, const S* qdd,
-                 bool gravity_offset) {
-  const spatial::Motion<S> root_a{
-      spatial::Vec3<S>::Zero(),
-      gravity_offset ? spatial::Vec3<S>(-model.gravity_W.cast<S>()) : spatial::Vec3<S>::Zero()};
+                 unsigned flags) {
+  const spatial::Motion<S> root_a{spatial::Vec3<S>::Zero(),
+                                  (flags & kGravityOffset)
+                                      ? spatial::Vec3<S>(-model.gravity_W.cast<S>())
+                                      : spatial::Vec3<S>::Zero()};
   const int nb = static_cast<int>(model.bodies.size());
   for (int i = 0; i < nb; ++i) {
     const Body& body = model.bodies[i];
     const int c = body.coordinate;
-    tree.parentMbody[i] = spatial::compose(body.parentMjoint, jointPlacement(body, q[c]));
-    tree.worldMbody[i] = body.parent < 0
-                             ? tree.parentMbody[i]
-                             : spatial::compose(tree.worldMbody[body.parent], tree.parentMbody[i]);
+    tree.parentMbody[i] = parentPlacement(body, q[c]);
+    if (flags & kWorldPlacements) {
+      tree.worldMbody[i] =
+          body.parent < 0 ? tree.parentMbody[i]
+                          : spatial::compose(tree.worldMbody[body.parent], tree.parentMbody[i]);
+    }
     if (qd == nullptr) continue;
     const spatial::Motion<S> vj = jointMotion(body, qd[c]);
     if (body.parent < 0) {
@@ -56,26 +66,26 @@ void forwardPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd,
 }
 
 template void forwardPass<double>(const Model&, TreeData<double>&, const double*, const double*,
-                                  const double*, bool);
+                                  const double*, unsigned);
 template void forwardPass<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*,
-                                const Dual*, bool);
+                                const Dual*, unsigned);
 
 void forwardKinematics(const Model& model, Workspace& ws,
                        const Eigen::Ref<const Eigen::VectorXd>& q) {
-  forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, false);
+  forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, kWorldPlacements);
 }
 
 void forwardKinematics(const Model& model, Workspace& ws,
                        const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd) {
-  forwardPass<double>(model, ws.tree, q.data(), qd.data(), nullptr, false);
+  forwardPass<double>(model, ws.tree, q.data(), qd.data(), nullptr, kWorldPlacements);
 }
 
 void forwardKinematics(const Model& model, Workspace& ws,
                        const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd,
                        const Eigen::Ref<const Eigen::VectorXd>& qdd) {
-  forwardPass<double>(model, ws.tree, q.data(), qd.data(), qdd.data(), false);
+  forwardPass<double>(model, ws.tree, q.data(), qd.data(), qdd.data(), kWorldPlacements);
 }
 
 }  // namespace gaitopt

@@ -8,21 +8,28 @@
 
 namespace gaitopt {
 
+// What a forward pass computes besides the placements in the parent body.
+enum PassFlags : unsigned {
+  kLocalOnly = 0,
+  // Start accelerations from a root acceleration of -gravity (the RNEA trick that puts gravity
+  // into every body's inertial force); without it accelerations are the true ones.
+  kGravityOffset = 1u << 0,
+  // Also the placements in the world (contact kinematics and contact forces need them).
+  kWorldPlacements = 1u << 1,
+};
+
 // The recursive forward pass over the tree, in scalar S (double or Dual), from raw coordinate
 // arrays of length nq (qd, qdd may be null to stop after placements or velocities).
-// Accelerations start from a root acceleration of -gravity when `gravity_offset` is set (the
-// RNEA trick that puts gravity into every body's inertial force), from zero otherwise (true
-// accelerations, for contact kinematics).
 template <typename S>
 void forwardPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd, const S* qdd,
-                 bool gravity_offset);
+                 unsigned flags);
 
 extern template void forwardPass<double>(const Model&, TreeData<double>&, const double*,
-                                         const double*, const double*, bool);
+                                         const double*, const double*, unsigned);
 extern template void forwardPass<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*,
-                                       const Dual*, bool);
+                                       const Dual*, unsigned);
 
-// Placements of every body at coordinates q (nq) into ws.tree.
+// Placements of every body, in the parent and in the world, at coordinates q (nq) into ws.tree.
 void forwardKinematics(const Model& model, Workspace& ws,
                        const Eigen::Ref<const Eigen::VectorXd>& q);
 // Placements and spatial velocities at (q, qd).

@@ -6,8 +6,8 @@ namespace gaitopt {
 
 template <typename S>
 void rneaPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd, const S* qdd,
-              bool gravity, int contact, const S* contact_force) {
-  forwardPass<S>(model, tree, q, qd, qdd, gravity);
+              unsigned flags, int contact, const S* contact_force) {
+  forwardPass<S>(model, tree, q, qd, qdd, contact >= 0 ? flags | kWorldPlacements : flags);
   const int nb = static_cast<int>(model.bodies.size());
   // Forward: each body's inertial force I a + v x* I v.
   for (int i = 0; i < nb; ++i) {
@@ -40,15 +40,16 @@ void rneaPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd, co
 }
 
 template void rneaPass<double>(const Model&, TreeData<double>&, const double*, const double*,
-                               const double*, bool, int, const double*);
+                               const double*, unsigned, int, const double*);
 template void rneaPass<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*, const Dual*,
-                             bool, int, const Dual*);
+                             unsigned, int, const Dual*);
 
 const Eigen::VectorXd& rnea(const Model& model, Workspace& ws,
                             const Eigen::Ref<const Eigen::VectorXd>& q,
                             const Eigen::Ref<const Eigen::VectorXd>& qd,
                             const Eigen::Ref<const Eigen::VectorXd>& qdd) {
-  rneaPass<double>(model, ws.tree, q.data(), qd.data(), qdd.data(), true, -1, nullptr);
+  rneaPass<double>(model, ws.tree, q.data(), qd.data(), qdd.data(),
+                   kGravityOffset | kWorldPlacements, -1, nullptr);
   ws.tau = ws.tree.tau;
   return ws.tau;
 }
@@ -56,7 +57,8 @@ const Eigen::VectorXd& rnea(const Model& model, Workspace& ws,
 const Eigen::VectorXd& nonLinearEffects(const Model& model, Workspace& ws,
                                         const Eigen::Ref<const Eigen::VectorXd>& q,
                                         const Eigen::Ref<const Eigen::VectorXd>& qd) {
-  rneaPass<double>(model, ws.tree, q.data(), qd.data(), ws.zeros.data(), true, -1, nullptr);
+  rneaPass<double>(model, ws.tree, q.data(), qd.data(), ws.zeros.data(),
+                   kGravityOffset | kWorldPlacements, -1, nullptr);
   ws.bias = ws.tree.tau;
   return ws.bias;
 }

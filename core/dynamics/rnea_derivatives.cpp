@@ -1,5 +1,6 @@
 #include "core/dynamics/rnea_derivatives.hpp"
 
+#include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/rnea.hpp"
 
 namespace gaitopt {
@@ -26,8 +27,8 @@ const Eigen::MatrixXd& rneaDerivatives(const Model& model, Workspace& ws,
       Dual& seeded = d < nq ? ws.q_ad(d) : ws.qd_ad(d - nq);
       seeded.derivatives()(k) = 1.0;
     }
-    rneaPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), ws.qdd_ad.data(), true,
-                   contact, force_ad);
+    rneaPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), ws.qdd_ad.data(),
+                   kGravityOffset, contact, force_ad);
     for (int i = 0; i < nq; ++i) {
       ws.dtau_dstate.row(i).segment(start, count) =
           ws.tree_ad.tau(i).derivatives().head(count).transpose();

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/rnea.hpp"
 #include "tests/support/finite_difference.hpp"
 #include "tests/support/test_models.hpp"
@@ -29,8 +30,8 @@ TEST_P(RneaDerivatives, MatchFiniteDifferences) {
       state << x, xd;
       const Eigen::MatrixXd d_fd = testing::centralDifference(
           [&](const Eigen::VectorXd& s) {
-            rneaPass<double>(*model, ws.tree, s.data(), s.data() + nq, xdd.data(), true, contact,
-                             f.data());
+            rneaPass<double>(*model, ws.tree, s.data(), s.data() + nq, xdd.data(), kGravityOffset,
+                             contact, f.data());
             return Eigen::VectorXd(ws.tree.tau);
           },
           state);

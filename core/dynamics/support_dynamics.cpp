@@ -15,7 +15,7 @@ void completeSupportState(const Model& model, TreeData<S>& tree, int stance, Vec
   // The base translations are the first joints of the tree, so y = h(theta, phi) + p.
   q.tail(model.n_position).setZero();
   qd.tail(model.n_position).setZero();
-  forwardPass<S>(model, tree, q.data(), qd.data(), nullptr, false);
+  forwardPass<S>(model, tree, q.data(), qd.data(), nullptr, kWorldPlacements);
   const spatial::Vec3<S> h = contactPosition(model, tree, stance);
   const spatial::Vec3<S> h_dot = contactVelocity(model, tree, stance);
   for (int r = 0; r < model.n_position; ++r) {
@@ -50,9 +50,9 @@ void supportForwardDynamics(const Model& model, Workspace& ws, int stance,
   out.xd.head(ns) = xd_s;
   completeSupportState<double>(model, ws.tree, stance, out.x, out.xd);
 
-  crba(model, ws, out.x);
-  ws.H_llt.compute(ws.H);
   nonLinearEffects(model, ws, out.x, out.xd);  // leaves placements and velocities at (x, xd)
+  crbaFromPlacements(model, ws);
+  ws.H_llt.compute(ws.H);
   contactJacobian(model, ws, stance);
   contactJacobianTimeDerivative(model, ws, stance);
   factorContactSystem(ws);
@@ -92,8 +92,8 @@ void supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int st
       seeded.derivatives()(k) = 1.0;
     }
     completeSupportState<Dual>(model, ws.tree_ad, stance, ws.q_ad, ws.qd_ad);
-    rneaPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), ws.qdd_ad.data(), true,
-                   stance, grf_ad);
+    rneaPass<Dual>(model, ws.tree_ad, ws.q_ad.data(), ws.qd_ad.data(), ws.qdd_ad.data(),
+                   kGravityOffset, stance, grf_ad);
     // The RNEA pass offsets every acceleration by -gravity; add it back for the true one.
     const spatial::Vec3<Dual> a_c =
         contactAcceleration(model, ws.tree_ad, stance) + model.gravity_W.cast<Dual>();

@@ -6,6 +6,7 @@
 // rounding, no finite differences, and no heap allocation (the derivative vector is fixed-size).
 #pragma once
 
+#include <cmath>
 #include <unsupported/Eigen/AutoDiff>
 
 namespace gaitopt {
@@ -19,5 +20,15 @@ inline Dual constantDual(double v) { return Dual(v, DualDerivatives::Zero()); }
 
 // A dual number with value v and unit derivative along direction k (0 <= k < kDualDirections).
 inline Dual seededDual(double v, int k) { return Dual(v, DualDerivatives::Unit(k)); }
+
+namespace spatial {
+// sin and cos of a dual number from one libm call on its value.
+inline void sinCos(const Dual& q, Dual& s, Dual& c) {
+  double sv, cv;
+  ::sincos(q.value(), &sv, &cv);
+  s = Dual(sv, cv * q.derivatives());
+  c = Dual(cv, -sv * q.derivatives());
+}
+}  // namespace spatial
 
 }  // namespace gaitopt

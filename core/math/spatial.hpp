@@ -12,6 +12,9 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
+
+#include "core/math/autodiff.hpp"
 
 namespace gaitopt::spatial {
 
@@ -125,32 +128,50 @@ Force<S> apply(const Inertia& I, const Motion<S>& m) {
   return {I.I * m.w + I.h.cross(m.v), I.m * m.v - I.h.cross(m.w)};
 }
 
-// Inertia given in frame b, re-expressed in frame a (about a's origin).
+// Skew-symmetric matrix [v]x with [v]x w = v x w.
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return S;
+}
+
+// Inertia given in frame b, re-expressed in frame a (about a's origin). With r_a = R r_b + p
+// for every mass element: I_a = R I_b R^T - [Rh]x[p]x - [p]x[Rh]x - m [p]x[p]x, no division.
 inline Inertia act(const Placement<double>& aMb, const Inertia& I_b) {
-  // Shift of the rotational inertia between origins via the centre of mass (parallel axes).
+  const Eigen::Vector3d Rh = aMb.R * I_b.h;
+  const Eigen::Matrix3d P = skew(aMb.p);
+  const Eigen::Matrix3d RhP = skew(Rh) * P;
   Inertia I_a;
   I_a.m = I_b.m;
-  I_a.h = aMb.R * I_b.h + I_b.m * aMb.p;
-  if (I_b.m > 0.0) {
-    const Eigen::Vector3d c_b_in_a = aMb.R * I_b.com();  // com offset from b's origin, a's axes
-    const Eigen::Vector3d c_a = c_b_in_a + aMb.p;
-    const Eigen::Matrix3d eye = Eigen::Matrix3d::Identity();
-    I_a.I = aMb.R * I_b.I * aMb.R.transpose() +
-            I_b.m * ((c_a.squaredNorm() * eye - c_a * c_a.transpose()) -
-                     (c_b_in_a.squaredNorm() * eye - c_b_in_a * c_b_in_a.transpose()));
-  } else {
-    I_a.I = aMb.R * I_b.I * aMb.R.transpose();
-  }
+  I_a.h = Rh + I_b.m * aMb.p;
+  I_a.I = aMb.R * I_b.I * aMb.R.transpose() - RhP - RhP.transpose() - I_b.m * (P * P);
   return I_a;
+}
+
+// sin q and cos q together (one libm call for doubles).
+inline void sinCos(double q, double& s, double& c) { ::sincos(q, &s, &c); }
+
+// Rotation by angle q [rad] about the principal axis k (0 x, 1 y, 2 z) pointing along sign(a(k)).
+template <typename S>
+Mat3<S> principalRotation(int k, const Eigen::Vector3d& a, const S& q) {
+  S s, c;
+  sinCos(q, s, c);
+  if (a(k) < 0.0) s = -s;
+  Mat3<S> R = Mat3<S>::Identity();
+  const int i = (k + 1) % 3;
+  const int j = (k + 2) % 3;
+  R(i, i) = c;
+  R(j, j) = c;
+  R(j, i) = s;
+  R(i, j) = -s;
+  return R;
 }
 
 // Rotation by angle q [rad] about the unit axis a.
 template <typename S>
 Mat3<S> axisRotation(const Eigen::Vector3d& a, const S& q) {
-  using std::cos;
-  using std::sin;
-  const S c = cos(q);
-  const S s = sin(q);
+  S s, c;
+  sinCos(q, s, c);
   const S t = S(1.0) - c;
   Mat3<S> R;
   R(0, 0) = t * a.x() * a.x() + c;

@@ -47,9 +47,11 @@ struct Body {
   int parent = -1;         // index into Model::bodies; -1 for the world
   JointType joint_type = JointType::kRevolute;
   Eigen::Vector3d axis_B = Eigen::Vector3d::UnitZ();  // unit joint axis, in this body's frame
+  int principal_axis = 2;  // 0, 1, 2 when axis_B is +-x, +-y, +-z (cheaper rotations); else -1
   // Pose of this body's frame at zero joint coordinate in the parent body's frame
   // (URDF joint origin, composed with any merged fixed joints).
   spatial::Placement<double> parentMjoint = spatial::Placement<double>::Identity();
+  bool joint_rotation_identity = true;  // parentMjoint.R is exactly the identity
   spatial::Inertia
       inertia_B;          // about this body's origin, in its frame; merged fixed links included
   int coordinate = -1;    // index of this joint's coordinate in x

@@ -202,6 +202,17 @@ int addFloatingBase(Model& model, const std::string& base_link) {
   return static_cast<int>(chain.size()) - 1;
 }
 
+// Facts about each joint that let the recursive passes skip work.
+void classifyJoints(Model& model) {
+  for (Body& b : model.bodies) {
+    b.joint_rotation_identity = b.parentMjoint.R == Eigen::Matrix3d::Identity();
+    b.principal_axis = -1;
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(b.axis_B(k)) == 1.0) b.principal_axis = k;
+    }
+  }
+}
+
 void assignCoordinates(Model& model) {
   // theta in tree order, then phi, then p (eq. 1).
   const std::vector<std::string> phi =
@@ -304,6 +315,7 @@ std::shared_ptr<const Model> parseUrdf(const std::string& urdf_xml, const ModelO
   checkInertias(*model, base_body);
   if (model->base == FloatingBase::kPlanar) checkPlanar(*model, base_body);
   assignCoordinates(*model);
+  classifyJoints(*model);
   for (const Body& b : model->bodies) model->total_mass += b.inertia_B.m;
 
   for (const ContactSpec& spec : options.contacts) {
