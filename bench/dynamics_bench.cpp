@@ -145,7 +145,7 @@ void registerAll(Subject& s) {
     FlightDynamics out(model);
     int k = 0;
     for (auto _ : state) {
-      flightForwardDynamics(model, ws, s.x[k], s.xd[k], s.n[k], out);
+      benchmark::DoNotOptimize(flightForwardDynamics(model, ws, s.x[k], s.xd[k], s.n[k], out));
       benchmark::DoNotOptimize(out.xdd.data());
       k = next(k);
     }
@@ -186,8 +186,8 @@ void registerAll(Subject& s) {
     SupportDynamics out(model);
     int k = 0;
     for (auto _ : state) {
-      supportForwardDynamics(model, ws, kStance, s.x[k].head(n_support), s.xd[k].head(n_support),
-                             s.n[k], out);
+      benchmark::DoNotOptimize(supportForwardDynamics(model, ws, kStance, s.x[k].head(n_support),
+                                                      s.xd[k].head(n_support), s.n[k], out));
       benchmark::DoNotOptimize(out.xdd.data());
       k = next(k);
     }
@@ -198,7 +198,8 @@ void registerAll(Subject& s) {
     FlightDynamics out(model);
     int k = 0;
     for (auto _ : state) {
-      flightForwardDynamicsDerivatives(model, ws, s.x[k], s.xd[k], s.n[k], out);
+      benchmark::DoNotOptimize(
+          flightForwardDynamicsDerivatives(model, ws, s.x[k], s.xd[k], s.n[k], out));
       benchmark::DoNotOptimize(out.dxdd_dx.data());
       k = next(k);
     }
@@ -222,8 +223,8 @@ void registerAll(Subject& s) {
     SupportDynamics out(model);
     int k = 0;
     for (auto _ : state) {
-      supportForwardDynamicsDerivatives(model, ws, kStance, s.x[k].head(n_support),
-                                        s.xd[k].head(n_support), s.n[k], out);
+      benchmark::DoNotOptimize(supportForwardDynamicsDerivatives(
+          model, ws, kStance, s.x[k].head(n_support), s.xd[k].head(n_support), s.n[k], out));
       benchmark::DoNotOptimize(out.dxdd_dxs.data());
       k = next(k);
     }
@@ -243,7 +244,7 @@ void registerAll(Subject& s) {
     ImpactMap out(model);
     int k = 0;
     for (auto _ : state) {
-      impactMap(model, ws, kStance, s.x[k], s.xd[k], out);
+      benchmark::DoNotOptimize(impactMap(model, ws, kStance, s.x[k], s.xd[k], out));
       benchmark::DoNotOptimize(out.xd_post.data());
       k = next(k);
     }
@@ -253,7 +254,7 @@ void registerAll(Subject& s) {
     ImpactMap out(model);
     int k = 0;
     for (auto _ : state) {
-      impactMapDerivatives(model, ws, kStance, s.x[k], s.xd[k], out);
+      benchmark::DoNotOptimize(impactMapDerivatives(model, ws, kStance, s.x[k], s.xd[k], out));
       benchmark::DoNotOptimize(out.dxdpost_dx.data());
       k = next(k);
     }

@@ -87,6 +87,7 @@ TEST_P(Allocation, HotPathsAllocateNothing) {
   const Eigen::VectorXd n = testing::randomVector(model->n_actuated, 10.0, rng);
   const Eigen::VectorXd f = testing::randomVector(model->contact_dim(), 100.0, rng);
   const int ns = model->n_support();
+  bool ok = true;  // every call below must also succeed
 
   EXPECT_EQ(allocationsPerCall([&] { forwardKinematics(*model, ws, x, xd, xdd); }), 0);
   EXPECT_EQ(allocationsPerCall([&] { crba(*model, ws, x); }), 0);
@@ -100,25 +101,29 @@ TEST_P(Allocation, HotPathsAllocateNothing) {
             }),
             0);
   EXPECT_EQ(allocationsPerCall([&] { contactVelocityDerivative(*model, ws, 1, x, xd); }), 0);
-  EXPECT_EQ(allocationsPerCall([&] { flightForwardDynamics(*model, ws, x, xd, n, flight); }), 0);
-  EXPECT_EQ(
-      allocationsPerCall([&] { flightForwardDynamicsDerivatives(*model, ws, x, xd, n, flight); }),
-      0);
+  EXPECT_EQ(allocationsPerCall([&] { ok &= flightForwardDynamics(*model, ws, x, xd, n, flight); }),
+            0);
+  EXPECT_EQ(allocationsPerCall(
+                [&] { ok &= flightForwardDynamicsDerivatives(*model, ws, x, xd, n, flight); }),
+            0);
   EXPECT_EQ(allocationsPerCall([&] {
-              supportForwardDynamics(*model, ws, 0, x.head(ns), xd.head(ns), n, support);
+              ok &= supportForwardDynamics(*model, ws, 0, x.head(ns), xd.head(ns), n, support);
             }),
             0);
   EXPECT_EQ(allocationsPerCall([&] {
-              supportForwardDynamicsDerivatives(*model, ws, 0, x.head(ns), xd.head(ns), n, support);
+              ok &= supportForwardDynamicsDerivatives(*model, ws, 0, x.head(ns), xd.head(ns), n,
+                                                      support);
             }),
             0);
-  EXPECT_EQ(allocationsPerCall([&] { impactMap(*model, ws, 1, x, xd, impact); }), 0);
-  EXPECT_EQ(allocationsPerCall([&] { impactMapDerivatives(*model, ws, 1, x, xd, impact); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { ok &= impactMap(*model, ws, 1, x, xd, impact); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { ok &= impactMapDerivatives(*model, ws, 1, x, xd, impact); }),
+            0);
   EXPECT_EQ(allocationsPerCall([&] {
               static_cast<void>(kineticEnergy(*model, ws, x, xd) + potentialEnergy(*model, ws, x));
             }),
             0);
   EXPECT_EQ(allocationsPerCall([&] { momentum(*model, ws, x, xd); }), 0);
+  EXPECT_TRUE(ok);
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, Allocation,

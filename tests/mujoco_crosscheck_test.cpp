@@ -118,7 +118,7 @@ TEST_P(MujocoCrosscheck, FlightAccelerationsAgree) {
     mujoco_->setState(x, xd);
     mujoco_->setJointTorques(n, model);
     mj_forward(mujoco_->m(), mujoco_->d());
-    flightForwardDynamics(model, ws, x, xd, n, flight);
+    EXPECT_TRUE(flightForwardDynamics(model, ws, x, xd, n, flight));
     const Eigen::VectorXd xdd_mj = mujoco_->acceleration();
     EXPECT_LT(relativeError(flight.xdd, xdd_mj), kTolerance)
         << "state " << s << "\nours:   " << flight.xdd.transpose()

@@ -144,7 +144,7 @@ FlightDrift flightDrift(const Model& model, unsigned seed, bool actuated) {
   testing::CvodesIntegrator integrator(
       2 * nq + 1,
       [&](double, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> ydot) {
-        flightForwardDynamics(model, ws, y.head(nq), y.segment(nq, nq), n, flight);
+        EXPECT_TRUE(flightForwardDynamics(model, ws, y.head(nq), y.segment(nq, nq), n, flight));
         ydot.head(nq) = y.segment(nq, nq);
         ydot.segment(nq, nq) = flight.xdd;
         ydot(2 * nq) = n.dot(y.segment(nq, na));
@@ -223,15 +223,15 @@ SupportDrift supportDrift(const Model& model, unsigned seed, int stance) {
   std::mt19937 rng(seed);
   const Eigen::VectorXd xs0 = testing::randomCoordinates(model, rng).head(ns);
   const Eigen::VectorXd xsd0 = testing::randomVelocities(model, rng).head(ns);
-  supportForwardDynamics(model, ws, stance, xs0, xsd0, zero_torque, support);
+  EXPECT_TRUE(supportForwardDynamics(model, ws, stance, xs0, xsd0, zero_torque, support));
   const Eigen::VectorXd x0 = support.x;
   const Eigen::VectorXd xd0 = support.xd;
 
   testing::CvodesIntegrator integrator(
       2 * nq,
       [&](double, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> ydot) {
-        supportForwardDynamics(model, ws, stance, y.head(ns), y.segment(nq, ns), zero_torque,
-                               support);
+        EXPECT_TRUE(supportForwardDynamics(model, ws, stance, y.head(ns), y.segment(nq, ns),
+                                           zero_torque, support));
         ydot.head(nq) = y.segment(nq, nq);
         ydot.tail(nq) = support.xdd;
       },
@@ -256,7 +256,8 @@ SupportDrift supportDrift(const Model& model, unsigned seed, int stance) {
     const Eigen::Vector3d foot_velocity = contactVelocity(model, ws.tree, stance);
     drift.foot_position = std::max(drift.foot_position, largestConstrained(model, foot));
     drift.foot_velocity = std::max(drift.foot_velocity, largestConstrained(model, foot_velocity));
-    supportForwardDynamics(model, ws, stance, x.head(ns), xd.head(ns), zero_torque, support);
+    EXPECT_TRUE(
+        supportForwardDynamics(model, ws, stance, x.head(ns), xd.head(ns), zero_torque, support));
     drift.base_position =
         std::max(drift.base_position, (x.tail(np) - support.x.tail(np)).cwiseAbs().maxCoeff());
     drift.base_velocity =

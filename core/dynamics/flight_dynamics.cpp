@@ -12,25 +12,27 @@ FlightDynamics::FlightDynamics(const Model& model)
       dxdd_dxd(Eigen::MatrixXd::Zero(model.nq, model.nq)),
       dxdd_dn(Eigen::MatrixXd::Zero(model.nq, model.n_actuated)) {}
 
-void flightForwardDynamics(const Model& model, Workspace& ws,
+bool flightForwardDynamics(const Model& model, Workspace& ws,
                            const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& xd,
                            const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out) {
   nonLinearEffects(model, ws, x, xd);
   crbaFromPlacements(model, ws);
-  ws.H_llt.compute(ws.H);
+  const bool inertia_ok = factorInertiaMatrix(ws);
   out.xdd = -ws.bias;
   out.xdd.head(model.n_actuated) += n;
+  if (!inertia_ok) return false;
   ws.H_llt.solveInPlace(out.xdd);
+  return out.xdd.allFinite();
 }
 
-void flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
+bool flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
                                       const Eigen::Ref<const Eigen::VectorXd>& x,
                                       const Eigen::Ref<const Eigen::VectorXd>& xd,
                                       const Eigen::Ref<const Eigen::VectorXd>& n,
                                       FlightDynamics& out) {
   const int nq = model.nq;
-  flightForwardDynamics(model, ws, x, xd, n, out);
+  if (!flightForwardDynamics(model, ws, x, xd, n, out)) return false;
   rneaDerivatives(model, ws, x, xd, out.xdd);
   out.dxdd_dx = -ws.dtau_dstate.leftCols(nq);
   ws.H_llt.solveInPlace(out.dxdd_dx);
@@ -39,6 +41,7 @@ void flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
   out.dxdd_dn.setZero();
   out.dxdd_dn.topRows(model.n_actuated).setIdentity();
   ws.H_llt.solveInPlace(out.dxdd_dn);
+  return out.dxdd_dx.allFinite() && out.dxdd_dxd.allFinite();
 }
 
 }  // namespace gaitopt

@@ -17,18 +17,20 @@ struct FlightDynamics {
   Eigen::MatrixXd dxdd_dn;   // (nq x N), = H^-1 P_f of eq. 40
 };
 
-// xdd at state (x, xd) (nq each) and joint torques n (N) [N m, N], into out.xdd.
-void flightForwardDynamics(const Model& model, Workspace& ws,
-                           const Eigen::Ref<const Eigen::VectorXd>& x,
-                           const Eigen::Ref<const Eigen::VectorXd>& xd,
-                           const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out);
+// xdd at state (x, xd) (nq each) and joint torques n (N) [N m, N], into out.xdd. Returns false
+// when H is not positive definite (an Euler-angle singularity) or the result is not finite.
+[[nodiscard]] bool flightForwardDynamics(const Model& model, Workspace& ws,
+                                         const Eigen::Ref<const Eigen::VectorXd>& x,
+                                         const Eigen::Ref<const Eigen::VectorXd>& xd,
+                                         const Eigen::Ref<const Eigen::VectorXd>& n,
+                                         FlightDynamics& out);
 
 // xdd and its derivatives w.r.t. x, xd and n (eq. 39), into out. The state derivatives come
 // from d(inverse dynamics): d xdd = -H^-1 d(RNEA) at fixed xdd.
-void flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
-                                      const Eigen::Ref<const Eigen::VectorXd>& x,
-                                      const Eigen::Ref<const Eigen::VectorXd>& xd,
-                                      const Eigen::Ref<const Eigen::VectorXd>& n,
-                                      FlightDynamics& out);
+[[nodiscard]] bool flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
+                                                    const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                    const Eigen::Ref<const Eigen::VectorXd>& xd,
+                                                    const Eigen::Ref<const Eigen::VectorXd>& n,
+                                                    FlightDynamics& out);
 
 }  // namespace gaitopt

@@ -24,7 +24,7 @@ TEST_P(FlightDynamicsTest, InvertsInverseDynamics) {
     const Eigen::VectorXd x = testing::randomCoordinates(*model, rng);
     const Eigen::VectorXd xd = testing::randomVelocities(*model, rng);
     const Eigen::VectorXd n = testing::randomVector(model->n_actuated, 50.0, rng);
-    flightForwardDynamics(*model, ws, x, xd, n, out);
+    EXPECT_TRUE(flightForwardDynamics(*model, ws, x, xd, n, out));
     Eigen::VectorXd u = Eigen::VectorXd::Zero(model->nq);
     u.head(model->n_actuated) = n;
     EXPECT_LT(relativeError(rnea(*model, ws, x, xd, out.xdd), u), 1e-11);
@@ -41,10 +41,10 @@ TEST_P(FlightDynamicsTest, DerivativesMatchFiniteDifferences) {
     const Eigen::VectorXd x = testing::randomCoordinates(*model, rng);
     const Eigen::VectorXd xd = testing::randomVelocities(*model, rng);
     const Eigen::VectorXd n = testing::randomVector(model->n_actuated, 50.0, rng);
-    flightForwardDynamicsDerivatives(*model, ws, x, xd, n, out);
+    EXPECT_TRUE(flightForwardDynamicsDerivatives(*model, ws, x, xd, n, out));
     auto xdd = [&](const Eigen::VectorXd& xx, const Eigen::VectorXd& vv,
                    const Eigen::VectorXd& nn) {
-      flightForwardDynamics(*model, ws, xx, vv, nn, probe);
+      EXPECT_TRUE(flightForwardDynamics(*model, ws, xx, vv, nn, probe));
       return Eigen::VectorXd(probe.xdd);
     };
     EXPECT_LT(
@@ -60,6 +60,20 @@ TEST_P(FlightDynamicsTest, DerivativesMatchFiniteDifferences) {
                                        [&](const Eigen::VectorXd& y) { return xdd(x, xd, y); }, n)),
         1e-6);
   }
+}
+
+// At base_pitch = pi/2 the ZYX Euler angles of the free base are singular: H loses rank and
+// the call says so instead of returning garbage.
+TEST(FlightDynamicsSingularity, EulerSingularityIsReported) {
+  const auto model = testing::biped12();
+  Workspace ws(*model);
+  FlightDynamics out(*model);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(model->nq);
+  x(model->coordinateIndex("base_pitch")) = M_PI / 2;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model->nq);
+  EXPECT_FALSE(flightForwardDynamics(*model, ws, x, zero, zero.head(model->n_actuated), out));
+  x(model->coordinateIndex("base_pitch")) = 0.3;
+  EXPECT_TRUE(flightForwardDynamics(*model, ws, x, zero, zero.head(model->n_actuated), out));
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, FlightDynamicsTest,

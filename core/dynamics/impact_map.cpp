@@ -16,25 +16,26 @@ ImpactMap::ImpactMap(const Model& model)
       dimpulse_dx(Eigen::MatrixXd::Zero(model.contact_dim(), model.nq)),
       dimpulse_dxd(Eigen::MatrixXd::Zero(model.contact_dim(), model.nq)) {}
 
-void impactMap(const Model& model, Workspace& ws, int contact,
+bool impactMap(const Model& model, Workspace& ws, int contact,
                const Eigen::Ref<const Eigen::VectorXd>& x,
                const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out) {
   forwardKinematics(model, ws, x);
   crbaFromPlacements(model, ws);
-  ws.H_llt.compute(ws.H);
+  const bool inertia_ok = factorInertiaMatrix(ws);
   contactJacobian(model, ws, contact);
-  factorContactSystem(ws);
+  if (!inertia_ok || !factorContactSystem(ws)) return false;
   // [H -Jc^T; Jc 0] [xd_post - xd_pre; F] = [0; -Jc xd_pre]  (eq. 28)
   out.xd_post.setZero();
   out.impulse.noalias() = -ws.Jc * xd_pre;
   solveContactSystem(ws, out.xd_post, out.impulse);
   out.xd_post += xd_pre;
+  return out.xd_post.allFinite();
 }
 
-void impactMapDerivatives(const Model& model, Workspace& ws, int contact,
+bool impactMapDerivatives(const Model& model, Workspace& ws, int contact,
                           const Eigen::Ref<const Eigen::VectorXd>& x,
                           const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out) {
-  impactMap(model, ws, contact, x, xd_pre, out);
+  if (!impactMap(model, ws, contact, x, xd_pre, out)) return false;
   const int nq = model.nq;
   const int nc = model.contact_dim();
 
@@ -78,6 +79,7 @@ void impactMapDerivatives(const Model& model, Workspace& ws, int contact,
   ws.gram_llt.solveInPlace(out.dimpulse_dxd);
   out.dxdpost_dxd.setIdentity();
   out.dxdpost_dxd.noalias() += ws.Hinv_JcT * out.dimpulse_dxd;
+  return out.dxdpost_dx.allFinite();
 }
 
 }  // namespace gaitopt

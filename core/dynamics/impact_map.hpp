@@ -21,14 +21,16 @@ struct ImpactMap {
 };
 
 // xd_post = (I - H^-1 Jc^T (Jc H^-1 Jc^T)^-1 Jc) xd_pre at coordinates x, landing on `contact`.
-void impactMap(const Model& model, Workspace& ws, int contact,
-               const Eigen::Ref<const Eigen::VectorXd>& x,
-               const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out);
+// Returns false on a singular inertia or contact Jacobian.
+[[nodiscard]] bool impactMap(const Model& model, Workspace& ws, int contact,
+                             const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out);
 
 // The same, plus the derivatives w.r.t. the pre-impact state, by the implicit function theorem
 // on H (xd_post - xd_pre) = Jc^T F, Jc xd_post = 0 (differentiated exactly).
-void impactMapDerivatives(const Model& model, Workspace& ws, int contact,
-                          const Eigen::Ref<const Eigen::VectorXd>& x,
-                          const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out);
+[[nodiscard]] bool impactMapDerivatives(const Model& model, Workspace& ws, int contact,
+                                        const Eigen::Ref<const Eigen::VectorXd>& x,
+                                        const Eigen::Ref<const Eigen::VectorXd>& xd_pre,
+                                        ImpactMap& out);
 
 }  // namespace gaitopt

@@ -29,7 +29,7 @@ TEST_P(ImpactMapTest, ConservationLaws) {
     const int contact = trial % 2;
     const Eigen::VectorXd x = testing::randomCoordinates(*model, rng);
     const Eigen::VectorXd xd = testing::randomVelocities(*model, rng);
-    impactMap(*model, ws, contact, x, xd, out);
+    EXPECT_TRUE(impactMap(*model, ws, contact, x, xd, out));
 
     forwardKinematics(*model, ws, x, out.xd_post);
     const Eigen::Vector3d y = contactPosition(*model, ws.tree, contact);
@@ -64,26 +64,32 @@ TEST_P(ImpactMapTest, DerivativesMatchFiniteDifferences) {
     const int contact = trial % 2;
     const Eigen::VectorXd x = testing::randomCoordinates(*model, rng);
     const Eigen::VectorXd xd = testing::randomVelocities(*model, rng);
-    impactMapDerivatives(*model, ws, contact, x, xd, out);
-    auto f = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& v) {
-      impactMap(*model, ws, contact, a, v, probe);
-      Eigen::VectorXd r(model->nq + model->contact_dim());
-      r << probe.xd_post, probe.impulse;
-      return r;
+    EXPECT_TRUE(impactMapDerivatives(*model, ws, contact, x, xd, out));
+    // Velocities and impulse checked apart, each against its own scale.
+    auto velocity = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& v) {
+      EXPECT_TRUE(impactMap(*model, ws, contact, a, v, probe));
+      return Eigen::VectorXd(probe.xd_post);
     };
-    auto stacked = [&](const Eigen::MatrixXd& top, const Eigen::MatrixXd& bottom) {
-      Eigen::MatrixXd m(top.rows() + bottom.rows(), top.cols());
-      m << top, bottom;
-      return m;
+    auto impulse = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& v) {
+      EXPECT_TRUE(impactMap(*model, ws, contact, a, v, probe));
+      return Eigen::VectorXd(probe.impulse);
     };
-    EXPECT_LT(
-        relativeError(stacked(out.dxdpost_dx, out.dimpulse_dx),
-                      centralDifference([&](const Eigen::VectorXd& y) { return f(y, xd); }, x)),
-        1e-6);
-    EXPECT_LT(
-        relativeError(stacked(out.dxdpost_dxd, out.dimpulse_dxd),
-                      centralDifference([&](const Eigen::VectorXd& y) { return f(x, y); }, xd)),
-        1e-6);
+    EXPECT_LT(relativeError(
+                  out.dxdpost_dx,
+                  centralDifference([&](const Eigen::VectorXd& y) { return velocity(y, xd); }, x)),
+              1e-6);
+    EXPECT_LT(relativeError(
+                  out.dxdpost_dxd,
+                  centralDifference([&](const Eigen::VectorXd& y) { return velocity(x, y); }, xd)),
+              1e-6);
+    EXPECT_LT(relativeError(
+                  out.dimpulse_dx,
+                  centralDifference([&](const Eigen::VectorXd& y) { return impulse(y, xd); }, x)),
+              1e-6);
+    EXPECT_LT(relativeError(
+                  out.dimpulse_dxd,
+                  centralDifference([&](const Eigen::VectorXd& y) { return impulse(x, y); }, xd)),
+              1e-6);
   }
 }
 

@@ -41,7 +41,7 @@ SupportDynamics::SupportDynamics(const Model& model)
       dgrf_dxsd(Eigen::MatrixXd::Zero(model.contact_dim(), model.n_support())),
       dgrf_dn(Eigen::MatrixXd::Zero(model.contact_dim(), model.n_actuated)) {}
 
-void supportForwardDynamics(const Model& model, Workspace& ws, int stance,
+bool supportForwardDynamics(const Model& model, Workspace& ws, int stance,
                             const Eigen::Ref<const Eigen::VectorXd>& x_s,
                             const Eigen::Ref<const Eigen::VectorXd>& xd_s,
                             const Eigen::Ref<const Eigen::VectorXd>& n, SupportDynamics& out) {
@@ -52,24 +52,25 @@ void supportForwardDynamics(const Model& model, Workspace& ws, int stance,
 
   nonLinearEffects(model, ws, out.x, out.xd);  // leaves placements and velocities at (x, xd)
   crbaFromPlacements(model, ws);
-  ws.H_llt.compute(ws.H);
+  const bool inertia_ok = factorInertiaMatrix(ws);
   contactJacobian(model, ws, stance);
   contactJacobianTimeDerivative(model, ws, stance);
-  factorContactSystem(ws);
+  if (!inertia_ok || !factorContactSystem(ws)) return false;
 
   // [H -Jc^T; Jc 0] [xdd; grf] = [S^T n - b; -Jc_dot xd]
   out.xdd = -ws.bias;
   out.xdd.head(model.n_actuated) += n;
   out.grf.noalias() = -ws.Jc_dot * out.xd;
   solveContactSystem(ws, out.xdd, out.grf);
+  return out.xdd.allFinite() && out.grf.allFinite();
 }
 
-void supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int stance,
+bool supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int stance,
                                        const Eigen::Ref<const Eigen::VectorXd>& x_s,
                                        const Eigen::Ref<const Eigen::VectorXd>& xd_s,
                                        const Eigen::Ref<const Eigen::VectorXd>& n,
                                        SupportDynamics& out) {
-  supportForwardDynamics(model, ws, stance, x_s, xd_s, n, out);
+  if (!supportForwardDynamics(model, ws, stance, x_s, xd_s, n, out)) return false;
   const int nq = model.nq;
   const int ns = model.n_support();
   const int nc = model.contact_dim();
@@ -125,6 +126,7 @@ void supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int st
   solveContactSystem(ws, dxdd_n, dgrf_n);
   out.dxdd_dn = dxdd_n.topRows(ns);
   out.dgrf_dn = dgrf_n;
+  return out.dxdd_dxs.allFinite() && out.dxdd_dxsd.allFinite() && out.dgrf_dxs.allFinite();
 }
 
 }  // namespace gaitopt

@@ -38,19 +38,21 @@ struct SupportDynamics {
 };
 
 // Accelerations and ground force at support state (x_s, xd_s) (n_support each) with joint
-// torques n (N), contact `stance` fixed: H xdd + C xd + g = S^T n + Jc^T grf and Jc xdd + Jc_dot xd
+// torques n (N), contact `stance` fixed (returns false, like flightForwardDynamics, on a
+// singular inertia or contact Jacobian): H xdd + C xd + g = S^T n + Jc^T grf and Jc xdd + Jc_dot xd
 // = 0.
-void supportForwardDynamics(const Model& model, Workspace& ws, int stance,
-                            const Eigen::Ref<const Eigen::VectorXd>& x_s,
-                            const Eigen::Ref<const Eigen::VectorXd>& xd_s,
-                            const Eigen::Ref<const Eigen::VectorXd>& n, SupportDynamics& out);
+[[nodiscard]] bool supportForwardDynamics(const Model& model, Workspace& ws, int stance,
+                                          const Eigen::Ref<const Eigen::VectorXd>& x_s,
+                                          const Eigen::Ref<const Eigen::VectorXd>& xd_s,
+                                          const Eigen::Ref<const Eigen::VectorXd>& n,
+                                          SupportDynamics& out);
 
 // The same, plus the derivatives of xdd_s and grf w.r.t. x_s, xd_s and n (eq. 38), by the
 // implicit function theorem on the constrained inverse dynamics (differentiated exactly).
-void supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int stance,
-                                       const Eigen::Ref<const Eigen::VectorXd>& x_s,
-                                       const Eigen::Ref<const Eigen::VectorXd>& xd_s,
-                                       const Eigen::Ref<const Eigen::VectorXd>& n,
-                                       SupportDynamics& out);
+[[nodiscard]] bool supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int stance,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& x_s,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& xd_s,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& n,
+                                                     SupportDynamics& out);
 
 }  // namespace gaitopt

@@ -37,7 +37,7 @@ TEST_P(SupportDynamicsTest, SatisfiesFullModelAndContact) {
     const Eigen::VectorXd xs = testing::randomCoordinates(*model, rng).head(ns);
     const Eigen::VectorXd xsd = testing::randomVelocities(*model, rng).head(ns);
     const Eigen::VectorXd n = testing::randomVector(na, 50.0, rng);
-    supportForwardDynamics(*model, ws, stance, xs, xsd, n, out);
+    EXPECT_TRUE(supportForwardDynamics(*model, ws, stance, xs, xsd, n, out));
     EXPECT_EQ(out.x.head(ns), xs);
 
     forwardKinematics(*model, ws, out.x, out.xd, out.xdd);
@@ -64,7 +64,7 @@ TEST_P(SupportDynamicsTest, MatchesReducedEquationsOfMotion) {
   const Eigen::VectorXd xs = testing::randomCoordinates(*model, rng).head(ns);
   const Eigen::VectorXd xsd = testing::randomVelocities(*model, rng).head(ns);
   const Eigen::VectorXd n = testing::randomVector(na, 50.0, rng);
-  supportForwardDynamics(*model, ws, 0, xs, xsd, n, out);
+  EXPECT_TRUE(supportForwardDynamics(*model, ws, 0, xs, xsd, n, out));
 
   const Eigen::MatrixXd H = crba(*model, ws, out.x);
   const Eigen::VectorXd b = nonLinearEffects(*model, ws, out.x, out.xd);
@@ -94,30 +94,43 @@ TEST_P(SupportDynamicsTest, DerivativesMatchFiniteDifferences) {
     const Eigen::VectorXd xs = testing::randomCoordinates(*model, rng).head(ns);
     const Eigen::VectorXd xsd = testing::randomVelocities(*model, rng).head(ns);
     const Eigen::VectorXd n = testing::randomVector(na, 50.0, rng);
-    supportForwardDynamicsDerivatives(*model, ws, stance, xs, xsd, n, out);
-    // Stack (xdd_s, grf) so one difference checks both.
-    auto f = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& v, const Eigen::VectorXd& t) {
-      supportForwardDynamics(*model, ws, stance, a, v, t, probe);
-      Eigen::VectorXd r(ns + model->contact_dim());
-      r << probe.xdd.head(ns), probe.grf;
-      return r;
+    EXPECT_TRUE(supportForwardDynamicsDerivatives(*model, ws, stance, xs, xsd, n, out));
+    // Accelerations and ground force checked apart, each against its own scale.
+    auto accelerations = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& v,
+                             const Eigen::VectorXd& t) {
+      EXPECT_TRUE(supportForwardDynamics(*model, ws, stance, a, v, t, probe));
+      return Eigen::VectorXd(probe.xdd.head(ns));
     };
-    auto stacked = [&](const Eigen::MatrixXd& top, const Eigen::MatrixXd& bottom) {
-      Eigen::MatrixXd m(top.rows() + bottom.rows(), top.cols());
-      m << top, bottom;
-      return m;
+    auto force = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& v, const Eigen::VectorXd& t) {
+      EXPECT_TRUE(supportForwardDynamics(*model, ws, stance, a, v, t, probe));
+      return Eigen::VectorXd(probe.grf);
     };
-    EXPECT_LT(relativeError(
-                  stacked(out.dxdd_dxs, out.dgrf_dxs),
-                  centralDifference([&](const Eigen::VectorXd& y) { return f(y, xsd, n); }, xs)),
+    EXPECT_LT(
+        relativeError(out.dxdd_dxs,
+                      centralDifference(
+                          [&](const Eigen::VectorXd& y) { return accelerations(y, xsd, n); }, xs)),
+        1e-6);
+    EXPECT_LT(
+        relativeError(out.dxdd_dxsd,
+                      centralDifference(
+                          [&](const Eigen::VectorXd& y) { return accelerations(xs, y, n); }, xsd)),
+        1e-6);
+    EXPECT_LT(
+        relativeError(out.dxdd_dn,
+                      centralDifference(
+                          [&](const Eigen::VectorXd& y) { return accelerations(xs, xsd, y); }, n)),
+        1e-6);
+    EXPECT_LT(relativeError(out.dgrf_dxs,
+                            centralDifference(
+                                [&](const Eigen::VectorXd& y) { return force(y, xsd, n); }, xs)),
               1e-6);
-    EXPECT_LT(relativeError(
-                  stacked(out.dxdd_dxsd, out.dgrf_dxsd),
-                  centralDifference([&](const Eigen::VectorXd& y) { return f(xs, y, n); }, xsd)),
+    EXPECT_LT(relativeError(out.dgrf_dxsd,
+                            centralDifference(
+                                [&](const Eigen::VectorXd& y) { return force(xs, y, n); }, xsd)),
               1e-6);
-    EXPECT_LT(relativeError(
-                  stacked(out.dxdd_dn, out.dgrf_dn),
-                  centralDifference([&](const Eigen::VectorXd& y) { return f(xs, xsd, y); }, n)),
+    EXPECT_LT(relativeError(out.dgrf_dn,
+                            centralDifference(
+                                [&](const Eigen::VectorXd& y) { return force(xs, xsd, y); }, n)),
               1e-6);
   }
 }

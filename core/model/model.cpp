@@ -40,7 +40,7 @@ int Model::requireCoordinateIndex(const std::string& name) const {
 int Model::requireContactIndex(const std::string& name) const {
   const int i = contactIndex(name);
   if (i < 0) {
-    throw ModelError(ModelError::Code::kUnknownLink, name,
+    throw ModelError(ModelError::Code::kUnknownContact, name,
                      "model '" + this->name + "' has no contact point '" + name + "'");
   }
   return i;

@@ -113,8 +113,8 @@ struct Model {
   // Indices by name; -1 when absent.
   int coordinateIndex(const std::string& name) const;
   int contactIndex(const std::string& name) const;
-  int linkIndex(const std::string& name) const;
-  // The same, throwing ModelError (kUnknownJoint, kUnknownLink) naming the missing name.
+  int linkIndex(const std::string& name) const;  // The same, throwing ModelError (kUnknownJoint,
+                                                 // kUnknownContact) naming the missing name.
   int requireCoordinateIndex(const std::string& name) const;
   int requireContactIndex(const std::string& name) const;
   // Row of the world axis (0 x, 1 y, 2 z) behind constraint row r of a contact.

@@ -15,6 +15,7 @@ class ModelError : public std::invalid_argument {
     kLoop,              // a link with two parents, or no root at all
     kUnknownLink,       // a name that is no link of the model
     kUnknownJoint,      // a name that is no joint of the model
+    kUnknownContact,    // a name that is no contact point of the model
     kUnsupportedJoint,  // floating or planar URDF joints, zero axes
     kBadInertia,        // zero mass or non-positive-definite inertia on a moving body
     kTooLarge,          // more moving bodies than ModelOptions::max_bodies

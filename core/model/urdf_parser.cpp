@@ -291,6 +291,13 @@ std::shared_ptr<const Model> parseUrdf(const std::string& urdf_xml, const ModelO
   if (options.max_bodies < 1) {
     throw ModelError(Code::kBadOption, "max_bodies", "max_bodies must be at least 1");
   }
+  if (!options.gravity_W.allFinite()) {
+    throw ModelError(Code::kBadOption, "gravity", "gravity must be finite");
+  }
+  if (options.base == FloatingBase::kPlanar && options.gravity_W.y() != 0.0) {
+    throw ModelError(Code::kBadOption, "gravity",
+                     "a planar base moves in the x-z plane: gravity must have no y component");
+  }
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(urdf_xml);
   if (!urdf) explainRejectedUrdf(urdf_xml);
   if (!urdf->getRoot()) {

@@ -131,6 +131,11 @@ ModelOptions withContact(const std::string& link) {
   o.contacts = {{"foot", link, Eigen::Vector3d::Zero()}};
   return o;
 }
+ModelOptions sidewaysGravity() {
+  ModelOptions o;
+  o.gravity_W = {0.0, -9.81, 0.0};
+  return o;
+}
 ModelOptions maxBodies(int n) {
   ModelOptions o;
   o.max_bodies = n;
@@ -174,6 +179,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadUrdf{"out of plane",
                 robot(link("a") + link("b") + joint("hip", "a", "b", "continuous", "1 0 0")),
                 planar(), Code::kNotPlanar, "hip", "out of the x-z plane"},
+        BadUrdf{"gravity out of the plane", robot(link("a")), sidewaysGravity(), Code::kBadOption,
+                "gravity", "no y component"},
         BadUrdf{"floating joint", robot(link("a") + link("b") + joint("j", "a", "b", "floating")),
                 planar(), Code::kUnsupportedJoint, "j", "unsupported type"}),
     [](const ::testing::TestParamInfo<BadUrdf>& info) {
@@ -204,7 +211,13 @@ TEST(UrdfParser, RequiredNamesThrowNamingThem) {
     EXPECT_EQ(e.code(), Code::kUnknownJoint);
     EXPECT_EQ(e.subject(), "elbow");
   }
-  EXPECT_THROW(model->requireContactIndex("hand"), ModelError);
+  try {
+    model->requireContactIndex("hand");
+    FAIL() << "no error";
+  } catch (const ModelError& e) {
+    EXPECT_EQ(e.code(), Code::kUnknownContact);
+    EXPECT_EQ(e.subject(), "hand");
+  }
 }
 
 }  // namespace
