@@ -20,8 +20,9 @@ test: build
 bench: build
 	./scripts/run-benchmarks.sh $(BUILD_DIR)
 
+# Until gaitoptd exists (the service issue), `run` prints the bundled models the core loads.
 run: build
-	@echo "gaitoptd arrives with the service issue; the dynamics core is built and tested by 'make test'."
+	$(BUILD_DIR)/clients/gaitopt-models
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')

@@ -9,6 +9,8 @@ packages=(
   build-essential cmake pkg-config clang-format
   # core: linear algebra, URDF parsing, ODE integration with adjoints
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libsundials-dev
+  # api and clients: JSON, command lines
+  nlohmann-json3-dev libcli11-dev
   # tests and benchmarks; MuJoCo is the independent peer for cross-checks (its CMake
   # config names libqhull's include directory without depending on the package)
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev libqhull-dev

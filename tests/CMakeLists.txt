@@ -28,3 +28,8 @@ endif()
 if(GAITOPT_BUILD_TESTS)
   gaitopt_add_test(allocation_test SOURCES allocation_test.cpp LIBS gaitopt_test_support)
 endif()
+
+if(GAITOPT_BUILD_TESTS)
+  gaitopt_add_test(mirror_symmetry_test SOURCES mirror_symmetry_test.cpp
+                   LIBS gaitopt_api gaitopt_test_support)
+endif()

@@ -1,0 +1,123 @@
+#include "api/model_catalog.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/model/urdf_parser.hpp"
+
+namespace gaitopt::api {
+namespace {
+
+using nlohmann::json;
+
+const json& member(const json& object, const std::string& key, const std::string& path) {
+  if (!object.is_object() || !object.contains(key)) {
+    throw ApiError("invalid_catalog", path + "." + key,
+                   "catalog entry lacks '" + path + "." + key + "'");
+  }
+  return object.at(key);
+}
+
+std::string stringMember(const json& object, const std::string& key, const std::string& path) {
+  const json& v = member(object, key, path);
+  if (!v.is_string()) {
+    throw ApiError("invalid_catalog", path + "." + key,
+                   "'" + path + "." + key + "' must be a string");
+  }
+  return v.get<std::string>();
+}
+
+ContactSpec contact(const json& contacts, const std::string& side, const std::string& path) {
+  const json& c = member(contacts, side, path);
+  const std::string where = path + "." + side;
+  const json& point = member(c, "point", where);
+  if (!point.is_array() || point.size() != 3 ||
+      !std::all_of(point.begin(), point.end(), [](const json& v) { return v.is_number(); })) {
+    throw ApiError("invalid_catalog", where + ".point",
+                   "'" + where + ".point' must be 3 numbers [m]");
+  }
+  return {stringMember(c, "name", where), stringMember(c, "link", where),
+          Eigen::Vector3d(point[0].get<double>(), point[1].get<double>(), point[2].get<double>())};
+}
+
+}  // namespace
+
+ModelOptions BundledModel::options() const {
+  ModelOptions o;
+  o.base = base;
+  o.contacts = {left_foot, right_foot};
+  return o;
+}
+
+ModelCatalog ModelCatalog::load(const std::string& models_dir) {
+  const std::string path = models_dir + "/catalog.json";
+  json doc;
+  try {
+    doc = json::parse(readTextFile(path));
+  } catch (const json::parse_error& e) {
+    throw ApiError("invalid_catalog", path, path + " is not valid JSON: " + e.what());
+  }
+  if (!doc.is_object()) throw ApiError("invalid_catalog", path, path + " must hold an object");
+  ModelCatalog catalog;
+  for (const auto& [name, entry] : doc.items()) {
+    BundledModel m;
+    m.name = name;
+    m.description = stringMember(entry, "description", name);
+    m.urdf_file = models_dir + "/" + stringMember(entry, "urdf", name);
+    const std::string base = stringMember(entry, "base", name);
+    if (base != "planar" && base != "free") {
+      throw ApiError("invalid_catalog", name + ".base",
+                     "'" + name + ".base' must be planar or free");
+    }
+    m.base = base == "planar" ? FloatingBase::kPlanar : FloatingBase::kFree;
+    const json& contacts = member(entry, "contacts", name);
+    m.left_foot = contact(contacts, "left", name + ".contacts");
+    m.right_foot = contact(contacts, "right", name + ".contacts");
+    const json& mirror = member(entry, "mirror", name);
+    for (const auto& [left, right] : mirror.items()) {
+      if (!right.is_string()) {
+        throw ApiError("invalid_catalog", name + ".mirror." + left,
+                       "mirror entries must be joint names");
+      }
+      m.mirror.emplace_back(left, right.get<std::string>());
+    }
+    catalog.models_.push_back(std::move(m));
+  }
+  return catalog;
+}
+
+const BundledModel* ModelCatalog::find(const std::string& name) const {
+  for (const BundledModel& m : models_) {
+    if (m.name == name) return &m;
+  }
+  return nullptr;
+}
+
+std::string ModelCatalog::urdf(const BundledModel& entry) const {
+  return readTextFile(entry.urdf_file);
+}
+
+std::shared_ptr<const Model> ModelCatalog::build(const BundledModel& entry) const {
+  try {
+    return parseUrdf(urdf(entry), entry.options());
+  } catch (const ModelError& e) {
+    throw ApiError("invalid_model", entry.name, "bundled model '" + entry.name + "': " + e.what());
+  }
+}
+
+std::string defaultModelsDir() {
+  const char* dir = std::getenv("GAITOPT_MODELS_DIR");
+  return dir != nullptr && *dir != '\0' ? std::string(dir) : std::string(GAITOPT_SOURCE_MODELS_DIR);
+}
+
+std::string readTextFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ApiError("not_found", path, "cannot read file " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace gaitopt::api

@@ -1,0 +1,52 @@
+// The bundled models: models/catalog.json names each URDF with its floating base, its two
+// point feet and its left/right mirror map of joints.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "api/api_error.hpp"
+#include "core/model/model.hpp"
+
+namespace gaitopt::api {
+
+struct BundledModel {
+  std::string name;
+  std::string description;
+  std::string urdf_file;  // path of the URDF, absolute
+  FloatingBase base = FloatingBase::kPlanar;
+  ContactSpec left_foot;  // point in the link's frame [m]
+  ContactSpec right_foot;
+  std::vector<std::pair<std::string, std::string>> mirror;  // left joint -> right joint
+
+  // The model options the catalog entry implies (both feet as contacts, default gravity).
+  ModelOptions options() const;
+};
+
+class ModelCatalog {
+ public:
+  // Reads DIR/catalog.json; throws ApiError naming the file and field on any problem.
+  static ModelCatalog load(const std::string& models_dir);
+
+  const std::vector<BundledModel>& models() const { return models_; }
+  // The entry of that name, or nullptr.
+  const BundledModel* find(const std::string& name) const;
+
+  // The entry's URDF text and the Model built from it (throws ApiError, with the ModelError's
+  // message, when the URDF does not build).
+  std::string urdf(const BundledModel& entry) const;
+  std::shared_ptr<const Model> build(const BundledModel& entry) const;
+
+ private:
+  std::vector<BundledModel> models_;
+};
+
+// The folder of the bundled models: $GAITOPT_MODELS_DIR if set, else the source tree's models/.
+std::string defaultModelsDir();
+
+// The whole text of a file; throws ApiError("not_found", path, ...) when it cannot be read.
+std::string readTextFile(const std::string& path);
+
+}  // namespace gaitopt::api

@@ -1,0 +1,63 @@
+#include "api/model_catalog.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+namespace gaitopt::api {
+namespace {
+
+TEST(ModelCatalog, BundledModelsBuildWithTheirFeetAndMirrorMaps) {
+  const ModelCatalog catalog = ModelCatalog::load(GAITOPT_MODELS_DIR);
+  ASSERT_EQ(catalog.models().size(), 2u);
+  for (const BundledModel& entry : catalog.models()) {
+    const auto model = catalog.build(entry);
+    EXPECT_EQ(model->name, entry.name);
+    EXPECT_GE(model->contactIndex(entry.left_foot.name), 0);
+    EXPECT_GE(model->contactIndex(entry.right_foot.name), 0);
+    // The mirror map pairs every actuated joint exactly once.
+    std::set<std::string> seen;
+    for (const auto& [left, right] : entry.mirror) {
+      for (const std::string& joint : {left, right}) {
+        const int i = model->requireCoordinateIndex(joint);
+        EXPECT_LT(i, model->n_actuated) << joint;
+        EXPECT_TRUE(seen.insert(joint).second) << joint << " mirrored twice";
+      }
+    }
+    EXPECT_EQ(static_cast<int>(seen.size()), model->n_actuated) << entry.name;
+  }
+  EXPECT_EQ(catalog.find("five_link_runner")->base, FloatingBase::kPlanar);
+  EXPECT_EQ(catalog.find("biped12")->base, FloatingBase::kFree);
+  EXPECT_EQ(catalog.find("quadruped"), nullptr);
+}
+
+// A broken catalog names the file or field.
+TEST(ModelCatalog, BrokenCatalogNamesTheProblem) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "catalog_test";
+  std::filesystem::create_directories(dir);
+  auto expectError = [&](const std::string& text, const std::string& field) {
+    std::ofstream(dir / "catalog.json") << text;
+    try {
+      ModelCatalog::load(dir.string());
+      FAIL() << "no error for " << text;
+    } catch (const ApiError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+    }
+  };
+  expectError("{", (dir / "catalog.json").string());
+  expectError(R"({"m": {"description": "d", "urdf": "m.urdf", "base": "wheeled"}})", "m.base");
+  expectError(R"({"m": {"description": "d", "urdf": "m.urdf", "base": "planar", "contacts": {}}})",
+              "m.contacts.left");
+  std::filesystem::remove_all(dir);
+  try {
+    ModelCatalog::load(dir.string());
+    FAIL() << "no error for a missing catalog";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.code(), "not_found");
+  }
+}
+
+}  // namespace
+}  // namespace gaitopt::api
