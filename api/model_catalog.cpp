@@ -107,6 +107,15 @@ std::shared_ptr<const Model> ModelCatalog::build(const BundledModel& entry) cons
   }
 }
 
+std::shared_ptr<const Model> loadUrdfFile(const std::string& path, const ModelOptions& options) {
+  const std::string urdf = readTextFile(path);
+  try {
+    return parseUrdf(urdf, options);
+  } catch (const ModelError& e) {
+    throw ApiError("invalid_model", e.subject(), path + ": " + e.what());
+  }
+}
+
 std::string defaultModelsDir() {
   const char* dir = std::getenv("GAITOPT_MODELS_DIR");
   return dir != nullptr && *dir != '\0' ? std::string(dir) : std::string(GAITOPT_SOURCE_MODELS_DIR);

@@ -46,6 +46,11 @@ class ModelCatalog {
 // The folder of the bundled models: $GAITOPT_MODELS_DIR if set, else the source tree's models/.
 std::string defaultModelsDir();
 
+// A Model from a URDF file (core/ parses text only; reading files is this layer's job).
+// Throws ApiError: "not_found" for an unreadable file, "invalid_model" with the ModelError's
+// message (its subject as the field) for a URDF that does not build.
+std::shared_ptr<const Model> loadUrdfFile(const std::string& path, const ModelOptions& options);
+
 // The whole text of a file; throws ApiError("not_found", path, ...) when it cannot be read.
 std::string readTextFile(const std::string& path);
 

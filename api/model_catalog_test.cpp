@@ -59,5 +59,26 @@ TEST(ModelCatalog, BrokenCatalogNamesTheProblem) {
   }
 }
 
+TEST(LoadUrdfFile, ReadsFilesAndNamesProblems) {
+  const auto model = loadUrdfFile(std::string(GAITOPT_MODELS_DIR) + "/five_link_runner.urdf", {});
+  EXPECT_EQ(model->nq, 7);
+  try {
+    loadUrdfFile("/nonexistent/robot.urdf", {});
+    FAIL() << "no error";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.code(), "not_found");
+    EXPECT_EQ(e.field(), "/nonexistent/robot.urdf");
+  }
+  ModelOptions options;
+  options.contacts = {{"foot", "hand", Eigen::Vector3d::Zero()}};
+  try {
+    loadUrdfFile(std::string(GAITOPT_MODELS_DIR) + "/five_link_runner.urdf", options);
+    FAIL() << "no error";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.code(), "invalid_model");
+    EXPECT_EQ(e.field(), "hand");
+  }
+}
+
 }  // namespace
 }  // namespace gaitopt::api

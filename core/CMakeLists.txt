@@ -14,6 +14,10 @@ add_library(gaitopt_core
   dynamics/support_dynamics.cpp
   dynamics/impact_map.cpp
   dynamics/energy.cpp
+  problem/gait_problem.cpp
+  problem/landing_state.cpp
+  problem/bolza_dynamics.cpp
+  problem/takeoff_continuity.cpp
 )
 target_include_directories(gaitopt_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gaitopt_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
@@ -30,7 +34,8 @@ if(GAITOPT_BUILD_TESTS)
       dynamics/flight_dynamics_test
       dynamics/support_dynamics_test
       dynamics/impact_map_test
-      dynamics/energy_test)
+      dynamics/energy_test
+      problem/gait_problem_test)
     get_filename_component(name ${test} NAME)
     gaitopt_add_test(${name} SOURCES ${test}.cpp LIBS gaitopt_test_support)
   endforeach()

@@ -1,0 +1,214 @@
+#include "core/problem/gait_problem.hpp"
+
+#include <gtest/gtest.h>
+
+#include "core/dynamics/contact_kinematics.hpp"
+#include "core/dynamics/energy.hpp"
+#include "core/dynamics/kinematics.hpp"
+#include "core/model/model_error.hpp"
+#include "core/problem/bolza_dynamics.hpp"
+#include "core/problem/landing_state.hpp"
+#include "core/problem/takeoff_continuity.hpp"
+#include "tests/support/finite_difference.hpp"
+#include "tests/support/test_models.hpp"
+
+namespace gaitopt {
+namespace {
+
+using testing::centralDifference;
+using testing::relativeError;
+
+const std::vector<std::pair<std::string, std::string>> kMirror = {{"left_hip", "right_hip"},
+                                                                  {"left_knee", "right_knee"}};
+
+GaitProblem fiveLinkProblem() {
+  return makeGaitProblem(testing::fiveLinkRunner(), "left_foot", "right_foot", kMirror, 0.5, 0.5);
+}
+
+// A plausible independent initial state: legs apart, moving forward and falling.
+Eigen::VectorXd randomZ0p(const GaitProblem& p, std::mt19937& rng) {
+  Eigen::VectorXd z0p = testing::randomVector(p.nz0(), 0.4, rng);
+  z0p.segment(p.ns, p.nq) = testing::randomVector(p.nq, 1.5, rng);
+  z0p(p.nz0() - 1) = 0.4;  // alpha
+  return z0p;
+}
+
+Eigen::VectorXd randomZ(const GaitProblem& p, std::mt19937& rng) {
+  Eigen::VectorXd z = testing::randomVector(p.nz, 0.5, rng);
+  z(p.alpha()) = 0.35;
+  return z;
+}
+
+TEST(GaitProblem, LayoutAndMirror) {
+  const GaitProblem p = fiveLinkProblem();
+  EXPECT_EQ(p.ns, 5);
+  EXPECT_EQ(p.nq, 7);
+  EXPECT_EQ(p.nz, 4 * 4 + 9);  // 4N + 9 for a planar base (the reference's 4N + 19 is 3D)
+  EXPECT_EQ(p.mirror, (std::vector<int>{2, 3, 0, 1}));
+}
+
+TEST(GaitProblem, BadProblemsNameTheField) {
+  const auto model = testing::fiveLinkRunner();
+  auto field = [&](auto&& make) {
+    try {
+      make();
+    } catch (const ProblemError& e) {
+      return e.field();
+    } catch (const ModelError& e) {
+      return "model:" + e.subject();
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(field([&] { makeGaitProblem(model, "left_foot", "right_foot", kMirror, 0.0, 0.5); }),
+            "gait.stride");
+  EXPECT_EQ(field([&] { makeGaitProblem(model, "left_foot", "right_foot", kMirror, 0.5, -1.0); }),
+            "gait.period");
+  EXPECT_EQ(field([&] { makeGaitProblem(model, "left_foot", "nose", kMirror, 0.5, 0.5); }),
+            "model:nose");
+  EXPECT_EQ(field([&] { makeGaitProblem(model, "left_foot", "left_foot", kMirror, 0.5, 0.5); }),
+            "contacts");
+  EXPECT_EQ(field([&] {
+              makeGaitProblem(model, "left_foot", "right_foot",
+                              {{"left_hip", "right_hip"}, {"left_hip", "right_knee"}}, 0.5, 0.5);
+            }),
+            "mirror");
+  EXPECT_EQ(field([&] {
+              makeGaitProblem(model, "left_foot", "right_foot", {{"left_hip", "base_x"}}, 0.5, 0.5);
+            }),
+            "mirror");
+  EXPECT_EQ(field([&] {
+              makeGaitProblem(model, "left_foot", "right_foot", {{"left_hip", "elbow"}}, 0.5, 0.5);
+            }),
+            "model:elbow");
+  EXPECT_EQ(
+      field([&] { makeGaitProblem(testing::biped12(), "left_foot", "right_foot", {}, 0.5, 0.5); }),
+      "model.base");
+}
+
+// eq. 22-25: the landing foot at (S, 0), the flight posture the mirrored support posture, the
+// support velocity leaving the new stance foot at rest, and the impact losing energy.
+TEST(LandingState, SatisfiesLandingConditions) {
+  const GaitProblem p = fiveLinkProblem();
+  ProblemWorkspace ws(p);
+  Workspace probe(*p.model);
+  std::mt19937 rng(61);
+  Eigen::VectorXd z0(p.nz);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::VectorXd z0p = randomZ0p(p, rng);
+    ASSERT_TRUE(landingState(p, ws, z0p, z0, nullptr));
+    const Eigen::VectorXd xf0 = z0.segment(p.xf(), p.nq);
+    forwardKinematics(*p.model, probe, xf0);
+    const Eigen::Vector3d y = contactPosition(*p.model, probe.tree, p.landing);
+    EXPECT_NEAR(y.x(), p.stride, 1e-14);
+    EXPECT_NEAR(y.z(), 0.0, 1e-14);
+    EXPECT_EQ(xf0(0), z0p(2));  // left_hip of the flight = right_hip of the support
+    EXPECT_EQ(xf0(4), z0p(4));  // base_pitch unchanged
+    // The next step, in swapped labels: its stance foot (our landing foot) does not move.
+    Eigen::VectorXd x(p.nq), xd(p.nq);
+    x.head(p.ns) = z0.segment(p.xs(), p.ns);
+    xd.head(p.ns) = z0.segment(p.xsd(), p.ns);
+    completeSupportState<double>(*p.model, probe.tree, p.stance, x, xd);
+    forwardKinematics(*p.model, probe, x, xd);
+    EXPECT_LT(contactVelocity(*p.model, probe.tree, p.stance).norm(), 1e-12);
+    EXPECT_LE(kineticEnergy(*p.model, probe, x, xd),
+              kineticEnergy(*p.model, probe, xf0, z0.segment(p.xfd(), p.nq)) + 1e-12);
+  }
+}
+
+// d z0 / d z0' (eq. 43) against central differences (relative error below 1e-6).
+TEST(LandingState, JacobianMatchesFiniteDifferences) {
+  const GaitProblem p = fiveLinkProblem();
+  ProblemWorkspace ws(p);
+  std::mt19937 rng(62);
+  Eigen::VectorXd z0(p.nz);
+  Eigen::MatrixXd D(p.nz, p.nz0());
+  const Eigen::VectorXd z0p = randomZ0p(p, rng);
+  ASSERT_TRUE(landingState(p, ws, z0p, z0, &D));
+  const Eigen::MatrixXd D_fd = centralDifference(
+      [&](const Eigen::VectorXd& y) {
+        Eigen::VectorXd out(p.nz);
+        EXPECT_TRUE(landingState(p, ws, y, out, nullptr));
+        return out;
+      },
+      z0p);
+  EXPECT_LT(relativeError(D, D_fd), 1e-6);
+}
+
+// d f / d z (eq. 35) and d f / d v (eq. 40) against central differences.
+TEST(BolzaDynamics, JacobiansMatchFiniteDifferences) {
+  const GaitProblem p = fiveLinkProblem();
+  ProblemWorkspace ws(p);
+  std::mt19937 rng(63);
+  const Eigen::VectorXd z = randomZ(p, rng);
+  const Eigen::VectorXd v = testing::randomVector(p.nv(), 40.0, rng);
+  Eigen::VectorXd f(p.nz);
+  Eigen::MatrixXd A(p.nz, p.nz), B(p.nz, p.nv());
+  ASSERT_TRUE(bolzaDynamics(p, ws, z, v, f, &A, &B));
+  auto rhs = [&](const Eigen::VectorXd& zz, const Eigen::VectorXd& vv) {
+    Eigen::VectorXd out(p.nz);
+    EXPECT_TRUE(bolzaDynamics(p, ws, zz, vv, out, nullptr, nullptr));
+    return out;
+  };
+  EXPECT_LT(
+      relativeError(A, centralDifference([&](const Eigen::VectorXd& y) { return rhs(y, v); }, z)),
+      1e-6);
+  EXPECT_LT(
+      relativeError(B, centralDifference([&](const Eigen::VectorXd& y) { return rhs(z, y); }, v)),
+      1e-6);
+  // The support rows are alpha T times the support accelerations, the flight rows (alpha - 1) T.
+  EXPECT_NEAR(f(p.xs()), p.period * z(p.alpha()) * z(p.xsd()), 1e-14);
+  EXPECT_NEAR(f(p.xf()), p.period * (z(p.alpha()) - 1.0) * z(p.xfd()), 1e-14);
+}
+
+// eq. 41-42 against central differences of eq. 18.
+TEST(NetWorkIntegrand, GradientsMatchFiniteDifferences) {
+  const GaitProblem p = fiveLinkProblem();
+  std::mt19937 rng(64);
+  const Eigen::VectorXd z = randomZ(p, rng);
+  const Eigen::VectorXd v = testing::randomVector(p.nv(), 40.0, rng);
+  Eigen::VectorXd gz(p.nz), gv(p.nv());
+  netWorkIntegrand(p, z, v, &gz, &gv);
+  auto f0 = [&](const Eigen::VectorXd& zz, const Eigen::VectorXd& vv) {
+    return Eigen::VectorXd::Constant(1, netWorkIntegrand(p, zz, vv, nullptr, nullptr));
+  };
+  EXPECT_LT(relativeError(gz.transpose(),
+                          centralDifference([&](const Eigen::VectorXd& y) { return f0(y, v); }, z)),
+            1e-8);
+  EXPECT_LT(relativeError(gv.transpose(),
+                          centralDifference([&](const Eigen::VectorXd& y) { return f0(z, y); }, v)),
+            1e-8);
+}
+
+// The take-off residual vanishes for a flight state equal to the completed support state, and
+// its Jacobian (eq. 44 is 2 W c^T dc/dz1) matches central differences.
+TEST(TakeoffContinuity, ResidualAndJacobian) {
+  const GaitProblem p = fiveLinkProblem();
+  ProblemWorkspace ws(p);
+  Workspace probe(*p.model);
+  std::mt19937 rng(65);
+  Eigen::VectorXd z1 = randomZ(p, rng);
+  Eigen::VectorXd x(p.nq), xd(p.nq);
+  x.head(p.ns) = z1.segment(p.xs(), p.ns);
+  xd.head(p.ns) = z1.segment(p.xsd(), p.ns);
+  completeSupportState<double>(*p.model, probe.tree, p.stance, x, xd);
+  z1.segment(p.xf(), p.nq) = x;
+  z1.segment(p.xfd(), p.nq) = xd;
+  Eigen::VectorXd c(2 * p.nq);
+  takeoffResidual(p, ws, z1, c, nullptr);
+  EXPECT_LT(c.norm(), 1e-15);
+
+  z1 = randomZ(p, rng);
+  Eigen::MatrixXd D(2 * p.nq, p.nz);
+  takeoffResidual(p, ws, z1, c, &D);
+  const Eigen::MatrixXd D_fd = centralDifference(
+      [&](const Eigen::VectorXd& y) {
+        Eigen::VectorXd out(2 * p.nq);
+        takeoffResidual(p, ws, y, out, nullptr);
+        return out;
+      },
+      z1);
+  EXPECT_LT(relativeError(D, D_fd), 1e-6);
+}
+
+}  // namespace
+}  // namespace gaitopt
