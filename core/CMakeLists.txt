@@ -18,6 +18,7 @@ add_library(gaitopt_core
   problem/landing_state.cpp
   problem/bolza_dynamics.cpp
   problem/takeoff_continuity.cpp
+  solver/minimizer.cpp
 )
 target_include_directories(gaitopt_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gaitopt_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
@@ -35,7 +36,8 @@ if(GAITOPT_BUILD_TESTS)
       dynamics/support_dynamics_test
       dynamics/impact_map_test
       dynamics/energy_test
-      problem/gait_problem_test)
+      problem/gait_problem_test
+      solver/minimizer_test)
     get_filename_component(name ${test} NAME)
     gaitopt_add_test(${name} SOURCES ${test}.cpp LIBS gaitopt_test_support)
   endforeach()
