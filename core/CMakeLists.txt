@@ -10,6 +10,7 @@ add_library(gaitopt_core
   dynamics/rnea.cpp
   dynamics/rnea_derivatives.cpp
   dynamics/crba.cpp
+  dynamics/inertia_factorization.cpp
   dynamics/flight_dynamics.cpp
   dynamics/support_dynamics.cpp
   dynamics/impact_map.cpp
@@ -30,6 +31,7 @@ if(GAITOPT_BUILD_TESTS)
   foreach(test
       model/urdf_parser_test
       dynamics/crba_test
+      dynamics/inertia_factorization_test
       dynamics/contact_kinematics_test
       dynamics/rnea_derivatives_test
       dynamics/flight_dynamics_test

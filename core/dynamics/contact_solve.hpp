@@ -7,15 +7,16 @@
 #include <Eigen/Core>
 
 #include "core/dynamics/workspace.hpp"
+#include "core/model/model.hpp"
 
 namespace gaitopt {
 
-// Factors the system for ws.H (already in ws.H_llt) and ws.Jc: fills ws.Hinv_JcT and
-// ws.gram_llt. Returns false when the contact Jacobian is rank deficient.
-bool factorContactSystem(Workspace& ws);
+// Factors the system for ws.H (already factored by factorInertiaMatrix) and ws.Jc: fills
+// ws.Hinv_JcT and ws.gram_llt. Returns false when the contact Jacobian is rank deficient.
+bool factorContactSystem(const Model& model, Workspace& ws);
 
 // Solves in place for any number of right-hand sides: r (nq x m) becomes a, c (nc x m) becomes f.
-void solveContactSystem(const Workspace& ws, Eigen::Ref<Eigen::MatrixXd> r,
+void solveContactSystem(const Model& model, const Workspace& ws, Eigen::Ref<Eigen::MatrixXd> r,
                         Eigen::Ref<Eigen::MatrixXd> c);
 
 }  // namespace gaitopt

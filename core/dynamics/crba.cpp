@@ -41,13 +41,4 @@ const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws) {
   return ws.H;
 }
 
-bool factorInertiaMatrix(Workspace& ws) {
-  ws.H_llt.compute(ws.H);
-  if (ws.H_llt.info() != Eigen::Success) return false;
-  const auto pivots = ws.H_llt.matrixLLT().diagonal();
-  const double smallest = pivots.minCoeff();
-  const double largest = pivots.maxCoeff();
-  return smallest * smallest > 1e-12 * largest * largest;
-}
-
 }  // namespace gaitopt

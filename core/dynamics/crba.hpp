@@ -18,9 +18,4 @@ const Eigen::MatrixXd& crba(const Model& model, Workspace& ws,
 // lets forward dynamics share one pass between H and the bias.
 const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws);
 
-// Cholesky factor of ws.H into ws.H_llt. False when H is not numerically positive definite:
-// a failed factorisation, or a pivot below 1e-12 of the largest (squared), which a free base
-// meets at its Euler-angle singularity (base_pitch = +-pi/2).
-bool factorInertiaMatrix(Workspace& ws);
-
 }  // namespace gaitopt

@@ -1,6 +1,7 @@
 #include "core/dynamics/flight_dynamics.hpp"
 
 #include "core/dynamics/crba.hpp"
+#include "core/dynamics/inertia_factorization.hpp"
 #include "core/dynamics/rnea.hpp"
 #include "core/dynamics/rnea_derivatives.hpp"
 
@@ -18,11 +19,11 @@ bool flightForwardDynamics(const Model& model, Workspace& ws,
                            const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out) {
   nonLinearEffects(model, ws, x, xd);
   crbaFromPlacements(model, ws);
-  const bool inertia_ok = factorInertiaMatrix(ws);
+  const bool inertia_ok = factorInertiaMatrix(model, ws);
   out.xdd = -ws.bias;
   out.xdd.head(model.n_actuated) += n;
   if (!inertia_ok) return false;
-  ws.H_llt.solveInPlace(out.xdd);
+  solveInertia(model, ws, out.xdd);
   return out.xdd.allFinite();
 }
 
@@ -35,12 +36,12 @@ bool flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
   if (!flightForwardDynamics(model, ws, x, xd, n, out)) return false;
   rneaDerivatives(model, ws, x, xd, out.xdd);
   out.dxdd_dx = -ws.dtau_dstate.leftCols(nq);
-  ws.H_llt.solveInPlace(out.dxdd_dx);
+  solveInertia(model, ws, out.dxdd_dx);
   out.dxdd_dxd = -ws.dtau_dstate.rightCols(nq);
-  ws.H_llt.solveInPlace(out.dxdd_dxd);
+  solveInertia(model, ws, out.dxdd_dxd);
   out.dxdd_dn.setZero();
   out.dxdd_dn.topRows(model.n_actuated).setIdentity();
-  ws.H_llt.solveInPlace(out.dxdd_dn);
+  solveInertia(model, ws, out.dxdd_dn);
   return out.dxdd_dx.allFinite() && out.dxdd_dxd.allFinite();
 }
 

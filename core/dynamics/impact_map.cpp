@@ -3,6 +3,7 @@
 #include "core/dynamics/contact_kinematics.hpp"
 #include "core/dynamics/contact_solve.hpp"
 #include "core/dynamics/crba.hpp"
+#include "core/dynamics/inertia_factorization.hpp"
 #include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/rnea.hpp"
 
@@ -21,13 +22,13 @@ bool impactMap(const Model& model, Workspace& ws, int contact,
                const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out) {
   forwardKinematics(model, ws, x);
   crbaFromPlacements(model, ws);
-  const bool inertia_ok = factorInertiaMatrix(ws);
+  const bool inertia_ok = factorInertiaMatrix(model, ws);
   contactJacobian(model, ws, contact);
-  if (!inertia_ok || !factorContactSystem(ws)) return false;
+  if (!inertia_ok || !factorContactSystem(model, ws)) return false;
   // [H -Jc^T; Jc 0] [xd_post - xd_pre; F] = [0; -Jc xd_pre]  (eq. 28)
   out.xd_post.setZero();
   out.impulse.noalias() = -ws.Jc * xd_pre;
-  solveContactSystem(ws, out.xd_post, out.impulse);
+  solveContactSystem(model, ws, out.xd_post, out.impulse);
   out.xd_post += xd_pre;
   return out.xd_post.allFinite();
 }
@@ -70,7 +71,7 @@ bool impactMapDerivatives(const Model& model, Workspace& ws, int contact,
   auto dF = ws.mat_c.leftCols(nq);
   dxd = ws.dres_dstate.leftCols(nq);
   dF = ws.dcon_dstate.leftCols(nq);
-  solveContactSystem(ws, dxd, dF);
+  solveContactSystem(model, ws, dxd, dF);
   out.dxdpost_dx = -dxd;
   out.dimpulse_dx = -dF;
 

@@ -3,6 +3,7 @@
 #include "core/dynamics/contact_kinematics.hpp"
 #include "core/dynamics/contact_solve.hpp"
 #include "core/dynamics/crba.hpp"
+#include "core/dynamics/inertia_factorization.hpp"
 #include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/rnea.hpp"
 
@@ -52,16 +53,16 @@ bool supportForwardDynamics(const Model& model, Workspace& ws, int stance,
 
   nonLinearEffects(model, ws, out.x, out.xd);  // leaves placements and velocities at (x, xd)
   crbaFromPlacements(model, ws);
-  const bool inertia_ok = factorInertiaMatrix(ws);
+  const bool inertia_ok = factorInertiaMatrix(model, ws);
   contactJacobian(model, ws, stance);
   contactJacobianTimeDerivative(model, ws, stance);
-  if (!inertia_ok || !factorContactSystem(ws)) return false;
+  if (!inertia_ok || !factorContactSystem(model, ws)) return false;
 
   // [H -Jc^T; Jc 0] [xdd; grf] = [S^T n - b; -Jc_dot xd]
   out.xdd = -ws.bias;
   out.xdd.head(model.n_actuated) += n;
   out.grf.noalias() = -ws.Jc_dot * out.xd;
-  solveContactSystem(ws, out.xdd, out.grf);
+  solveContactSystem(model, ws, out.xdd, out.grf);
   return out.xdd.allFinite() && out.grf.allFinite();
 }
 
@@ -111,7 +112,7 @@ bool supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int st
   auto dgrf = ws.mat_c.leftCols(2 * ns);
   dxdd = ws.dres_dstate.leftCols(2 * ns);
   dgrf = ws.dcon_dstate.leftCols(2 * ns);
-  solveContactSystem(ws, dxdd, dgrf);
+  solveContactSystem(model, ws, dxdd, dgrf);
   out.dxdd_dxs = -dxdd.topLeftCorner(ns, ns);
   out.dxdd_dxsd = -dxdd.block(0, ns, ns, ns);
   out.dgrf_dxs = -dgrf.leftCols(ns);
@@ -123,7 +124,7 @@ bool supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int st
   dxdd_n.setZero();
   dxdd_n.topRows(na).setIdentity();
   dgrf_n.setZero();
-  solveContactSystem(ws, dxdd_n, dgrf_n);
+  solveContactSystem(model, ws, dxdd_n, dgrf_n);
   out.dxdd_dn = dxdd_n.topRows(ns);
   out.dgrf_dn = dgrf_n;
   return out.dxdd_dxs.allFinite() && out.dxdd_dxsd.allFinite() && out.dgrf_dxs.allFinite();

@@ -24,7 +24,7 @@ Workspace::Workspace(const Model& model)
       qdd_ad(VectorX<Dual>::Zero(model.nq)),
       composite(model.bodies.size()),
       H(Eigen::MatrixXd::Zero(nq, nq)),
-      H_llt(nq),
+      H_ltdl(Eigen::MatrixXd::Zero(nq, nq)),
       bias(Eigen::VectorXd::Zero(nq)),
       tau(Eigen::VectorXd::Zero(nq)),
       dtau_dstate(Eigen::MatrixXd::Zero(nq, 2 * nq)),

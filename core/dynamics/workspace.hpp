@@ -42,15 +42,15 @@ struct Workspace {
   VectorX<Dual> q_ad, qd_ad, qdd_ad;        // (nq) seeded inputs of the differentiated passes
   std::vector<spatial::Inertia> composite;  // CRBA: composite inertia of each subtree, body frame
 
-  Eigen::MatrixXd H;                  // inertia matrix (nq x nq) [kg, kg m, kg m^2]
-  Eigen::LLT<Eigen::MatrixXd> H_llt;  // its Cholesky factor
-  Eigen::VectorXd bias;               // C xdot + g (nq)
-  Eigen::VectorXd tau;                // inverse dynamics output (nq)
-  Eigen::MatrixXd dtau_dstate;        // d tau / d(x, xd) (nq x 2 nq)
-  Eigen::VectorXd zeros;              // (nq) of zeros
-  Eigen::MatrixXd Jc;                 // contact Jacobian (nc x nq), world axes
-  Eigen::MatrixXd Jc_dot;             // its time derivative (nc x nq)
-  Eigen::MatrixXd dvc_dx;             // d(contact velocity)/dx (nc x nq)
+  Eigen::MatrixXd H;            // inertia matrix (nq x nq) [kg, kg m, kg m^2]
+  Eigen::MatrixXd H_ltdl;       // its tree-sparse L^T D L factors (inertia_factorization.hpp)
+  Eigen::VectorXd bias;         // C xdot + g (nq)
+  Eigen::VectorXd tau;          // inverse dynamics output (nq)
+  Eigen::MatrixXd dtau_dstate;  // d tau / d(x, xd) (nq x 2 nq)
+  Eigen::VectorXd zeros;        // (nq) of zeros
+  Eigen::MatrixXd Jc;           // contact Jacobian (nc x nq), world axes
+  Eigen::MatrixXd Jc_dot;       // its time derivative (nc x nq)
+  Eigen::MatrixXd dvc_dx;       // d(contact velocity)/dx (nc x nq)
 
   // Scratch of the constrained (support, impact) solves.
   Eigen::MatrixXd Hinv_JcT;              // H^-1 Jc^T (nq x nc)

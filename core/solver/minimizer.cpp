@@ -102,6 +102,12 @@ LineSearchResult strongWolfe(ScaledObjective& obj, const MinimizerOptions& o, do
     }
     double f, g;
     const bool defined = phi(a, &f, &g);
+    // Approximate Wolfe: f no higher than at the start (up to rounding) with a flat enough
+    // slope. Near a minimum f stops resolving the decrease, the slope still does.
+    if (defined && f <= f0 + f_slack && std::abs(g) <= -c2 * g0) {
+      r.ok = true, r.step = a, r.f = f;
+      return r;
+    }
     if (!bracketed) {
       if (!defined) {  // undefined: shrink towards the last good point
         a = a_prev + 0.25 * (a - a_prev);
