@@ -19,10 +19,12 @@ add_library(gaitopt_core
   problem/landing_state.cpp
   problem/bolza_dynamics.cpp
   problem/takeoff_continuity.cpp
+  solver/adjoint_gradient.cpp
   solver/minimizer.cpp
 )
 target_include_directories(gaitopt_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(gaitopt_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
+find_package(SUNDIALS 6.4 REQUIRED)
+target_link_libraries(gaitopt_core PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model SUNDIALS::cvodes)
 target_compile_options(gaitopt_core PRIVATE -O3)
 
 
@@ -39,6 +41,7 @@ if(GAITOPT_BUILD_TESTS)
       dynamics/impact_map_test
       dynamics/energy_test
       problem/gait_problem_test
+      solver/adjoint_gradient_test
       solver/minimizer_test)
     get_filename_component(name ${test} NAME)
     gaitopt_add_test(${name} SOURCES ${test}.cpp LIBS gaitopt_test_support)

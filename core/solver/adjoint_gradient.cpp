@@ -1,0 +1,432 @@
+#include "core/solver/adjoint_gradient.hpp"
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+#include "core/problem/bolza_dynamics.hpp"
+#include "core/problem/landing_state.hpp"
+#include "core/problem/problem_workspace.hpp"
+#include "core/problem/takeoff_continuity.hpp"
+
+namespace gaitopt {
+
+namespace {
+
+Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
+  return {N_VGetArrayPointer(v), static_cast<Eigen::Index>(N_VGetLength(v))};
+}
+
+std::string flagName(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string s = name != nullptr ? name : "unknown flag";
+  std::free(name);
+  return s;
+}
+
+}  // namespace
+
+struct AdjointGradient::Impl {
+  Impl(const GaitProblem& problem, int nodes, const AdjointOptions& options)
+      : p(problem),
+        ws(p),
+        opt(options),
+        M(nodes),
+        nz(p.nz),
+        nv(p.nv()),
+        V(Eigen::MatrixXd::Zero(nodes, p.nv())),
+        v(Eigen::VectorXd::Zero(p.nv())),
+        gv(Eigen::VectorXd::Zero(p.nv())),
+        f_scratch(Eigen::VectorXd::Zero(p.nz)),
+        A(Eigen::MatrixXd::Zero(p.nz, p.nz)),
+        B(Eigen::MatrixXd::Zero(p.nz, p.nv())),
+        df0dz(Eigen::VectorXd::Zero(p.nz)),
+        df0dv(Eigen::VectorXd::Zero(p.nv())),
+        cache_z(Eigen::VectorXd::Zero(p.nz)),
+        z0(Eigen::VectorXd::Zero(p.nz)),
+        z1(Eigen::VectorXd::Zero(p.nz)),
+        D(Eigen::MatrixXd::Zero(p.nz, p.nz0())),
+        c(Eigen::VectorXd::Zero(2 * p.nq)),
+        dc(Eigen::MatrixXd::Zero(2 * p.nq, p.nz)),
+        mass(Eigen::MatrixXd::Zero(nodes, nodes)) {
+    // Mass matrix of the hat functions on the uniform grid (for the torque-squared term).
+    const double h = 1.0 / (M - 1);
+    for (int k = 0; k + 1 < M; ++k) {
+      mass(k, k) += h / 3.0;
+      mass(k + 1, k + 1) += h / 3.0;
+      mass(k, k + 1) += h / 6.0;
+      mass(k + 1, k) += h / 6.0;
+    }
+    SUNContext context = nullptr;
+    if (SUNContext_Create(nullptr, &context) != 0)
+      throw std::runtime_error("AdjointGradient: SUNContext_Create failed");
+    ctx = context;
+    y = N_VNew_Serial(nz, ctx);
+    q = N_VNew_Serial(1, ctx);
+    yB = N_VNew_Serial(nz, ctx);
+    qB = N_VNew_Serial(static_cast<sunindextype>(M) * nv, ctx);
+    J = SUNDenseMatrix(nz, nz, ctx);
+    JB = SUNDenseMatrix(nz, nz, ctx);
+    if (y == nullptr || q == nullptr || yB == nullptr || qB == nullptr || J == nullptr ||
+        JB == nullptr)
+      throw std::runtime_error("AdjointGradient: SUNDIALS allocation failed");
+    view(y).setZero();
+    view(q).setZero();
+    view(yB).setZero();
+    view(qB).setZero();
+    ls = SUNLinSol_Dense(y, J, ctx);
+    lsB = SUNLinSol_Dense(yB, JB, ctx);
+    mem = CVodeCreate(CV_BDF, ctx);
+    if (ls == nullptr || lsB == nullptr || mem == nullptr)
+      throw std::runtime_error("AdjointGradient: SUNDIALS allocation failed");
+  }
+
+  ~Impl() {
+    if (mem != nullptr) CVodeFree(&mem);  // also frees the adjoint and backward memory
+    if (ls != nullptr) SUNLinSolFree(ls);
+    if (lsB != nullptr) SUNLinSolFree(lsB);
+    if (J != nullptr) SUNMatDestroy(J);
+    if (JB != nullptr) SUNMatDestroy(JB);
+    for (N_Vector vec : {y, q, yB, qB})
+      if (vec != nullptr) N_VDestroy(vec);
+    if (ctx != nullptr) SUNContext_Free(&ctx);
+  }
+
+  // v(tau) into `v`; the interval k and the weight w of node k + 1 (1 - w of node k).
+  void controls(double t, int& k, double& w) {
+    const double s = std::clamp(t, 0.0, 1.0) * (M - 1);
+    k = std::min(static_cast<int>(s), M - 2);
+    w = s - k;
+    v = (1.0 - w) * V.row(k).transpose() + w * V.row(k + 1).transpose();
+  }
+
+  // A = df/dz, B = df/dv, df0/dz, df0/dv at (tau, z), reused while (tau, z) is unchanged (CVODES
+  // calls the costate, its Jacobian and the quadrature at the same point).
+  bool linearise(double t, const Eigen::Map<Eigen::VectorXd>& z, int& k, double& w) {
+    controls(t, k, w);
+    if (cache_valid && t == cache_t &&
+        std::memcmp(z.data(), cache_z.data(), sizeof(double) * nz) == 0)
+      return true;
+    cache_valid = false;
+    if (!bolzaDynamics(p, ws, z, v, f_scratch, &A, &B)) {
+      noteDynamicsFailure(t);
+      return false;
+    }
+    netWorkIntegrand(p, z, v, &df0dz, &df0dv);
+    if (!A.allFinite() || !B.allFinite() || !df0dz.allFinite() || !df0dv.allFinite()) {
+      noteDynamicsFailure(t);
+      return false;
+    }
+    cache_t = t;
+    cache_z = z;
+    cache_valid = true;
+    return true;
+  }
+
+  void noteDynamicsFailure(double t) {
+    if (dynamics_failed) return;
+    dynamics_failed = true;
+    char buffer[96];
+    std::snprintf(buffer, sizeof(buffer), "dynamics failed at tau = %.6g", t);
+    dynamics_message = buffer;
+  }
+
+  // ---- CVODES callbacks (no allocation: everything lives in Impl) ----
+  static int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    const Eigen::Map<Eigen::VectorXd> z = view(yv);
+    Eigen::Map<Eigen::VectorXd> f = view(ydot);
+    int k = 0;
+    double w = 0.0;
+    self->controls(t, k, w);
+    if (!bolzaDynamics(self->p, self->ws, z, self->v, f, nullptr, nullptr) || !f.allFinite()) {
+      self->noteDynamicsFailure(t);
+      return 1;  // recoverable: CVODES retries with a smaller step
+    }
+    return 0;
+  }
+
+  static int quadrature(sunrealtype t, N_Vector yv, N_Vector qdot, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    const Eigen::Map<Eigen::VectorXd> z = view(yv);
+    int k = 0;
+    double w = 0.0;
+    self->controls(t, k, w);
+    const double f0 = netWorkIntegrand(self->p, z, self->v, nullptr, nullptr);
+    N_VGetArrayPointer(qdot)[0] = f0;
+    return std::isfinite(f0) ? 0 : 1;
+  }
+
+  static int jacobian(sunrealtype t, N_Vector yv, N_Vector /*fy*/, SUNMatrix Jm, void* data,
+                      N_Vector /*tmp1*/, N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
+    auto* self = static_cast<Impl*>(data);
+    const Eigen::Map<Eigen::VectorXd> z = view(yv);
+    int k = 0;
+    double w = 0.0;
+    self->controls(t, k, w);
+    if (!bolzaDynamics(self->p, self->ws, z, self->v, self->f_scratch, &self->A, nullptr) ||
+        !self->A.allFinite()) {
+      self->noteDynamicsFailure(t);
+      return 1;
+    }
+    Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(Jm), self->nz, self->nz) = self->A;
+    return 0;
+  }
+
+  // lambda' = -A^T lambda - (df0/dz)^T.
+  static int rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldot, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    const Eigen::Map<Eigen::VectorXd> z = view(yv);
+    const Eigen::Map<Eigen::VectorXd> lambda = view(lv);
+    Eigen::Map<Eigen::VectorXd> out = view(ldot);
+    int k = 0;
+    double w = 0.0;
+    if (!self->linearise(t, z, k, w)) return 1;
+    out.noalias() = -self->A.transpose() * lambda;
+    out -= self->df0dz;
+    return 0;
+  }
+
+  // The gradient quadratures: CVODES integrates qB' = -(integrand) backward from qB(1) = 0.
+  static int quadratureB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector qdot, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    const Eigen::Map<Eigen::VectorXd> z = view(yv);
+    const Eigen::Map<Eigen::VectorXd> lambda = view(lv);
+    int k = 0;
+    double w = 0.0;
+    if (!self->linearise(t, z, k, w)) return 1;
+    self->gv.noalias() = self->B.transpose() * lambda;
+    self->gv += self->df0dv;
+    Eigen::Map<Eigen::MatrixXd> G(N_VGetArrayPointer(qdot), self->M, self->nv);
+    G.setZero();
+    G.row(k) = -(1.0 - w) * self->gv.transpose();
+    G.row(k + 1) = -w * self->gv.transpose();
+    return 0;
+  }
+
+  static int jacobianB(sunrealtype t, N_Vector yv, N_Vector /*yB*/, N_Vector /*fyB*/, SUNMatrix Jm,
+                       void* data, N_Vector /*tmp1*/, N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
+    auto* self = static_cast<Impl*>(data);
+    const Eigen::Map<Eigen::VectorXd> z = view(yv);
+    int k = 0;
+    double w = 0.0;
+    if (!self->linearise(t, z, k, w)) return 1;
+    Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(Jm), self->nz, self->nz) = -self->A.transpose();
+    return 0;
+  }
+
+  static void errorHandler(int /*code*/, const char* module, const char* function, char* msg,
+                           void* data) {
+    auto* self = static_cast<Impl*>(data);
+    self->cvodes_message = std::string(module) + "::" + function + ": " + msg;
+  }
+
+  AdjointStatus failure(const std::string& what, int flag) {
+    AdjointStatus status;
+    status.ok = false;
+    status.message = what;
+    if (flag != 0) status.message += ": " + flagName(flag);
+    if (dynamics_failed) status.message += " (" + dynamics_message + ")";
+    if (!cvodes_message.empty()) status.message += " [" + cvodes_message + "]";
+    return status;
+  }
+
+  AdjointStatus forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                        const Eigen::Ref<const Eigen::MatrixXd>& controlsV, ObjectiveValue& value,
+                        bool gradient);
+  AdjointStatus backward(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
+                         Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
+
+  GaitProblem p;
+  ProblemWorkspace ws;
+  AdjointOptions opt;
+  int M, nz, nv;
+  AdjointStats stats;
+
+  Eigen::MatrixXd V;  // the controls of the current solve (M x nv)
+  Eigen::VectorXd v, gv;
+  Eigen::VectorXd f_scratch;  // the f that bolzaDynamics writes when its Jacobians are wanted
+  Eigen::MatrixXd A, B;
+  Eigen::VectorXd df0dz, df0dv;
+  bool cache_valid = false;
+  double cache_t = 0.0;
+  Eigen::VectorXd cache_z;
+  Eigen::VectorXd z0, z1;
+  Eigen::MatrixXd D;  // dz0/dz0'
+  Eigen::VectorXd c;
+  Eigen::MatrixXd dc;
+  Eigen::MatrixXd mass;
+
+  bool dynamics_failed = false;
+  std::string dynamics_message, cvodes_message;
+
+  SUNContext ctx = nullptr;
+  void* mem = nullptr;
+  N_Vector y = nullptr, q = nullptr, yB = nullptr, qB = nullptr;
+  SUNMatrix J = nullptr, JB = nullptr;
+  SUNLinearSolver ls = nullptr, lsB = nullptr;
+  int which = -1;
+  bool forward_ready = false, backward_ready = false;
+};
+
+#define GAITOPT_CV(call)                                   \
+  do {                                                     \
+    const int flag_ = (call);                              \
+    if (flag_ < 0) return failure(#call " failed", flag_); \
+  } while (0)
+
+AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
+                                             ObjectiveValue& value, bool gradient) {
+  dynamics_failed = false;
+  dynamics_message.clear();
+  cvodes_message.clear();
+  cache_valid = false;
+  stats = AdjointStats{};
+  if (z0p.size() != p.nz0()) return failure("z0' has the wrong size", 0);
+  if (controlsV.rows() != M || controlsV.cols() != nv)
+    return failure("the control matrix V has the wrong shape", 0);
+  if (!z0p.allFinite() || !controlsV.allFinite()) return failure("non-finite z0' or V", 0);
+  V = controlsV;
+  if (!landingState(p, ws, z0p, z0, gradient ? &D : nullptr) || !z0.allFinite())
+    return failure("the landing state (eq. 22-25) failed", 0);
+
+  view(y) = z0;
+  view(q).setZero();
+  if (!forward_ready) {
+    GAITOPT_CV(CVodeInit(mem, &Impl::rhs, 0.0, y));
+    GAITOPT_CV(CVodeSetUserData(mem, this));
+    GAITOPT_CV(CVodeSetErrHandlerFn(mem, &Impl::errorHandler, this));
+    GAITOPT_CV(CVodeSStolerances(mem, opt.rtol, opt.atol));
+    GAITOPT_CV(CVodeSetMaxNumSteps(mem, opt.max_steps));
+    GAITOPT_CV(CVodeSetLinearSolver(mem, ls, J));
+    GAITOPT_CV(CVodeSetJacFn(mem, &Impl::jacobian));
+    GAITOPT_CV(CVodeQuadInit(mem, &Impl::quadrature, q));
+    GAITOPT_CV(CVodeQuadSStolerances(mem, opt.rtol, opt.atol));
+    GAITOPT_CV(CVodeSetQuadErrCon(mem, SUNTRUE));
+    GAITOPT_CV(CVodeAdjInit(mem, opt.checkpoint_steps, CV_HERMITE));
+    forward_ready = true;
+  } else {
+    GAITOPT_CV(CVodeReInit(mem, 0.0, y));
+    GAITOPT_CV(CVodeQuadReInit(mem, q));
+    GAITOPT_CV(CVodeAdjReInit(mem));
+  }
+
+  // One integration over [0, 1], the kinks of v at the nodes left to the step-size control.
+  // (Stopping at the nodes with CVodeSetStopTime and several CVodeF calls made the following
+  // CVodeB crash in SUNDIALS 6.4.1's checkpoint lookup; the gradient check passes without it.)
+  GAITOPT_CV(CVodeSetStopTime(mem, 1.0));
+  sunrealtype t = 0.0;
+  int checkpoints = 0;
+  const int flag = CVodeF(mem, 1.0, y, &t, CV_NORMAL, &checkpoints);
+  if (flag < 0) {
+    char where[64];
+    std::snprintf(where, sizeof(where), "forward solve failed at tau = %.6g", t);
+    return failure(where, flag);
+  }
+  GAITOPT_CV(CVodeGetQuad(mem, &t, q));
+  CVodeGetNumSteps(mem, &stats.forward_steps);
+  CVodeGetNumRhsEvals(mem, &stats.forward_rhs_evals);
+
+  z1 = view(y);
+  takeoffResidual(p, ws, z1, c, gradient ? &dc : nullptr);
+  value.net_work = N_VGetArrayPointer(q)[0];
+  value.residual_norm = c.norm();
+  value.penalty = opt.penalty_weight * c.squaredNorm();
+  value.regularisation = 0.0;
+  for (int j = 0; j < nv; ++j)
+    value.regularisation += V.col(j).dot(mass * V.col(j));  // exact for piecewise linear v
+  value.regularisation *= opt.torque_weight;
+  value.objective = value.penalty + value.net_work + value.regularisation;
+  if (!std::isfinite(value.objective)) return failure("non-finite objective", 0);
+  return {};
+}
+
+AdjointStatus AdjointGradient::Impl::backward(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
+                                              Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V) {
+  view(yB).noalias() = 2.0 * opt.penalty_weight * dc.transpose() * c;  // lambda(1) = dphi/dz1
+  view(qB).setZero();
+  if (!backward_ready) {
+    GAITOPT_CV(CVodeCreateB(mem, CV_BDF, &which));
+    GAITOPT_CV(CVodeInitB(mem, which, &Impl::rhsB, 1.0, yB));
+    GAITOPT_CV(CVodeSetUserDataB(mem, which, this));
+    GAITOPT_CV(CVodeSetErrHandlerFn(CVodeGetAdjCVodeBmem(mem, which), &Impl::errorHandler, this));
+    GAITOPT_CV(CVodeSStolerancesB(mem, which, opt.rtol_adjoint, opt.atol_adjoint));
+    GAITOPT_CV(CVodeSetMaxNumStepsB(mem, which, opt.max_steps));
+    GAITOPT_CV(CVodeSetLinearSolverB(mem, which, lsB, JB));
+    GAITOPT_CV(CVodeSetJacFnB(mem, which, &Impl::jacobianB));
+    GAITOPT_CV(CVodeQuadInitB(mem, which, &Impl::quadratureB, qB));
+    GAITOPT_CV(CVodeQuadSStolerancesB(mem, which, opt.rtol_adjoint, opt.atol_adjoint));
+    GAITOPT_CV(CVodeSetQuadErrConB(mem, which, SUNTRUE));
+    backward_ready = true;
+  } else {
+    GAITOPT_CV(CVodeReInitB(mem, which, 1.0, yB));
+    GAITOPT_CV(CVodeQuadReInitB(mem, which, qB));
+  }
+  cache_valid = false;
+  const int flag = CVodeB(mem, 0.0, CV_NORMAL);
+  if (flag < 0) return failure("backward (costate) solve failed", flag);
+  sunrealtype t = 0.0;
+  GAITOPT_CV(CVodeGetB(mem, which, &t, yB));
+  GAITOPT_CV(CVodeGetQuadB(mem, which, &t, qB));
+  void* memB = CVodeGetAdjCVodeBmem(mem, which);
+  CVodeGetNumSteps(memB, &stats.backward_steps);
+  CVodeGetNumRhsEvals(memB, &stats.backward_rhs_evals);
+
+  grad_z0p.resize(p.nz0());
+  grad_V.resize(M, nv);
+  grad_z0p.noalias() = D.transpose() * view(yB);                              // eq. 33
+  grad_V = Eigen::Map<const Eigen::MatrixXd>(N_VGetArrayPointer(qB), M, nv);  // eq. 34
+  if (opt.torque_weight != 0.0) grad_V.noalias() += 2.0 * opt.torque_weight * mass * controlsV;
+  if (!grad_z0p.allFinite() || !grad_V.allFinite()) return failure("non-finite gradient", 0);
+  return {};
+}
+
+#undef GAITOPT_CV
+
+AdjointGradient::AdjointGradient(const GaitProblem& problem, int nodes,
+                                 const AdjointOptions& options) {
+  if (nodes < 2) throw std::invalid_argument("AdjointGradient: at least 2 control nodes");
+  if (!(options.rtol > 0.0) || !(options.atol > 0.0) || !(options.rtol_adjoint > 0.0) ||
+      !(options.atol_adjoint > 0.0))
+    throw std::invalid_argument("AdjointGradient: tolerances must be positive");
+  if (options.max_steps <= 0 || options.checkpoint_steps <= 0)
+    throw std::invalid_argument("AdjointGradient: step limits must be positive");
+  if (!(options.penalty_weight >= 0.0) || !(options.torque_weight >= 0.0))
+    throw std::invalid_argument("AdjointGradient: weights must be non-negative");
+  impl_ = std::make_unique<Impl>(problem, nodes, options);
+}
+
+AdjointGradient::~AdjointGradient() = default;
+
+int AdjointGradient::nodes() const { return impl_->M; }
+const GaitProblem& AdjointGradient::problem() const { return impl_->p; }
+const AdjointOptions& AdjointGradient::options() const { return impl_->opt; }
+const AdjointStats& AdjointGradient::stats() const { return impl_->stats; }
+const Eigen::VectorXd& AdjointGradient::finalState() const { return impl_->z1; }
+
+AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& V,
+                                        ObjectiveValue& value) {
+  return impl_->forward(z0p, V, value, false);
+}
+
+AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& V,
+                                        ObjectiveValue& value, Eigen::VectorXd& grad_z0p,
+                                        Eigen::MatrixXd& grad_V) {
+  AdjointStatus status = impl_->forward(z0p, V, value, true);
+  if (!status.ok) return status;
+  return impl_->backward(V, grad_z0p, grad_V);
+}
+
+}  // namespace gaitopt

@@ -1,0 +1,98 @@
+// The objective of the reference's Bolza problem and its exact gradient by the adjoint method
+// (section 3, eq. 30-34): one forward solve of z on tau in [0, 1] with SUNDIALS CVODES keeping
+// checkpoints, then one backward solve of the costate with CVODES's adjoint module, whose
+// quadratures give the gradient with respect to the controls.
+//
+// Controls: per phase, piecewise linear on a uniform grid of M nodes tau_k = k / (M - 1); the
+// (M x 2N) matrix V holds node k in row k, columns v = (n_s, n_f) [N m] (eq. 17).
+//
+// Objective:
+//   J(z0', V) = W ||c(z1)||^2 + int_0^1 f0(z, v) dtau + rho int_0^1 ||v||^2 dtau,
+// z solving dz/dtau = f(z, v) (eq. 19) from z(0) = z0(z0') (eq. 22-25), c the take-off
+// residual (eq. 20). The f0 integral is the step's net actuator work [J] (eq. 9).
+//
+// Sign convention: CVODES's costate is the reference's -lambda. With lambda(1) = dphi/dz1 and
+// lambda' = -(df/dz)^T lambda - (dg/dz)^T backward, dJ/dz0' = (dz0/dz0')^T lambda(0) (eq. 33)
+// and dJ/dV(k, j) = int_0^1 (dg/dv + lambda^T df/dv)_j h_k dtau (eq. 34), h_k the hat function
+// of node k. The gradient in V is the Euclidean one of the node values (not the L2 one of the
+// function space: multiply by the inverse of the hat functions' mass matrix for that).
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "core/problem/gait_problem.hpp"
+
+namespace gaitopt {
+
+struct AdjointOptions {
+  double penalty_weight = 1e3;  // W of eq. 20 [J per unit of squared residual]
+  double torque_weight = 0.0;   // rho [J / (N m)^2]: torque-squared regularisation
+  // Integration tolerances of the state and the net-work quadrature (forward), and of the
+  // costate and the gradient quadratures (backward); quadratures are in the error test.
+  double rtol = 1e-10;
+  double atol = 1e-10;
+  double rtol_adjoint = 1e-10;
+  double atol_adjoint = 1e-10;
+  long max_steps = 200000;     // forward and backward step limits
+  int checkpoint_steps = 200;  // steps between CVODES checkpoints
+};
+
+// The objective and its pieces.
+struct ObjectiveValue {
+  double objective = 0.0;       // J [J]
+  double net_work = 0.0;        // int f0 dtau: the step's net actuator work [J]
+  double penalty = 0.0;         // W ||c(z1)||^2 [J]
+  double regularisation = 0.0;  // rho int ||v||^2 dtau [J]
+  double residual_norm = 0.0;   // ||c(z1)|| (mixed units: rad, m, rad/s, m/s)
+};
+
+struct AdjointStatus {
+  bool ok = true;
+  std::string message;  // empty when ok
+};
+
+// Statistics of the last solve.
+struct AdjointStats {
+  long forward_steps = 0;
+  long backward_steps = 0;
+  long forward_rhs_evals = 0;
+  long backward_rhs_evals = 0;
+};
+
+// One gradient evaluator per thread: the CVODES memory and all buffers are allocated once and
+// reused by every evaluation. Not copyable.
+class AdjointGradient {
+ public:
+  // `nodes` = M >= 2 control nodes per phase. Throws std::invalid_argument for M < 2 or bad
+  // options, std::runtime_error when SUNDIALS cannot allocate.
+  AdjointGradient(const GaitProblem& problem, int nodes, const AdjointOptions& options = {});
+  ~AdjointGradient();
+  AdjointGradient(const AdjointGradient&) = delete;
+  AdjointGradient& operator=(const AdjointGradient&) = delete;
+
+  int nodes() const;
+  const GaitProblem& problem() const;
+  const AdjointOptions& options() const;
+  const AdjointStats& stats() const;
+
+  // J at (z0' (nz0), V (M x 2N)) by a forward solve only.
+  AdjointStatus evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                         const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value);
+
+  // J and its gradient: grad_z0p (nz0) and grad_V (M x 2N), resized if needed.
+  AdjointStatus evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                         const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value,
+                         Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
+
+  // The final state z1 of the last successful forward solve (nz).
+  const Eigen::VectorXd& finalState() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gaitopt

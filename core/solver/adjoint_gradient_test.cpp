@@ -1,0 +1,171 @@
+#include "core/solver/adjoint_gradient.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "core/problem/gait_problem.hpp"
+#include "tests/support/test_models.hpp"
+
+namespace gaitopt {
+namespace {
+
+GaitProblem fiveLinkProblem() {
+  return makeGaitProblem(testing::fiveLinkRunner(), "left_foot", "right_foot",
+                         {{"left_hip", "right_hip"}, {"left_knee", "right_knee"}}, 0.5, 0.5);
+}
+
+// A non-optimal, physically plausible point: support posture with the hips apart and the knees
+// bent, the flight state before landing moving forward at 1 m/s and falling, alpha = 0.4.
+Eigen::VectorXd testZ0p(const GaitProblem& p) {
+  Eigen::VectorXd z0p = Eigen::VectorXd::Zero(p.nz0());
+  z0p.head(p.ns) << 0.3, 0.3, -0.3, 0.3, 0.05;  // left hip, left knee, right hip, right knee, pitch
+  Eigen::VectorXd xdf(p.nq);
+  xdf << -1.0, 0.5, 1.0, -0.5, 0.1, 1.0, -0.5;  // joint rates, pitch rate, base x and z rates
+  z0p.segment(p.ns, p.nq) = xdf;
+  z0p(p.nz0() - 1) = 0.4;  // alpha
+  return z0p;
+}
+
+// Small smooth torques on the nodes [N m].
+Eigen::MatrixXd testControls(const GaitProblem& p, int M) {
+  Eigen::MatrixXd V(M, p.nv());
+  for (int k = 0; k < M; ++k) {
+    const double tau = static_cast<double>(k) / (M - 1);
+    for (int j = 0; j < p.nv(); ++j) V(k, j) = 5.0 * std::sin(2.0 * M_PI * tau + 0.7 * j);
+  }
+  return V;
+}
+
+double objective(AdjointGradient& solver, const Eigen::VectorXd& z0p, const Eigen::MatrixXd& V) {
+  ObjectiveValue value;
+  const AdjointStatus status = solver.evaluate(z0p, V, value);
+  EXPECT_TRUE(status.ok) << status.message;
+  return value.objective;
+}
+
+// Acceptance 1 of issue 3: the adjoint gradient against central finite differences of the whole
+// objective J, relative error below 1e-5 on every component of z0' and along 10 random control
+// directions. Error measure: |adjoint - fd| / max(|fd|, floor), with the absolute floor 1e-2 of
+// the largest |dJ/dz0'| component: components that small are compared absolutely against it,
+// because the FD noise of the objective (about 1e-13 of J, amplified by the unstable step) is
+// about 1e-8 of the largest component and dominates the relative error of a small one.
+void checkGradient(double torque_weight) {
+  const GaitProblem p = fiveLinkProblem();
+  const int M = 10;
+  AdjointOptions options;
+  options.torque_weight = torque_weight;
+  AdjointGradient solver(p, M, options);
+  // The finite differences need tighter tolerances than the adjoint: an adaptive integrator's
+  // error is not smooth in the inputs, and the open-loop unstable step amplifies it (at 1e-10
+  // and h = 1e-6 the FD noise alone reached 1e-1 relative on small components).
+  AdjointOptions fd_options = options;
+  fd_options.rtol = fd_options.atol = 1e-13;
+  AdjointGradient fd_solver(p, M, fd_options);
+  const double hrel = 1e-5;  // relative FD step (truncation error O(h^2) far below 1e-5)
+  const Eigen::VectorXd z0p = testZ0p(p);
+  const Eigen::MatrixXd V = testControls(p, M);
+
+  ObjectiveValue value;
+  Eigen::VectorXd g_z0p;
+  Eigen::MatrixXd g_V;
+  const auto start = std::chrono::steady_clock::now();
+  const AdjointStatus status = solver.evaluate(z0p, V, value, g_z0p, g_V);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(status.ok) << status.message;
+  std::printf(
+      "J = %.9g J (net work %.9g J, penalty %.9g J, regularisation %.9g J, |c| = %.6g); "
+      "forward+backward %.2f ms (%ld forward, %ld backward steps)\n",
+      value.objective, value.net_work, value.penalty, value.regularisation, value.residual_norm,
+      1e3 * seconds, solver.stats().forward_steps, solver.stats().backward_steps);
+
+  const double floor = 1e-2 * g_z0p.cwiseAbs().maxCoeff();
+  double worst = 0.0;
+  for (int i = 0; i < p.nz0(); ++i) {
+    const double h = hrel * std::max(1.0, std::abs(z0p(i)));
+    Eigen::VectorXd zp = z0p, zm = z0p;
+    zp(i) += h;
+    zm(i) -= h;
+    const double fd = (objective(fd_solver, zp, V) - objective(fd_solver, zm, V)) / (2.0 * h);
+    const double err = std::abs(g_z0p(i) - fd) / std::max(std::abs(fd), floor);
+    worst = std::max(worst, err);
+    std::printf("  dJ/dz0'[%2d] adjoint % .10e  fd % .10e  rel %.2e\n", i, g_z0p(i), fd, err);
+    EXPECT_LT(err, 1e-5) << "component " << i;
+  }
+
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  for (int d = 0; d < 10; ++d) {
+    Eigen::MatrixXd dir(M, p.nv());
+    for (int k = 0; k < M; ++k)
+      for (int j = 0; j < p.nv(); ++j) dir(k, j) = normal(rng);
+    const double h = hrel * std::max(1.0, V.cwiseAbs().maxCoeff()) / dir.cwiseAbs().maxCoeff();
+    const double fd =
+        (objective(fd_solver, z0p, V + h * dir) - objective(fd_solver, z0p, V - h * dir)) /
+        (2.0 * h);
+    const double adjoint = (g_V.array() * dir.array()).sum();
+    const double err = std::abs(adjoint - fd) / std::abs(fd);
+    worst = std::max(worst, err);
+    std::printf("  dJ/dV . d[%d]  adjoint % .10e  fd % .10e  rel %.2e\n", d, adjoint, fd, err);
+    EXPECT_LT(err, 1e-5) << "direction " << d;
+  }
+  std::printf("worst relative error %.2e\n", worst);
+}
+
+TEST(AdjointGradient, MatchesFiniteDifferencesOfTheObjective) { checkGradient(0.0); }
+
+TEST(AdjointGradient, MatchesFiniteDifferencesWithTorqueRegularisation) { checkGradient(1e-2); }
+
+// Repeated evaluations reuse the CVODES memory and give the same numbers.
+TEST(AdjointGradient, RepeatedEvaluationsAgree) {
+  const GaitProblem p = fiveLinkProblem();
+  AdjointGradient solver(p, 10);
+  const Eigen::VectorXd z0p = testZ0p(p);
+  const Eigen::MatrixXd V = testControls(p, 10);
+  ObjectiveValue a, b;
+  Eigen::VectorXd ga, gb;
+  Eigen::MatrixXd gVa, gVb;
+  ASSERT_TRUE(solver.evaluate(z0p, V, a, ga, gVa).ok);
+  ObjectiveValue only;
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(solver.evaluate(z0p, V, only).ok);
+  const auto t1 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(solver.evaluate(z0p, V, b, gb, gVb).ok);
+  const auto t2 = std::chrono::steady_clock::now();
+  std::printf("reused solver: forward %.2f ms, forward+backward %.2f ms\n",
+              1e3 * std::chrono::duration<double>(t1 - t0).count(),
+              1e3 * std::chrono::duration<double>(t2 - t1).count());
+  EXPECT_EQ(a.objective, only.objective);
+  EXPECT_EQ(a.objective, b.objective);
+  EXPECT_EQ(ga, gb);
+  EXPECT_EQ(gVa, gVb);
+  EXPECT_NEAR(a.objective, a.net_work + a.penalty + a.regularisation,
+              1e-12 * std::abs(a.objective));
+}
+
+// Bad inputs and failing integrations come back as a status with a message, not an exception.
+TEST(AdjointGradient, FailuresAreReported) {
+  const GaitProblem p = fiveLinkProblem();
+  EXPECT_THROW(AdjointGradient(p, 1), std::invalid_argument);
+  AdjointOptions options;
+  options.max_steps = 3;
+  AdjointGradient solver(p, 4, options);
+  ObjectiveValue value;
+  const Eigen::VectorXd z0p = testZ0p(p);
+  AdjointStatus status = solver.evaluate(z0p, Eigen::MatrixXd::Zero(3, p.nv()), value);
+  EXPECT_FALSE(status.ok);
+  EXPECT_NE(status.message.find("shape"), std::string::npos) << status.message;
+  status = solver.evaluate(z0p, testControls(p, 4), value);
+  EXPECT_FALSE(status.ok);
+  EXPECT_NE(status.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << status.message;
+  Eigen::VectorXd bad = z0p;
+  bad(0) = std::nan("");
+  EXPECT_FALSE(solver.evaluate(bad, testControls(p, 4), value).ok);
+}
+
+}  // namespace
+}  // namespace gaitopt
