@@ -16,7 +16,10 @@ const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws) {
   for (int i = 0; i < nb; ++i) ws.composite[i] = model.bodies[i].inertia_B;
   for (int i = nb - 1; i > 0; --i) {
     const int parent = model.bodies[i].parent;
-    if (parent >= 0) ws.composite[parent] += spatial::act(ws.tree.parentMbody[i], ws.composite[i]);
+    if (parent < 0) continue;
+    ws.composite[parent] += model.bodies[i].translation_only
+                                ? spatial::actTranslation(ws.tree.parentMbody[i].p, ws.composite[i])
+                                : spatial::act(ws.tree.parentMbody[i], ws.composite[i]);
   }
   // For each joint: the force needed to accelerate its subtree along the joint axis, seen by
   // every joint on the way to the root, gives one row and column of H.
@@ -34,7 +37,8 @@ const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws) {
       ws.H(body.coordinate, bj.coordinate) = h;
       ws.H(bj.coordinate, body.coordinate) = h;
       if (bj.parent < 0) break;
-      F = spatial::act(ws.tree.parentMbody[j], F);
+      F = bj.translation_only ? spatial::actTranslation(ws.tree.parentMbody[j].p, F)
+                              : spatial::act(ws.tree.parentMbody[j], F);
       j = bj.parent;
     }
   }

@@ -52,13 +52,19 @@ void forwardPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd,
     if (body.parent < 0) {
       tree.v[i] = vj;
     } else {
-      const spatial::Motion<S> vp = spatial::actInv(tree.parentMbody[i], tree.v[body.parent]);
+      const spatial::Motion<S> vp =
+          body.translation_only
+              ? spatial::actInvTranslation(tree.parentMbody[i].p, tree.v[body.parent])
+              : spatial::actInv(tree.parentMbody[i], tree.v[body.parent]);
       tree.v[i] = {vp.w + vj.w, vp.v + vj.v};
     }
     if (qdd == nullptr) continue;
     // a_i = iX_parent a_parent + S qdd + v_i x (S qd)
     const spatial::Motion<S> ap =
-        spatial::actInv(tree.parentMbody[i], body.parent < 0 ? root_a : tree.a[body.parent]);
+        body.translation_only
+            ? spatial::actInvTranslation(tree.parentMbody[i].p,
+                                         body.parent < 0 ? root_a : tree.a[body.parent])
+            : spatial::actInv(tree.parentMbody[i], body.parent < 0 ? root_a : tree.a[body.parent]);
     const spatial::Motion<S> aj = jointMotion(body, qdd[c]);
     const spatial::Motion<S> coriolis = spatial::cross(tree.v[i], vj);
     tree.a[i] = {ap.w + aj.w + coriolis.w, ap.v + aj.v + coriolis.v};

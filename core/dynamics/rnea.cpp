@@ -32,7 +32,9 @@ void rneaPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd, co
     tree.tau(body.coordinate) =
         body.joint_type == JointType::kRevolute ? body.axis_B.dot(f.n) : body.axis_B.dot(f.f);
     if (body.parent >= 0) {
-      const spatial::Force<S> fp = spatial::act(tree.parentMbody[i], f);
+      const spatial::Force<S> fp = body.translation_only
+                                       ? spatial::actTranslation(tree.parentMbody[i].p, f)
+                                       : spatial::act(tree.parentMbody[i], f);
       tree.f[body.parent].n += fp.n;
       tree.f[body.parent].f += fp.f;
     }

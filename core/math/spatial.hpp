@@ -110,6 +110,29 @@ Force<Promote<SX, SF>> actInv(const Placement<SX>& aMb, const Force<SF>& f_a) {
   return {aMb.R.transpose() * (f_a.n - aMb.p.cross(f_a.f)), aMb.R.transpose() * f_a.f};
 }
 
+// Skew-symmetric matrix [v]x with [v]x w = v x w.
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return S;
+}
+
+// The same transforms for a pure translation aMb = (I, p), without rotation products (the
+// virtual translations of a floating base).
+template <typename S>
+Motion<S> actInvTranslation(const Vec3<S>& p, const Motion<S>& m_a) {
+  return {m_a.w, m_a.v - p.cross(m_a.w)};
+}
+template <typename S>
+Force<S> actTranslation(const Vec3<S>& p, const Force<S>& f_b) {
+  return {f_b.n + p.cross(f_b.f), f_b.f};
+}
+inline Inertia actTranslation(const Eigen::Vector3d& p, const Inertia& I_b) {
+  const Eigen::Matrix3d P = skew(p);
+  const Eigen::Matrix3d hP = skew(I_b.h) * P;
+  return {I_b.m, I_b.h + I_b.m * p, I_b.I - hP - hP.transpose() - I_b.m * (P * P)};
+}
+
 // Spatial cross product of motions, m1 x m2.
 template <typename S>
 Motion<S> cross(const Motion<S>& m1, const Motion<S>& m2) {
@@ -126,13 +149,6 @@ Force<S> crossForce(const Motion<S>& m, const Force<S>& f) {
 template <typename S>
 Force<S> apply(const Inertia& I, const Motion<S>& m) {
   return {I.I * m.w + I.h.cross(m.v), I.m * m.v - I.h.cross(m.w)};
-}
-
-// Skew-symmetric matrix [v]x with [v]x w = v x w.
-inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return S;
 }
 
 // Inertia given in frame b, re-expressed in frame a (about a's origin). With r_a = R r_b + p

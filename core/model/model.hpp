@@ -52,6 +52,7 @@ struct Body {
   // (URDF joint origin, composed with any merged fixed joints).
   spatial::Placement<double> parentMjoint = spatial::Placement<double>::Identity();
   bool joint_rotation_identity = true;  // parentMjoint.R is exactly the identity
+  bool translation_only = false;  // prismatic with joint_rotation_identity: parent pose (I, p)
   spatial::Inertia
       inertia_B;          // about this body's origin, in its frame; merged fixed links included
   int coordinate = -1;    // index of this joint's coordinate in x

@@ -206,6 +206,7 @@ int addFloatingBase(Model& model, const std::string& base_link) {
 void classifyJoints(Model& model) {
   for (Body& b : model.bodies) {
     b.joint_rotation_identity = b.parentMjoint.R == Eigen::Matrix3d::Identity();
+    b.translation_only = b.joint_type == JointType::kPrismatic && b.joint_rotation_identity;
     b.principal_axis = -1;
     for (int k = 0; k < 3; ++k) {
       if (std::abs(b.axis_B(k)) == 1.0) b.principal_axis = k;
