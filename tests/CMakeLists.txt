@@ -1,7 +1,8 @@
 # Tests that span several algorithms or use an independent peer; the unit tests of each
 # algorithm sit beside it in core/.
 add_library(gaitopt_test_support STATIC support/test_models.cpp)
-target_link_libraries(gaitopt_test_support PUBLIC gaitopt_core)
+find_package(GTest REQUIRED)
+target_link_libraries(gaitopt_test_support PUBLIC gaitopt_core GTest::gtest)
 target_compile_definitions(gaitopt_test_support PUBLIC GAITOPT_MODELS_DIR="${GAITOPT_MODELS_DIR}")
 
 # SUNDIALS CVODES behind a small Eigen wrapper, the independent integrator of the physics tests.

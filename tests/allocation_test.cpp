@@ -63,7 +63,7 @@ long allocationsPerCall(F&& f) {
   return (g_allocations.load() - before) / 5;
 }
 
-class Allocation : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {};
+class Allocation : public ::testing::TestWithParam<testing::ModelFactory> {};
 
 TEST_P(Allocation, CountingAllocatorSeesAllocations) {
   // The counter itself must work, or the test below could not fail.
@@ -126,9 +126,7 @@ TEST_P(Allocation, HotPathsAllocateNothing) {
   EXPECT_TRUE(ok);
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, Allocation,
-                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
-                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+INSTANTIATE_TEST_SUITE_P(Models, Allocation, testing::bundledModels(), testing::bundledModelName);
 
 }  // namespace
 }  // namespace gaitopt

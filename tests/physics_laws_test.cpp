@@ -272,7 +272,7 @@ SupportDrift supportDrift(const Model& model, unsigned seed, int stance) {
   return drift;
 }
 
-class PhysicsLaws : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {};
+class PhysicsLaws : public ::testing::TestWithParam<testing::ModelFactory> {};
 
 TEST_P(PhysicsLaws, FlightWithoutTorqueConservesEnergyAndMomentum) {
   const auto model = GetParam()();
@@ -320,9 +320,7 @@ TEST_P(PhysicsLaws, SupportWithoutTorqueConservesEnergyAndHoldsTheFoot) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, PhysicsLaws,
-                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
-                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+INSTANTIATE_TEST_SUITE_P(Models, PhysicsLaws, testing::bundledModels(), testing::bundledModelName);
 
 }  // namespace
 }  // namespace gaitopt

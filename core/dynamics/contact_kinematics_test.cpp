@@ -12,7 +12,7 @@ namespace {
 using testing::centralDifference;
 using testing::relativeError;
 
-class ContactKinematics : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {
+class ContactKinematics : public ::testing::TestWithParam<testing::ModelFactory> {
  protected:
   void SetUp() override { model = GetParam()(); }
   Eigen::VectorXd position(Workspace& ws, int c, const Eigen::VectorXd& x) {
@@ -75,9 +75,8 @@ TEST_P(ContactKinematics, JacobiansMatchFiniteDifferences) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, ContactKinematics,
-                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
-                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+INSTANTIATE_TEST_SUITE_P(Models, ContactKinematics, testing::bundledModels(),
+                         testing::bundledModelName);
 
 }  // namespace
 }  // namespace gaitopt

@@ -12,7 +12,7 @@
 namespace gaitopt {
 namespace {
 
-class Crba : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {};
+class Crba : public ::testing::TestWithParam<testing::ModelFactory> {};
 
 // H is symmetric positive definite; column j is RNEA(e_j) - RNEA(0) at zero velocity; and
 // (1/2) xd^T H xd is the kinetic energy summed body by body.
@@ -75,9 +75,7 @@ TEST_P(Crba, CoriolisPowerBalance) {
   EXPECT_NEAR(xd.dot(Cxd), 0.5 * H_dot(0, 0), 1e-6 * std::abs(H_dot(0, 0)));
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, Crba,
-                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
-                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+INSTANTIATE_TEST_SUITE_P(Models, Crba, testing::bundledModels(), testing::bundledModelName);
 
 }  // namespace
 }  // namespace gaitopt

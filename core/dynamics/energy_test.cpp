@@ -9,7 +9,7 @@
 namespace gaitopt {
 namespace {
 
-class EnergyTest : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {};
+class EnergyTest : public ::testing::TestWithParam<testing::ModelFactory> {};
 
 // Linear momentum is total mass times the velocity of the centre of mass; the momentum
 // (angular about the origin, linear) of a free-floating robot is the base rows of H xd mapped
@@ -36,9 +36,7 @@ TEST_P(EnergyTest, MomentumMatchesCentreOfMassAndInertiaMatrix) {
   EXPECT_NEAR(Hxd(base_z), m.linear_W.z(), 1e-11 * (1 + m.linear_W.norm()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, EnergyTest,
-                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
-                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+INSTANTIATE_TEST_SUITE_P(Models, EnergyTest, testing::bundledModels(), testing::bundledModelName);
 
 }  // namespace
 }  // namespace gaitopt

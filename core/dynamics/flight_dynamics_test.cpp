@@ -12,7 +12,7 @@ namespace {
 using testing::centralDifference;
 using testing::relativeError;
 
-class FlightDynamicsTest : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {};
+class FlightDynamicsTest : public ::testing::TestWithParam<testing::ModelFactory> {};
 
 // Forward dynamics inverts inverse dynamics: RNEA(x, xd, xdd) = (n, 0, 0), eq. 7.
 TEST_P(FlightDynamicsTest, InvertsInverseDynamics) {
@@ -76,9 +76,8 @@ TEST(FlightDynamicsSingularity, EulerSingularityIsReported) {
   EXPECT_TRUE(flightForwardDynamics(*model, ws, x, zero, zero.head(model->n_actuated), out));
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, FlightDynamicsTest,
-                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
-                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+INSTANTIATE_TEST_SUITE_P(Models, FlightDynamicsTest, testing::bundledModels(),
+                         testing::bundledModelName);
 
 }  // namespace
 }  // namespace gaitopt

@@ -15,7 +15,7 @@ namespace {
 using testing::centralDifference;
 using testing::relativeError;
 
-class ImpactMapTest : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {};
+class ImpactMapTest : public ::testing::TestWithParam<testing::ModelFactory> {};
 
 // A perfectly inelastic landing: the landing point stops, kinetic energy never rises (it
 // falls by exactly the energy of the velocity jump), momentum changes by the impulse, and
@@ -93,9 +93,8 @@ TEST_P(ImpactMapTest, DerivativesMatchFiniteDifferences) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, ImpactMapTest,
-                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
-                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+INSTANTIATE_TEST_SUITE_P(Models, ImpactMapTest, testing::bundledModels(),
+                         testing::bundledModelName);
 
 }  // namespace
 }  // namespace gaitopt

@@ -10,7 +10,7 @@
 namespace gaitopt {
 namespace {
 
-class InertiaFactorization : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {};
+class InertiaFactorization : public ::testing::TestWithParam<testing::ModelFactory> {};
 
 // Solves agree with a dense factorisation, for a vector and a block of right-hand sides.
 TEST_P(InertiaFactorization, SolvesLikeDenseCholesky) {
@@ -53,9 +53,8 @@ TEST(InertiaFactorizationSingularity, EulerSingularityIsRejected) {
   EXPECT_FALSE(factorInertiaMatrix(*model, ws));
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, InertiaFactorization,
-                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
-                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+INSTANTIATE_TEST_SUITE_P(Models, InertiaFactorization, testing::bundledModels(),
+                         testing::bundledModelName);
 
 }  // namespace
 }  // namespace gaitopt

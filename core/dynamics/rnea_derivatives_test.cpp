@@ -10,7 +10,7 @@
 namespace gaitopt {
 namespace {
 
-class RneaDerivatives : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {};
+class RneaDerivatives : public ::testing::TestWithParam<testing::ModelFactory> {};
 
 // d tau / d(x, xd), with and without a contact force, against central differences
 // (relative error below 1e-6, see relativeError).
@@ -40,9 +40,8 @@ TEST_P(RneaDerivatives, MatchFiniteDifferences) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, RneaDerivatives,
-                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
-                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+INSTANTIATE_TEST_SUITE_P(Models, RneaDerivatives, testing::bundledModels(),
+                         testing::bundledModelName);
 
 }  // namespace
 }  // namespace gaitopt

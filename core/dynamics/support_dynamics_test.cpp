@@ -15,7 +15,7 @@ namespace {
 using testing::centralDifference;
 using testing::relativeError;
 
-class SupportDynamicsTest : public ::testing::TestWithParam<std::shared_ptr<const Model> (*)()> {
+class SupportDynamicsTest : public ::testing::TestWithParam<testing::ModelFactory> {
  protected:
   void SetUp() override {
     model = GetParam()();
@@ -135,9 +135,8 @@ TEST_P(SupportDynamicsTest, DerivativesMatchFiniteDifferences) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, SupportDynamicsTest,
-                         ::testing::Values(&testing::fiveLinkRunner, &testing::biped12),
-                         [](const auto& info) { return info.index == 0 ? "FiveLink" : "Biped12"; });
+INSTANTIATE_TEST_SUITE_P(Models, SupportDynamicsTest, testing::bundledModels(),
+                         testing::bundledModelName);
 
 }  // namespace
 }  // namespace gaitopt

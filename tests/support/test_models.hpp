@@ -1,6 +1,8 @@
 // Bundled models and random states for the tests.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <Eigen/Core>
 #include <memory>
 #include <random>
@@ -17,6 +19,13 @@ std::string readModelFile(const std::string& file_name);
 std::shared_ptr<const Model> fiveLinkRunner();
 // The 12-joint 3D biped on a free base, contacts left_foot and right_foot.
 std::shared_ptr<const Model> biped12();
+
+// Parameter of the tests that run on every bundled model.
+using ModelFactory = std::shared_ptr<const Model> (*)();
+inline auto bundledModels() { return ::testing::Values(&fiveLinkRunner, &biped12); }
+inline std::string bundledModelName(const ::testing::TestParamInfo<ModelFactory>& info) {
+  return info.param == &fiveLinkRunner ? "FiveLink" : "Biped12";
+}
 
 // A random state away from singularities: joint angles and base orientation in
 // [-0.6, 0.6] rad, base position in [-1, 1] m, velocities in [-2, 2] per second.
