@@ -56,6 +56,8 @@ struct AdjointGradient::Impl {
         z1(Eigen::VectorXd::Zero(p.nz)),
         D(Eigen::MatrixXd::Zero(p.nz, p.nz0())),
         c(Eigen::VectorXd::Zero(2 * p.nq)),
+        multipliers(Eigen::VectorXd::Zero(2 * p.nq)),
+        terminal(Eigen::VectorXd::Zero(2 * p.nq)),
         dc(Eigen::MatrixXd::Zero(2 * p.nq, p.nz)),
         mass(Eigen::MatrixXd::Zero(nodes, nodes)) {
     // Mass matrix of the hat functions on the uniform grid (for the torque-squared term).
@@ -263,6 +265,8 @@ struct AdjointGradient::Impl {
   Eigen::VectorXd z0, z1;
   Eigen::MatrixXd D;  // dz0/dz0'
   Eigen::VectorXd c;
+  Eigen::VectorXd multipliers;  // mu of the take-off conditions (2 nq)
+  Eigen::VectorXd terminal;     // dphi/dc (2 nq)
   Eigen::MatrixXd dc;
   Eigen::MatrixXd mass;
 
@@ -341,7 +345,8 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   takeoffResidual(p, ws, z1, c, gradient ? &dc : nullptr);
   value.net_work = N_VGetArrayPointer(q)[0];
   value.residual_norm = c.norm();
-  value.penalty = opt.penalty_weight * c.squaredNorm();
+  // Augmented Lagrangian of the take-off conditions: mu . c + W |c|^2 (eq. 20 when mu = 0).
+  value.penalty = multipliers.dot(c) + opt.penalty_weight * c.squaredNorm();
   value.regularisation = 0.0;
   for (int j = 0; j < nv; ++j)
     value.regularisation += V.col(j).dot(mass * V.col(j));  // exact for piecewise linear v
@@ -353,7 +358,8 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
 
 AdjointStatus AdjointGradient::Impl::backward(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
                                               Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V) {
-  view(yB).noalias() = 2.0 * opt.penalty_weight * dc.transpose() * c;  // lambda(1) = dphi/dz1
+  terminal = multipliers + 2.0 * opt.penalty_weight * c;
+  view(yB).noalias() = dc.transpose() * terminal;  // lambda(1) = dphi/dz1
   view(qB).setZero();
   if (!backward_ready) {
     GAITOPT_CV(CVodeCreateB(mem, CV_BDF, &which));
@@ -412,6 +418,14 @@ int AdjointGradient::nodes() const { return impl_->M; }
 const GaitProblem& AdjointGradient::problem() const { return impl_->p; }
 const AdjointOptions& AdjointGradient::options() const { return impl_->opt; }
 const AdjointStats& AdjointGradient::stats() const { return impl_->stats; }
+
+void AdjointGradient::setPenaltyWeight(double weight) { impl_->opt.penalty_weight = weight; }
+
+void AdjointGradient::setTakeoffMultipliers(const Eigen::Ref<const Eigen::VectorXd>& mu) {
+  impl_->multipliers = mu;
+}
+
+const Eigen::VectorXd& AdjointGradient::lastTakeoffResidual() const { return impl_->c; }
 const Eigen::VectorXd& AdjointGradient::finalState() const { return impl_->z1; }
 
 AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,

@@ -7,7 +7,7 @@
 // (M x 2N) matrix V holds node k in row k, columns v = (n_s, n_f) [N m] (eq. 17).
 //
 // Objective:
-//   J(z0', V) = W ||c(z1)||^2 + int_0^1 f0(z, v) dtau + rho int_0^1 ||v||^2 dtau,
+//   J(z0', V) = mu . c(z1) + W ||c(z1)||^2 + int_0^1 f0(z, v) dtau + rho int_0^1 ||v||^2 dtau,
 // z solving dz/dtau = f(z, v) (eq. 19) from z(0) = z0(z0') (eq. 22-25), c the take-off
 // residual (eq. 20). The f0 integral is the step's net actuator work [J] (eq. 9).
 //
@@ -43,7 +43,7 @@ struct AdjointOptions {
 struct ObjectiveValue {
   double objective = 0.0;       // J [J]
   double net_work = 0.0;        // int f0 dtau: the step's net actuator work [J]
-  double penalty = 0.0;         // W ||c(z1)||^2 [J]
+  double penalty = 0.0;         // mu . c + W ||c(z1)||^2 [J]
   double regularisation = 0.0;  // rho int ||v||^2 dtau [J]
   double residual_norm = 0.0;   // ||c(z1)|| (mixed units: rad, m, rad/s, m/s)
 };
@@ -85,6 +85,13 @@ class AdjointGradient {
   AdjointStatus evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                          const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value,
                          Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
+
+  // The take-off term is mu . c + W |c|^2 (an augmented Lagrangian; eq. 20 with mu = 0): its
+  // weight W and multipliers mu (2 nq, zero at construction) for the next evaluations.
+  void setPenaltyWeight(double weight);
+  void setTakeoffMultipliers(const Eigen::Ref<const Eigen::VectorXd>& mu);
+  // The take-off residual c(z1) of the last forward solve (2 nq).
+  const Eigen::VectorXd& lastTakeoffResidual() const;
 
   // The final state z1 of the last successful forward solve (nz).
   const Eigen::VectorXd& finalState() const;

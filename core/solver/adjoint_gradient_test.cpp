@@ -53,7 +53,7 @@ double objective(AdjointGradient& solver, const Eigen::VectorXd& z0p, const Eige
 // the largest |dJ/dz0'| component: components that small are compared absolutely against it,
 // because the FD noise of the objective (about 1e-13 of J, amplified by the unstable step) is
 // about 1e-8 of the largest component and dominates the relative error of a small one.
-void checkGradient(double torque_weight) {
+void checkGradient(double torque_weight, bool multipliers = false) {
   const GaitProblem p = fiveLinkProblem();
   const int M = 10;
   AdjointOptions options;
@@ -65,6 +65,11 @@ void checkGradient(double torque_weight) {
   AdjointOptions fd_options = options;
   fd_options.rtol = fd_options.atol = 1e-13;
   AdjointGradient fd_solver(p, M, fd_options);
+  if (multipliers) {  // the augmented-Lagrangian term mu . c(z1)
+    const Eigen::VectorXd mu = Eigen::VectorXd::LinSpaced(2 * p.nq, -50.0, 80.0);
+    solver.setTakeoffMultipliers(mu);
+    fd_solver.setTakeoffMultipliers(mu);
+  }
   const double hrel = 1e-5;  // relative FD step (truncation error O(h^2) far below 1e-5)
   const Eigen::VectorXd z0p = testZ0p(p);
   const Eigen::MatrixXd V = testControls(p, M);
@@ -119,6 +124,8 @@ void checkGradient(double torque_weight) {
 TEST(AdjointGradient, MatchesFiniteDifferencesOfTheObjective) { checkGradient(0.0); }
 
 TEST(AdjointGradient, MatchesFiniteDifferencesWithTorqueRegularisation) { checkGradient(1e-2); }
+
+TEST(AdjointGradient, MatchesFiniteDifferencesWithTakeoffMultipliers) { checkGradient(0.0, true); }
 
 // Repeated evaluations reuse the CVODES memory and give the same numbers.
 TEST(AdjointGradient, RepeatedEvaluationsAgree) {
