@@ -34,3 +34,9 @@ if(GAITOPT_BUILD_TESTS)
   gaitopt_add_test(mirror_symmetry_test SOURCES mirror_symmetry_test.cpp
                    LIBS gaitopt_api gaitopt_test_support)
 endif()
+
+if(GAITOPT_BUILD_TESTS)
+  find_package(Threads REQUIRED)
+  gaitopt_add_test(thread_safety_test SOURCES thread_safety_test.cpp
+                   LIBS gaitopt_test_support Threads::Threads)
+endif()
