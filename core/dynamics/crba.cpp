@@ -1,11 +1,15 @@
 #include "core/dynamics/crba.hpp"
 
+#include <cassert>
+
 #include "core/dynamics/kinematics.hpp"
 
 namespace gaitopt {
 
 const Eigen::MatrixXd& crba(const Model& model, Workspace& ws,
                             const Eigen::Ref<const Eigen::VectorXd>& q) {
+  assert(q.size() == model.nq &&
+         ws.nq == model.nq);  // sizes of the documented arguments (debug builds)
   forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, kLocalOnly);
   return crbaFromPlacements(model, ws);
 }

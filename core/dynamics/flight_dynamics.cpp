@@ -1,5 +1,7 @@
 #include "core/dynamics/flight_dynamics.hpp"
 
+#include <cassert>
+
 #include "core/dynamics/crba.hpp"
 #include "core/dynamics/inertia_factorization.hpp"
 #include "core/dynamics/rnea.hpp"
@@ -17,6 +19,8 @@ bool flightForwardDynamics(const Model& model, Workspace& ws,
                            const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& xd,
                            const Eigen::Ref<const Eigen::VectorXd>& n, FlightDynamics& out) {
+  assert(x.size() == model.nq && xd.size() == model.nq && n.size() == model.n_actuated &&
+         ws.nq == model.nq);  // sizes of the documented arguments (debug builds)
   nonLinearEffects(model, ws, x, xd);
   crbaFromPlacements(model, ws);
   const bool inertia_ok = factorInertiaMatrix(model, ws);

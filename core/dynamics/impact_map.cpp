@@ -1,5 +1,7 @@
 #include "core/dynamics/impact_map.hpp"
 
+#include <cassert>
+
 #include "core/dynamics/contact_kinematics.hpp"
 #include "core/dynamics/contact_solve.hpp"
 #include "core/dynamics/crba.hpp"
@@ -20,6 +22,9 @@ ImpactMap::ImpactMap(const Model& model)
 bool impactMap(const Model& model, Workspace& ws, int contact,
                const Eigen::Ref<const Eigen::VectorXd>& x,
                const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out) {
+  assert(x.size() == model.nq && xd_pre.size() == model.nq && contact >= 0 &&
+         contact < static_cast<int>(model.contacts.size()) &&
+         ws.nq == model.nq);  // sizes of the documented arguments (debug builds)
   forwardKinematics(model, ws, x);
   crbaFromPlacements(model, ws);
   const bool inertia_ok = factorInertiaMatrix(model, ws);

@@ -42,9 +42,4 @@ void forwardKinematics(const Model& model, Workspace& ws,
                        const Eigen::Ref<const Eigen::VectorXd>& qd,
                        const Eigen::Ref<const Eigen::VectorXd>& qdd);
 
-// Pose of a body in the world after forwardKinematics.
-inline const spatial::Placement<double>& worldPlacement(const Workspace& ws, int body) {
-  return ws.tree.worldMbody[body];
-}
-
 }  // namespace gaitopt

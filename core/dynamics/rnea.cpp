@@ -1,5 +1,7 @@
 #include "core/dynamics/rnea.hpp"
 
+#include <cassert>
+
 #include "core/dynamics/kinematics.hpp"
 
 namespace gaitopt {
@@ -50,6 +52,8 @@ const Eigen::VectorXd& rnea(const Model& model, Workspace& ws,
                             const Eigen::Ref<const Eigen::VectorXd>& q,
                             const Eigen::Ref<const Eigen::VectorXd>& qd,
                             const Eigen::Ref<const Eigen::VectorXd>& qdd) {
+  assert(q.size() == model.nq && qd.size() == model.nq && qdd.size() == model.nq &&
+         ws.nq == model.nq);  // sizes of the documented arguments (debug builds)
   rneaPass<double>(model, ws.tree, q.data(), qd.data(), qdd.data(),
                    kGravityOffset | kWorldPlacements, -1, nullptr);
   ws.tau = ws.tree.tau;
@@ -59,6 +63,8 @@ const Eigen::VectorXd& rnea(const Model& model, Workspace& ws,
 const Eigen::VectorXd& nonLinearEffects(const Model& model, Workspace& ws,
                                         const Eigen::Ref<const Eigen::VectorXd>& q,
                                         const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  assert(q.size() == model.nq && qd.size() == model.nq &&
+         ws.nq == model.nq);  // sizes of the documented arguments (debug builds)
   rneaPass<double>(model, ws.tree, q.data(), qd.data(), ws.zeros.data(),
                    kGravityOffset | kWorldPlacements, -1, nullptr);
   ws.bias = ws.tree.tau;

@@ -1,5 +1,7 @@
 #include "core/dynamics/rnea_derivatives.hpp"
 
+#include <cassert>
+
 #include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/rnea.hpp"
 
@@ -10,6 +12,8 @@ const Eigen::MatrixXd& rneaDerivatives(const Model& model, Workspace& ws,
                                        const Eigen::Ref<const Eigen::VectorXd>& qd,
                                        const Eigen::Ref<const Eigen::VectorXd>& qdd, int contact,
                                        const double* contact_force) {
+  assert(q.size() == model.nq && qd.size() == model.nq && qdd.size() == model.nq &&
+         ws.nq == model.nq);  // sizes of the documented arguments (debug builds)
   const int nq = model.nq;
   for (int i = 0; i < nq; ++i) ws.qdd_ad(i) = constantDual(qdd(i));
   Dual force_ad[3];

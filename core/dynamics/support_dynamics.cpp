@@ -1,5 +1,7 @@
 #include "core/dynamics/support_dynamics.hpp"
 
+#include <cassert>
+
 #include "core/dynamics/contact_kinematics.hpp"
 #include "core/dynamics/contact_solve.hpp"
 #include "core/dynamics/crba.hpp"
@@ -46,6 +48,10 @@ bool supportForwardDynamics(const Model& model, Workspace& ws, int stance,
                             const Eigen::Ref<const Eigen::VectorXd>& x_s,
                             const Eigen::Ref<const Eigen::VectorXd>& xd_s,
                             const Eigen::Ref<const Eigen::VectorXd>& n, SupportDynamics& out) {
+  assert(x_s.size() == model.n_support() && xd_s.size() == model.n_support() &&
+         n.size() == model.n_actuated && stance >= 0 &&
+         stance < static_cast<int>(model.contacts.size()) &&
+         ws.nq == model.nq);  // sizes of the documented arguments (debug builds)
   const int ns = model.n_support();
   out.x.head(ns) = x_s;
   out.xd.head(ns) = xd_s;

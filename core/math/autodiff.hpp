@@ -18,9 +18,6 @@ using Dual = Eigen::AutoDiffScalar<DualDerivatives>;
 // A dual number with value v and no derivative.
 inline Dual constantDual(double v) { return Dual(v, DualDerivatives::Zero()); }
 
-// A dual number with value v and unit derivative along direction k (0 <= k < kDualDirections).
-inline Dual seededDual(double v, int k) { return Dual(v, DualDerivatives::Unit(k)); }
-
 namespace spatial {
 // sin and cos of a dual number from one libm call on its value.
 inline void sinCos(const Dual& q, Dual& s, Dual& c) {
