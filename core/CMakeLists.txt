@@ -19,6 +19,7 @@ add_library(gaitopt_core
   problem/landing_state.cpp
   problem/bolza_dynamics.cpp
   problem/takeoff_continuity.cpp
+  problem/running_cost.cpp
   solver/adjoint_gradient.cpp
   solver/minimizer.cpp
 )

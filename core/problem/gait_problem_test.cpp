@@ -8,6 +8,7 @@
 #include "core/model/model_error.hpp"
 #include "core/problem/bolza_dynamics.hpp"
 #include "core/problem/landing_state.hpp"
+#include "core/problem/running_cost.hpp"
 #include "core/problem/takeoff_continuity.hpp"
 #include "tests/support/finite_difference.hpp"
 #include "tests/support/test_models.hpp"
@@ -177,6 +178,44 @@ TEST(NetWorkIntegrand, GradientsMatchFiniteDifferences) {
   EXPECT_LT(relativeError(gv.transpose(),
                           centralDifference([&](const Eigen::VectorXd& y) { return f0(z, y); }, v)),
             1e-8);
+}
+
+// Every cost's gradients against central differences; positive work tends to the positive
+// part of the power as the smoothing goes to zero, and net work equals eq. 18.
+TEST(RunningCost, GradientsMatchFiniteDifferences) {
+  const GaitProblem p = fiveLinkProblem();
+  std::mt19937 rng(66);
+  const Eigen::VectorXd z = randomZ(p, rng);
+  const Eigen::VectorXd v = testing::randomVector(p.nv(), 40.0, rng);
+  for (CostType type : {CostType::kNetWork, CostType::kPositiveWork, CostType::kTorqueSquared}) {
+    const CostOptions cost{type, 1.0};
+    Eigen::VectorXd gz(p.nz), gv(p.nv());
+    runningCost(p, cost, z, v, &gz, &gv);
+    auto f = [&](const Eigen::VectorXd& zz, const Eigen::VectorXd& vv) {
+      return Eigen::VectorXd::Constant(1, runningCost(p, cost, zz, vv, nullptr, nullptr));
+    };
+    EXPECT_LT(
+        relativeError(gz.transpose(),
+                      centralDifference([&](const Eigen::VectorXd& y) { return f(y, v); }, z)),
+        1e-7);
+    EXPECT_LT(
+        relativeError(gv.transpose(),
+                      centralDifference([&](const Eigen::VectorXd& y) { return f(z, y); }, v)),
+        1e-7);
+  }
+  EXPECT_EQ(runningCost(p, {CostType::kNetWork, 1.0}, z, v, nullptr, nullptr),
+            netWorkIntegrand(p, z, v, nullptr, nullptr));
+  // Positive work with a vanishing smoothing: alpha T sum max(0, P_s) + (1 - alpha) T sum max(0,
+  // P_f).
+  const int na = p.model->n_actuated;
+  const double alpha = z(p.alpha());
+  double exact = 0.0;
+  for (int i = 0; i < na; ++i) {
+    exact += alpha * p.period * std::max(0.0, z(p.xsd() + i) * v(i));
+    exact += (1.0 - alpha) * p.period * std::max(0.0, z(p.xfd() + i) * v(na + i));
+  }
+  EXPECT_NEAR(runningCost(p, {CostType::kPositiveWork, 1e-9}, z, v, nullptr, nullptr), exact, 1e-8);
+  EXPECT_GE(runningCost(p, {CostType::kPositiveWork, 1.0}, z, v, nullptr, nullptr), exact);
 }
 
 // The take-off residual vanishes for a flight state equal to the completed support state, and

@@ -73,7 +73,7 @@ struct AdjointGradient::Impl {
       throw std::runtime_error("AdjointGradient: SUNContext_Create failed");
     ctx = context;
     y = N_VNew_Serial(nz, ctx);
-    q = N_VNew_Serial(1, ctx);
+    q = N_VNew_Serial(2, ctx);  // (running cost, net work)
     yB = N_VNew_Serial(nz, ctx);
     qB = N_VNew_Serial(static_cast<sunindextype>(M) * nv, ctx);
     J = SUNDenseMatrix(nz, nz, ctx);
@@ -123,7 +123,7 @@ struct AdjointGradient::Impl {
       noteDynamicsFailure(t);
       return false;
     }
-    netWorkIntegrand(p, z, v, &df0dz, &df0dv);
+    runningCost(p, opt.cost, z, v, &df0dz, &df0dv);
     if (!A.allFinite() || !B.allFinite() || !df0dz.allFinite() || !df0dv.allFinite()) {
       noteDynamicsFailure(t);
       return false;
@@ -163,9 +163,11 @@ struct AdjointGradient::Impl {
     int k = 0;
     double w = 0.0;
     self->controls(t, k, w);
+    const double cost = runningCost(self->p, self->opt.cost, z, self->v, nullptr, nullptr);
     const double f0 = netWorkIntegrand(self->p, z, self->v, nullptr, nullptr);
-    N_VGetArrayPointer(qdot)[0] = f0;
-    return std::isfinite(f0) ? 0 : 1;
+    N_VGetArrayPointer(qdot)[0] = cost;
+    N_VGetArrayPointer(qdot)[1] = f0;
+    return std::isfinite(cost) && std::isfinite(f0) ? 0 : 1;
   }
 
   static int jacobian(sunrealtype t, N_Vector yv, N_Vector /*fy*/, SUNMatrix Jm, void* data,
@@ -343,7 +345,8 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
 
   z1 = view(y);
   takeoffResidual(p, ws, z1, c, gradient ? &dc : nullptr);
-  value.net_work = N_VGetArrayPointer(q)[0];
+  value.running_cost = N_VGetArrayPointer(q)[0];
+  value.net_work = N_VGetArrayPointer(q)[1];
   value.residual_norm = c.norm();
   // Augmented Lagrangian of the take-off conditions: mu . c + W |c|^2 (eq. 20 when mu = 0).
   value.penalty = multipliers.dot(c) + opt.penalty_weight * c.squaredNorm();
@@ -351,7 +354,7 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   for (int j = 0; j < nv; ++j)
     value.regularisation += V.col(j).dot(mass * V.col(j));  // exact for piecewise linear v
   value.regularisation *= opt.torque_weight;
-  value.objective = value.penalty + value.net_work + value.regularisation;
+  value.objective = value.penalty + value.running_cost + value.regularisation;
   if (!std::isfinite(value.objective)) return failure("non-finite objective", 0);
   return {};
 }

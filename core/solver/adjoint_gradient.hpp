@@ -7,9 +7,10 @@
 // (M x 2N) matrix V holds node k in row k, columns v = (n_s, n_f) [N m] (eq. 17).
 //
 // Objective:
-//   J(z0', V) = mu . c(z1) + W ||c(z1)||^2 + int_0^1 f0(z, v) dtau + rho int_0^1 ||v||^2 dtau,
+//   J(z0', V) = mu . c(z1) + W ||c(z1)||^2 + int_0^1 L(z, v) dtau + rho int_0^1 ||v||^2 dtau,
 // z solving dz/dtau = f(z, v) (eq. 19) from z(0) = z0(z0') (eq. 22-25), c the take-off
-// residual (eq. 20). The f0 integral is the step's net actuator work [J] (eq. 9).
+// residual (eq. 20), L the running cost (core/problem/running_cost.hpp; the net work f0 of
+// eq. 18 by default, whose integral is the step's net actuator work [J], eq. 9).
 //
 // Sign convention: CVODES's costate is the reference's -lambda. With lambda(1) = dphi/dz1 and
 // lambda' = -(df/dz)^T lambda - (dg/dz)^T backward, dJ/dz0' = (dz0/dz0')^T lambda(0) (eq. 33)
@@ -23,10 +24,12 @@
 #include <string>
 
 #include "core/problem/gait_problem.hpp"
+#include "core/problem/running_cost.hpp"
 
 namespace gaitopt {
 
 struct AdjointOptions {
+  CostOptions cost;             // the running cost (net work by default)
   double penalty_weight = 1e3;  // W of eq. 20 [J per unit of squared residual]
   double torque_weight = 0.0;   // rho [J / (N m)^2]: torque-squared regularisation
   // Integration tolerances of the state and the net-work quadrature (forward), and of the
@@ -42,7 +45,8 @@ struct AdjointOptions {
 // The objective and its pieces.
 struct ObjectiveValue {
   double objective = 0.0;       // J [J]
-  double net_work = 0.0;        // int f0 dtau: the step's net actuator work [J]
+  double running_cost = 0.0;    // int of the running cost dtau [J, or N^2 m^2 s for torque squared]
+  double net_work = 0.0;        // int f0 dtau: the step's net actuator work [J], whatever the cost
   double penalty = 0.0;         // mu . c + W ||c(z1)||^2 [J]
   double regularisation = 0.0;  // rho int ||v||^2 dtau [J]
   double residual_norm = 0.0;   // ||c(z1)|| (mixed units: rad, m, rad/s, m/s)

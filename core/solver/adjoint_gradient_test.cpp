@@ -53,11 +53,13 @@ double objective(AdjointGradient& solver, const Eigen::VectorXd& z0p, const Eige
 // the largest |dJ/dz0'| component: components that small are compared absolutely against it,
 // because the FD noise of the objective (about 1e-13 of J, amplified by the unstable step) is
 // about 1e-8 of the largest component and dominates the relative error of a small one.
-void checkGradient(double torque_weight, bool multipliers = false) {
+void checkGradient(double torque_weight, bool multipliers = false,
+                   CostType cost = CostType::kNetWork) {
   const GaitProblem p = fiveLinkProblem();
   const int M = 10;
   AdjointOptions options;
   options.torque_weight = torque_weight;
+  options.cost.type = cost;
   AdjointGradient solver(p, M, options);
   // The finite differences need tighter tolerances than the adjoint: an adaptive integrator's
   // error is not smooth in the inputs, and the open-loop unstable step amplifies it (at 1e-10
@@ -126,6 +128,14 @@ TEST(AdjointGradient, MatchesFiniteDifferencesOfTheObjective) { checkGradient(0.
 TEST(AdjointGradient, MatchesFiniteDifferencesWithTorqueRegularisation) { checkGradient(1e-2); }
 
 TEST(AdjointGradient, MatchesFiniteDifferencesWithTakeoffMultipliers) { checkGradient(0.0, true); }
+
+TEST(AdjointGradient, MatchesFiniteDifferencesForPositiveWork) {
+  checkGradient(0.0, false, CostType::kPositiveWork);
+}
+
+TEST(AdjointGradient, MatchesFiniteDifferencesForTorqueSquared) {
+  checkGradient(0.0, false, CostType::kTorqueSquared);
+}
 
 // Repeated evaluations reuse the CVODES memory and give the same numbers.
 TEST(AdjointGradient, RepeatedEvaluationsAgree) {
