@@ -91,173 +91,125 @@ void add(const Subject& s, const std::string& quantity, const std::string& impl,
                                std::move(fn));
 }
 
+// The outputs every gaitopt benchmark may write, sized once outside the timed loop.
+struct Outputs {
+  explicit Outputs(const Model& model) : flight(model), support(model), impact(model) {}
+  FlightDynamics flight;
+  SupportDynamics support;
+  ImpactMap impact;
+};
+
+// One gaitopt call per iteration, cycling through the subject's states: call(ws, out, k).
+template <typename Call>
+void addGaitopt(Subject& s, const std::string& quantity, Call call) {
+  add(s, quantity, "gaitopt", [&s, call](benchmark::State& state) mutable {
+    Workspace ws(*s.model);
+    Outputs out(*s.model);
+    int k = 0;
+    for (auto _ : state) {
+      call(ws, out, k);
+      k = next(k);
+    }
+  });
+}
+
+// The same for MuJoCo, its state loaded before each call: call(m, d).
+template <typename Call>
+void addMujoco(Subject& s, const std::string& quantity, const std::string& impl, Call call) {
+  add(s, quantity, impl, [&s, call](benchmark::State& state) mutable {
+    const mjModel* m = s.mujoco->m();
+    mjData* d = s.mujoco->d();
+    int k = 0;
+    for (auto _ : state) {
+      s.loadMujocoState(k);
+      call(m, d);
+      k = next(k);
+    }
+  });
+}
+
 void registerAll(Subject& s) {
   const Model& model = *s.model;
-  const int n_support = model.n_support();
+  const int ns = model.n_support();
+  using benchmark::DoNotOptimize;
 
-  add(s, "H", "gaitopt", [&](benchmark::State& state) {
-    Workspace ws(model);
-    int k = 0;
-    for (auto _ : state) {
-      benchmark::DoNotOptimize(crba(model, ws, s.x[k]).data());
-      k = next(k);
-    }
+  addGaitopt(s, "H", [&](Workspace& ws, Outputs&, int k) {
+    DoNotOptimize(crba(model, ws, s.x[k]).data());
   });
-  add(s, "H", "mujoco", [&](benchmark::State& state) {
-    const mjModel* m = s.mujoco->m();
-    mjData* d = s.mujoco->d();
-    int k = 0;
-    for (auto _ : state) {
-      s.loadMujocoState(k);
-      mj_kinematics(m, d);
-      mj_comPos(m, d);
-      mj_crb(m, d);
-      benchmark::DoNotOptimize(d->qM);
-      k = next(k);
-    }
+  addMujoco(s, "H", "mujoco", [](const mjModel* m, mjData* d) {
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    mj_crb(m, d);
+    DoNotOptimize(d->qM);
   });
 
-  add(s, "Bias", "gaitopt", [&](benchmark::State& state) {
-    Workspace ws(model);
-    int k = 0;
-    for (auto _ : state) {
-      benchmark::DoNotOptimize(nonLinearEffects(model, ws, s.x[k], s.xd[k]).data());
-      k = next(k);
-    }
+  addGaitopt(s, "Bias", [&](Workspace& ws, Outputs&, int k) {
+    DoNotOptimize(nonLinearEffects(model, ws, s.x[k], s.xd[k]).data());
   });
-  add(s, "Bias", "mujoco", [&](benchmark::State& state) {
-    const mjModel* m = s.mujoco->m();
-    mjData* d = s.mujoco->d();
-    int k = 0;
-    for (auto _ : state) {
-      s.loadMujocoState(k);
-      mj_kinematics(m, d);
-      mj_comPos(m, d);
-      mj_comVel(m, d);
-      mj_rne(m, d, 0, d->qfrc_bias);
-      benchmark::DoNotOptimize(d->qfrc_bias);
-      k = next(k);
-    }
+  addMujoco(s, "Bias", "mujoco", [](const mjModel* m, mjData* d) {
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    mj_comVel(m, d);
+    mj_rne(m, d, 0, d->qfrc_bias);
+    DoNotOptimize(d->qfrc_bias);
   });
 
-  add(s, "FlightFD", "gaitopt", [&](benchmark::State& state) {
-    Workspace ws(model);
-    FlightDynamics out(model);
-    int k = 0;
-    for (auto _ : state) {
-      benchmark::DoNotOptimize(flightForwardDynamics(model, ws, s.x[k], s.xd[k], s.n[k], out));
-      benchmark::DoNotOptimize(out.xdd.data());
-      k = next(k);
-    }
+  addGaitopt(s, "FlightFD", [&](Workspace& ws, Outputs& out, int k) {
+    DoNotOptimize(flightForwardDynamics(model, ws, s.x[k], s.xd[k], s.n[k], out.flight));
+    DoNotOptimize(out.flight.xdd.data());
   });
-  add(s, "FlightFD", "mujoco", [&](benchmark::State& state) {
-    const mjModel* m = s.mujoco->m();
-    mjData* d = s.mujoco->d();
-    int k = 0;
-    for (auto _ : state) {
-      s.loadMujocoState(k);
-      mj_forward(m, d);
-      benchmark::DoNotOptimize(d->qacc);
-      k = next(k);
-    }
+  addMujoco(s, "FlightFD", "mujoco", [](const mjModel* m, mjData* d) {
+    mj_forward(m, d);
+    DoNotOptimize(d->qacc);
   });
-  add(s, "FlightFD", "mujoco_minimal", [&](benchmark::State& state) {
-    const mjModel* m = s.mujoco->m();
-    mjData* d = s.mujoco->d();
-    std::vector<double> rhs(m->nv);
-    int k = 0;
-    for (auto _ : state) {
-      s.loadMujocoState(k);
-      mj_kinematics(m, d);
-      mj_comPos(m, d);
-      mj_crb(m, d);
-      mj_factorM(m, d);
-      mj_comVel(m, d);
-      mj_rne(m, d, 0, d->qfrc_bias);
-      for (int i = 0; i < m->nv; ++i) rhs[i] = d->qfrc_applied[i] - d->qfrc_bias[i];
-      mj_solveM(m, d, d->qacc, rhs.data(), 1);
-      benchmark::DoNotOptimize(d->qacc);
-      k = next(k);
-    }
+  addMujoco(s, "FlightFD", "mujoco_minimal",
+            [rhs = std::vector<double>(s.mujoco->m()->nv)](const mjModel* m, mjData* d) mutable {
+              mj_kinematics(m, d);
+              mj_comPos(m, d);
+              mj_crb(m, d);
+              mj_factorM(m, d);
+              mj_comVel(m, d);
+              mj_rne(m, d, 0, d->qfrc_bias);
+              for (int i = 0; i < m->nv; ++i) rhs[i] = d->qfrc_applied[i] - d->qfrc_bias[i];
+              mj_solveM(m, d, d->qacc, rhs.data(), 1);
+              DoNotOptimize(d->qacc);
+            });
+
+  addGaitopt(s, "SupportFD", [&, ns](Workspace& ws, Outputs& out, int k) {
+    DoNotOptimize(supportForwardDynamics(model, ws, kStance, s.x[k].head(ns), s.xd[k].head(ns),
+                                         s.n[k], out.support));
+    DoNotOptimize(out.support.xdd.data());
   });
 
-  add(s, "SupportFD", "gaitopt", [&, n_support](benchmark::State& state) {
-    Workspace ws(model);
-    SupportDynamics out(model);
-    int k = 0;
-    for (auto _ : state) {
-      benchmark::DoNotOptimize(supportForwardDynamics(model, ws, kStance, s.x[k].head(n_support),
-                                                      s.xd[k].head(n_support), s.n[k], out));
-      benchmark::DoNotOptimize(out.xdd.data());
-      k = next(k);
-    }
+  addGaitopt(s, "FlightFDDerivatives", [&](Workspace& ws, Outputs& out, int k) {
+    DoNotOptimize(flightForwardDynamicsDerivatives(model, ws, s.x[k], s.xd[k], s.n[k], out.flight));
+    DoNotOptimize(out.flight.dxdd_dx.data());
+  });
+  const int nx = 2 * s.mujoco->m()->nv + s.mujoco->m()->na;
+  addMujoco(s, "FlightFDDerivatives", "mujoco_transitionFD",
+            [A = std::vector<double>(static_cast<std::size_t>(nx) * nx)](const mjModel* m,
+                                                                         mjData* d) mutable {
+              mjd_transitionFD(m, d, 1e-6, 1, A.data(), nullptr, nullptr, nullptr);
+              DoNotOptimize(A.data());
+            });
+
+  addGaitopt(s, "SupportFDDerivatives", [&, ns](Workspace& ws, Outputs& out, int k) {
+    DoNotOptimize(supportForwardDynamicsDerivatives(model, ws, kStance, s.x[k].head(ns),
+                                                    s.xd[k].head(ns), s.n[k], out.support));
+    DoNotOptimize(out.support.dxdd_dxs.data());
   });
 
-  add(s, "FlightFDDerivatives", "gaitopt", [&](benchmark::State& state) {
-    Workspace ws(model);
-    FlightDynamics out(model);
-    int k = 0;
-    for (auto _ : state) {
-      benchmark::DoNotOptimize(
-          flightForwardDynamicsDerivatives(model, ws, s.x[k], s.xd[k], s.n[k], out));
-      benchmark::DoNotOptimize(out.dxdd_dx.data());
-      k = next(k);
-    }
-  });
-  add(s, "FlightFDDerivatives", "mujoco_transitionFD", [&](benchmark::State& state) {
-    const mjModel* m = s.mujoco->m();
-    mjData* d = s.mujoco->d();
-    const int nx = 2 * m->nv + m->na;
-    std::vector<double> A(static_cast<std::size_t>(nx) * nx);
-    int k = 0;
-    for (auto _ : state) {
-      s.loadMujocoState(k);
-      mjd_transitionFD(m, d, 1e-6, 1, A.data(), nullptr, nullptr, nullptr);
-      benchmark::DoNotOptimize(A.data());
-      k = next(k);
-    }
+  addGaitopt(s, "RneaDerivatives", [&](Workspace& ws, Outputs&, int k) {
+    DoNotOptimize(rneaDerivatives(model, ws, s.x[k], s.xd[k], s.xdd[k]).data());
   });
 
-  add(s, "SupportFDDerivatives", "gaitopt", [&, n_support](benchmark::State& state) {
-    Workspace ws(model);
-    SupportDynamics out(model);
-    int k = 0;
-    for (auto _ : state) {
-      benchmark::DoNotOptimize(supportForwardDynamicsDerivatives(
-          model, ws, kStance, s.x[k].head(n_support), s.xd[k].head(n_support), s.n[k], out));
-      benchmark::DoNotOptimize(out.dxdd_dxs.data());
-      k = next(k);
-    }
+  addGaitopt(s, "ImpactMap", [&](Workspace& ws, Outputs& out, int k) {
+    DoNotOptimize(impactMap(model, ws, kStance, s.x[k], s.xd[k], out.impact));
+    DoNotOptimize(out.impact.xd_post.data());
   });
-
-  add(s, "RneaDerivatives", "gaitopt", [&](benchmark::State& state) {
-    Workspace ws(model);
-    int k = 0;
-    for (auto _ : state) {
-      benchmark::DoNotOptimize(rneaDerivatives(model, ws, s.x[k], s.xd[k], s.xdd[k]).data());
-      k = next(k);
-    }
-  });
-
-  add(s, "ImpactMap", "gaitopt", [&](benchmark::State& state) {
-    Workspace ws(model);
-    ImpactMap out(model);
-    int k = 0;
-    for (auto _ : state) {
-      benchmark::DoNotOptimize(impactMap(model, ws, kStance, s.x[k], s.xd[k], out));
-      benchmark::DoNotOptimize(out.xd_post.data());
-      k = next(k);
-    }
-  });
-  add(s, "ImpactMapDerivatives", "gaitopt", [&](benchmark::State& state) {
-    Workspace ws(model);
-    ImpactMap out(model);
-    int k = 0;
-    for (auto _ : state) {
-      benchmark::DoNotOptimize(impactMapDerivatives(model, ws, kStance, s.x[k], s.xd[k], out));
-      benchmark::DoNotOptimize(out.dxdpost_dx.data());
-      k = next(k);
-    }
+  addGaitopt(s, "ImpactMapDerivatives", [&](Workspace& ws, Outputs& out, int k) {
+    DoNotOptimize(impactMapDerivatives(model, ws, kStance, s.x[k], s.xd[k], out.impact));
+    DoNotOptimize(out.impact.dxdpost_dx.data());
   });
 }
 
