@@ -22,6 +22,7 @@ add_library(gaitopt_core
   problem/running_cost.cpp
   solver/adjoint_gradient.cpp
   solver/minimizer.cpp
+  solver/gait_objective.cpp
 )
 target_include_directories(gaitopt_core PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(SUNDIALS 6.4 REQUIRED)
@@ -43,7 +44,8 @@ if(GAITOPT_BUILD_TESTS)
       dynamics/energy_test
       problem/gait_problem_test
       solver/adjoint_gradient_test
-      solver/minimizer_test)
+      solver/minimizer_test
+      solver/gait_objective_test)
     get_filename_component(name ${test} NAME)
     gaitopt_add_test(${name} SOURCES ${test}.cpp LIBS gaitopt_test_support)
   endforeach()

@@ -1,0 +1,69 @@
+#include "core/solver/gait_objective.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gaitopt {
+namespace {
+// Beyond |a| = 30 the logistic rounds to 0 or 1 in double precision; alpha stays strictly
+// inside (0, 1) (within 1e-13 of the ends) by holding a there.
+constexpr double kMaxLogit = 30.0;
+}  // namespace
+
+GaitObjective::GaitObjective(AdjointGradient& gradient)
+    : adjoint_(gradient),
+      p_(gradient.problem()),
+      M_(gradient.nodes()),
+      z0p_(Eigen::VectorXd::Zero(p_.nz0())),
+      grad_z0p_(Eigen::VectorXd::Zero(p_.nz0())),
+      V_(Eigen::MatrixXd::Zero(M_, p_.nv())),
+      grad_V_(Eigen::MatrixXd::Zero(M_, p_.nv())) {}
+
+Eigen::VectorXd GaitObjective::pack(const Eigen::VectorXd& z0p, const Eigen::MatrixXd& V) const {
+  Eigen::VectorXd y(p_.nz0() + M_ * p_.nv());
+  y.head(p_.nz0()) = z0p;
+  const double alpha = z0p(p_.nz0() - 1);
+  y(p_.nz0() - 1) = std::log(alpha / (1.0 - alpha));
+  y.tail(M_ * p_.nv()) = Eigen::Map<const Eigen::VectorXd>(V.data(), V.size());
+  return y;
+}
+
+void GaitObjective::unpack(const Eigen::VectorXd& y, Eigen::VectorXd& z0p,
+                           Eigen::MatrixXd& V) const {
+  z0p = y.head(p_.nz0());
+  z0p(p_.nz0() - 1) = 1.0 / (1.0 + std::exp(-std::clamp(y(p_.nz0() - 1), -kMaxLogit, kMaxLogit)));
+  V = Eigen::Map<const Eigen::MatrixXd>(y.data() + p_.nz0(), M_, p_.nv());
+}
+
+Eigen::VectorXd GaitObjective::metric() const {
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(p_.nz0() + M_ * p_.nv());
+  const double h = 1.0 / (M_ - 1);
+  for (int j = 0; j < p_.nv(); ++j) {
+    for (int k = 0; k < M_; ++k) {
+      w(p_.nz0() + j * M_ + k) = (k == 0 || k == M_ - 1) ? 0.5 * h : h;
+    }
+  }
+  return w;
+}
+
+bool GaitObjective::evaluate(const Eigen::VectorXd& y, double* f, Eigen::VectorXd* gradient) {
+  unpack(y, z0p_, V_);
+  ObjectiveValue value;
+  status_ = gradient != nullptr ? adjoint_.evaluate(z0p_, V_, value, grad_z0p_, grad_V_)
+                                : adjoint_.evaluate(z0p_, V_, value);
+  if (!status_.ok) return false;
+  value_ = value;
+  *f = value.objective;
+  if (gradient != nullptr) {
+    gradient->resize(y.size());
+    gradient->head(p_.nz0()) = grad_z0p_;
+    const double alpha = z0p_(p_.nz0() - 1);
+    const bool clamped = std::abs(y(p_.nz0() - 1)) > kMaxLogit;
+    (*gradient)(p_.nz0() - 1) *= clamped ? 0.0 : alpha * (1.0 - alpha);  // d alpha / d a
+    gradient->tail(M_ * p_.nv()) =
+        Eigen::Map<const Eigen::VectorXd>(grad_V_.data(), grad_V_.size());
+  }
+  return true;
+}
+
+}  // namespace gaitopt

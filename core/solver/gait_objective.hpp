@@ -1,0 +1,42 @@
+// The gait problem as an Objective for the minimiser: the variables y = (z0' with the support
+// ratio as a logit, the control nodes V column by column), the objective and gradient from the
+// adjoint, and the metric of the function space (eq. 34's gradient in L2).
+//
+// alpha = 1 / (1 + exp(-a)) keeps the support ratio strictly inside (0, 1) for every a. The
+// metric is Euclidean on z0' and the lumped (trapezoid) L2 mass of the hat functions on the
+// controls, so inner products, and with them the iterations, do not depend on M.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "core/solver/adjoint_gradient.hpp"
+#include "core/solver/minimizer.hpp"
+
+namespace gaitopt {
+
+class GaitObjective : public Objective {
+ public:
+  explicit GaitObjective(AdjointGradient& gradient);
+
+  // y from z0' (nz0, alpha in (0, 1)) and V (M x 2N), and back.
+  Eigen::VectorXd pack(const Eigen::VectorXd& z0p, const Eigen::MatrixXd& V) const;
+  void unpack(const Eigen::VectorXd& y, Eigen::VectorXd& z0p, Eigen::MatrixXd& V) const;
+  // The diagonal metric of y (all entries > 0).
+  Eigen::VectorXd metric() const;
+
+  bool evaluate(const Eigen::VectorXd& y, double* f, Eigen::VectorXd* gradient) override;
+  // The pieces of the last successful evaluation, and the status of the last one.
+  const ObjectiveValue& lastValue() const { return value_; }
+  const AdjointStatus& lastStatus() const { return status_; }
+
+ private:
+  AdjointGradient& adjoint_;
+  const GaitProblem& p_;
+  int M_;
+  Eigen::VectorXd z0p_, grad_z0p_;
+  Eigen::MatrixXd V_, grad_V_;
+  ObjectiveValue value_;
+  AdjointStatus status_;
+};
+
+}  // namespace gaitopt

@@ -1,0 +1,83 @@
+#include "core/solver/gait_objective.hpp"
+
+#include <gtest/gtest.h>
+
+#include "tests/support/finite_difference.hpp"
+#include "tests/support/test_models.hpp"
+
+namespace gaitopt {
+namespace {
+
+GaitProblem fiveLinkProblem() {
+  return makeGaitProblem(testing::fiveLinkRunner(), "left_foot", "right_foot",
+                         {{"left_hip", "right_hip"}, {"left_knee", "right_knee"}}, 0.5, 0.5);
+}
+
+Eigen::VectorXd testZ0p(const GaitProblem& p) {
+  Eigen::VectorXd z0p = Eigen::VectorXd::Zero(p.nz0());
+  z0p.head(p.ns) << 0.3, 0.3, -0.3, 0.3, 0.05;
+  z0p.segment(p.ns, p.nq) << -1.0, 0.5, 1.0, -0.5, 0.1, 1.0, -0.5;
+  z0p(p.nz0() - 1) = 0.4;
+  return z0p;
+}
+
+// Packing round-trips, the support ratio stays in (0, 1) for any logit, and the control
+// metric integrates 1 over tau in [0, 1] for every column, whatever M.
+TEST(GaitObjective, PackingAndMetric) {
+  const GaitProblem p = fiveLinkProblem();
+  for (int M : {5, 17}) {
+    AdjointGradient adjoint(p, M);
+    GaitObjective objective(adjoint);
+    const Eigen::VectorXd z0p = testZ0p(p);
+    const Eigen::MatrixXd V = Eigen::MatrixXd::Random(M, p.nv());
+    Eigen::VectorXd z0p_back;
+    Eigen::MatrixXd V_back;
+    objective.unpack(objective.pack(z0p, V), z0p_back, V_back);
+    EXPECT_LT((z0p_back - z0p).norm(), 1e-15);
+    EXPECT_EQ(V_back, V);
+    Eigen::VectorXd y = objective.pack(z0p, V);
+    for (double a : {-40.0, 0.0, 40.0}) {
+      y(p.nz0() - 1) = a;
+      objective.unpack(y, z0p_back, V_back);
+      EXPECT_GT(z0p_back(p.nz0() - 1), 0.0);
+      EXPECT_LT(z0p_back(p.nz0() - 1), 1.0);
+    }
+    const Eigen::VectorXd w = objective.metric();
+    EXPECT_TRUE((w.array() > 0.0).all());
+    EXPECT_NEAR(w.segment(p.nz0(), M).sum(), 1.0, 1e-14);
+    EXPECT_NEAR(w.tail(M).sum(), 1.0, 1e-14);
+  }
+}
+
+// The gradient in y, the logit of alpha included, against central differences.
+TEST(GaitObjective, GradientMatchesFiniteDifferences) {
+  const GaitProblem p = fiveLinkProblem();
+  const int M = 6;
+  AdjointOptions options;
+  options.rtol = options.atol = 1e-12;
+  options.rtol_adjoint = options.atol_adjoint = 1e-12;
+  AdjointGradient adjoint(p, M, options);
+  GaitObjective objective(adjoint);
+  Eigen::MatrixXd V(M, p.nv());
+  for (int k = 0; k < M; ++k) {
+    for (int j = 0; j < p.nv(); ++j) V(k, j) = 4.0 * std::sin(0.9 * k + 0.5 * j);
+  }
+  const Eigen::VectorXd y = objective.pack(testZ0p(p), V);
+  double f;
+  Eigen::VectorXd g;
+  ASSERT_TRUE(objective.evaluate(y, &f, &g)) << objective.lastStatus().message;
+  const Eigen::MatrixXd g_fd = testing::centralDifference(
+      [&](const Eigen::VectorXd& yy) {
+        double ff = 0.0;
+        EXPECT_TRUE(objective.evaluate(yy, &ff, nullptr));
+        return Eigen::VectorXd::Constant(1, ff);
+      },
+      y, 1e-5);
+  // Relative to the largest component (the take-off penalty dominates at this point).
+  EXPECT_LT((g.transpose() - g_fd).cwiseAbs().maxCoeff() / g_fd.cwiseAbs().maxCoeff(), 1e-5);
+  const int a = p.nz0() - 1;
+  EXPECT_NEAR(g(a), g_fd(0, a), 1e-4 * std::abs(g_fd(0, a)) + 1e-6 * g_fd.cwiseAbs().maxCoeff());
+}
+
+}  // namespace
+}  // namespace gaitopt
