@@ -22,10 +22,6 @@ using testing::relativeError;
 const std::vector<std::pair<std::string, std::string>> kMirror = {{"left_hip", "right_hip"},
                                                                   {"left_knee", "right_knee"}};
 
-GaitProblem fiveLinkProblem() {
-  return makeGaitProblem(testing::fiveLinkRunner(), "left_foot", "right_foot", kMirror, 0.5, 0.5);
-}
-
 // A plausible independent initial state: legs apart, moving forward and falling.
 Eigen::VectorXd randomZ0p(const GaitProblem& p, std::mt19937& rng) {
   Eigen::VectorXd z0p = testing::randomVector(p.nz0(), 0.4, rng);
@@ -41,7 +37,7 @@ Eigen::VectorXd randomZ(const GaitProblem& p, std::mt19937& rng) {
 }
 
 TEST(GaitProblem, LayoutAndMirror) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   EXPECT_EQ(p.ns, 5);
   EXPECT_EQ(p.nq, 7);
   EXPECT_EQ(p.nz, 4 * 4 + 9);  // 4N + 9 for a planar base (the reference's 4N + 19 is 3D)
@@ -89,7 +85,7 @@ TEST(GaitProblem, BadProblemsNameTheField) {
 // eq. 22-25: the landing foot at (S, 0), the flight posture the mirrored support posture, the
 // support velocity leaving the new stance foot at rest, and the impact losing energy.
 TEST(LandingState, SatisfiesLandingConditions) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   ProblemWorkspace ws(p);
   Workspace probe(*p.model);
   std::mt19937 rng(61);
@@ -118,7 +114,7 @@ TEST(LandingState, SatisfiesLandingConditions) {
 
 // d z0 / d z0' (eq. 43) against central differences (relative error below 1e-6).
 TEST(LandingState, JacobianMatchesFiniteDifferences) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   ProblemWorkspace ws(p);
   std::mt19937 rng(62);
   Eigen::VectorXd z0(p.nz);
@@ -137,7 +133,7 @@ TEST(LandingState, JacobianMatchesFiniteDifferences) {
 
 // d f / d z (eq. 35) and d f / d v (eq. 40) against central differences.
 TEST(BolzaDynamics, JacobiansMatchFiniteDifferences) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   ProblemWorkspace ws(p);
   std::mt19937 rng(63);
   const Eigen::VectorXd z = randomZ(p, rng);
@@ -163,7 +159,7 @@ TEST(BolzaDynamics, JacobiansMatchFiniteDifferences) {
 
 // eq. 41-42 against central differences of eq. 18.
 TEST(NetWorkIntegrand, GradientsMatchFiniteDifferences) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   std::mt19937 rng(64);
   const Eigen::VectorXd z = randomZ(p, rng);
   const Eigen::VectorXd v = testing::randomVector(p.nv(), 40.0, rng);
@@ -183,7 +179,7 @@ TEST(NetWorkIntegrand, GradientsMatchFiniteDifferences) {
 // Every cost's gradients against central differences; positive work tends to the positive
 // part of the power as the smoothing goes to zero, and net work equals eq. 18.
 TEST(RunningCost, GradientsMatchFiniteDifferences) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   std::mt19937 rng(66);
   const Eigen::VectorXd z = randomZ(p, rng);
   const Eigen::VectorXd v = testing::randomVector(p.nv(), 40.0, rng);
@@ -221,7 +217,7 @@ TEST(RunningCost, GradientsMatchFiniteDifferences) {
 // The take-off residual vanishes for a flight state equal to the completed support state, and
 // its Jacobian (eq. 44 is 2 W c^T dc/dz1) matches central differences.
 TEST(TakeoffContinuity, ResidualAndJacobian) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   ProblemWorkspace ws(p);
   Workspace probe(*p.model);
   std::mt19937 rng(65);

@@ -13,23 +13,6 @@
 namespace gaitopt {
 namespace {
 
-GaitProblem fiveLinkProblem() {
-  return makeGaitProblem(testing::fiveLinkRunner(), "left_foot", "right_foot",
-                         {{"left_hip", "right_hip"}, {"left_knee", "right_knee"}}, 0.5, 0.5);
-}
-
-// A non-optimal, physically plausible point: support posture with the hips apart and the knees
-// bent, the flight state before landing moving forward at 1 m/s and falling, alpha = 0.4.
-Eigen::VectorXd testZ0p(const GaitProblem& p) {
-  Eigen::VectorXd z0p = Eigen::VectorXd::Zero(p.nz0());
-  z0p.head(p.ns) << 0.3, 0.3, -0.3, 0.3, 0.05;  // left hip, left knee, right hip, right knee, pitch
-  Eigen::VectorXd xdf(p.nq);
-  xdf << -1.0, 0.5, 1.0, -0.5, 0.1, 1.0, -0.5;  // joint rates, pitch rate, base x and z rates
-  z0p.segment(p.ns, p.nq) = xdf;
-  z0p(p.nz0() - 1) = 0.4;  // alpha
-  return z0p;
-}
-
 // Small smooth torques on the nodes [N m].
 Eigen::MatrixXd testControls(const GaitProblem& p, int M) {
   Eigen::MatrixXd V(M, p.nv());
@@ -55,7 +38,7 @@ double objective(AdjointGradient& solver, const Eigen::VectorXd& z0p, const Eige
 // about 1e-8 of the largest component and dominates the relative error of a small one.
 void checkGradient(double torque_weight, bool multipliers = false,
                    CostType cost = CostType::kNetWork) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   const int M = 10;
   AdjointOptions options;
   options.torque_weight = torque_weight;
@@ -73,7 +56,7 @@ void checkGradient(double torque_weight, bool multipliers = false,
     fd_solver.setTakeoffMultipliers(mu);
   }
   const double hrel = 1e-5;  // relative FD step (truncation error O(h^2) far below 1e-5)
-  const Eigen::VectorXd z0p = testZ0p(p);
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
   const Eigen::MatrixXd V = testControls(p, M);
 
   ObjectiveValue value;
@@ -139,9 +122,9 @@ TEST(AdjointGradient, MatchesFiniteDifferencesForTorqueSquared) {
 
 // Repeated evaluations reuse the CVODES memory and give the same numbers.
 TEST(AdjointGradient, RepeatedEvaluationsAgree) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   AdjointGradient solver(p, 10);
-  const Eigen::VectorXd z0p = testZ0p(p);
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
   const Eigen::MatrixXd V = testControls(p, 10);
   ObjectiveValue a, b;
   Eigen::VectorXd ga, gb;
@@ -166,13 +149,13 @@ TEST(AdjointGradient, RepeatedEvaluationsAgree) {
 
 // Bad inputs and failing integrations come back as a status with a message, not an exception.
 TEST(AdjointGradient, FailuresAreReported) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   EXPECT_THROW(AdjointGradient(p, 1), std::invalid_argument);
   AdjointOptions options;
   options.max_steps = 3;
   AdjointGradient solver(p, 4, options);
   ObjectiveValue value;
-  const Eigen::VectorXd z0p = testZ0p(p);
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
   AdjointStatus status = solver.evaluate(z0p, Eigen::MatrixXd::Zero(3, p.nv()), value);
   EXPECT_FALSE(status.ok);
   EXPECT_NE(status.message.find("shape"), std::string::npos) << status.message;

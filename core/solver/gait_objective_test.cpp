@@ -8,27 +8,14 @@
 namespace gaitopt {
 namespace {
 
-GaitProblem fiveLinkProblem() {
-  return makeGaitProblem(testing::fiveLinkRunner(), "left_foot", "right_foot",
-                         {{"left_hip", "right_hip"}, {"left_knee", "right_knee"}}, 0.5, 0.5);
-}
-
-Eigen::VectorXd testZ0p(const GaitProblem& p) {
-  Eigen::VectorXd z0p = Eigen::VectorXd::Zero(p.nz0());
-  z0p.head(p.ns) << 0.3, 0.3, -0.3, 0.3, 0.05;
-  z0p.segment(p.ns, p.nq) << -1.0, 0.5, 1.0, -0.5, 0.1, 1.0, -0.5;
-  z0p(p.nz0() - 1) = 0.4;
-  return z0p;
-}
-
 // Packing round-trips, the support ratio stays in (0, 1) for any logit, and the control
 // metric integrates 1 over tau in [0, 1] for every column, whatever M.
 TEST(GaitObjective, PackingAndMetric) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   for (int M : {5, 17}) {
     AdjointGradient adjoint(p, M);
     GaitObjective objective(adjoint);
-    const Eigen::VectorXd z0p = testZ0p(p);
+    const Eigen::VectorXd z0p = testing::runningTestPoint(p);
     const Eigen::MatrixXd V = Eigen::MatrixXd::Random(M, p.nv());
     Eigen::VectorXd z0p_back;
     Eigen::MatrixXd V_back;
@@ -51,7 +38,7 @@ TEST(GaitObjective, PackingAndMetric) {
 
 // The gradient in y, the logit of alpha included, against central differences.
 TEST(GaitObjective, GradientMatchesFiniteDifferences) {
-  const GaitProblem p = fiveLinkProblem();
+  const GaitProblem p = testing::fiveLinkRunningProblem();
   const int M = 6;
   AdjointOptions options;
   options.rtol = options.atol = 1e-12;
@@ -62,7 +49,7 @@ TEST(GaitObjective, GradientMatchesFiniteDifferences) {
   for (int k = 0; k < M; ++k) {
     for (int j = 0; j < p.nv(); ++j) V(k, j) = 4.0 * std::sin(0.9 * k + 0.5 * j);
   }
-  const Eigen::VectorXd y = objective.pack(testZ0p(p), V);
+  const Eigen::VectorXd y = objective.pack(testing::runningTestPoint(p), V);
   double f;
   Eigen::VectorXd g;
   ASSERT_TRUE(objective.evaluate(y, &f, &g)) << objective.lastStatus().message;

@@ -41,6 +41,19 @@ std::shared_ptr<const Model> biped12() {
   return model;
 }
 
+GaitProblem fiveLinkRunningProblem() {
+  return makeGaitProblem(fiveLinkRunner(), "left_foot", "right_foot",
+                         {{"left_hip", "right_hip"}, {"left_knee", "right_knee"}}, 0.5, 0.5);
+}
+
+Eigen::VectorXd runningTestPoint(const GaitProblem& p) {
+  Eigen::VectorXd z0p = Eigen::VectorXd::Zero(p.nz0());
+  z0p.head(p.ns) << 0.3, 0.3, -0.3, 0.3, 0.05;  // left hip, left knee, right hip, right knee, pitch
+  z0p.segment(p.ns, p.nq) << -1.0, 0.5, 1.0, -0.5, 0.1, 1.0, -0.5;  // joint, pitch, base rates
+  z0p(p.nz0() - 1) = 0.4;                                           // alpha
+  return z0p;
+}
+
 Eigen::VectorXd randomVector(int n, double scale, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-scale, scale);
   Eigen::VectorXd v(n);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/model/model.hpp"
+#include "core/problem/gait_problem.hpp"
 
 namespace gaitopt::testing {
 
@@ -19,6 +20,13 @@ std::string readModelFile(const std::string& file_name);
 std::shared_ptr<const Model> fiveLinkRunner();
 // The 12-joint 3D biped on a free base, contacts left_foot and right_foot.
 std::shared_ptr<const Model> biped12();
+
+// The reference's running problem on the five-link runner: stance left_foot, landing
+// right_foot, hips and knees mirrored, S = 0.5 m, T = 0.5 s (Table 1).
+GaitProblem fiveLinkRunningProblem();
+// A non-optimal, physically plausible z0' of it: hips apart and knees bent at landing, the
+// pre-landing flight moving forward at 1 m/s and falling, alpha = 0.4.
+Eigen::VectorXd runningTestPoint(const GaitProblem& problem);
 
 // Parameter of the tests that run on every bundled model.
 using ModelFactory = std::shared_ptr<const Model> (*)();
