@@ -23,6 +23,9 @@ add_library(gaitopt_core
   solver/adjoint_gradient.cpp
   solver/minimizer.cpp
   solver/gait_objective.cpp
+  solver/continuity_restoration.cpp
+  solver/initial_guess.cpp
+  solver/gait_solver.cpp
 )
 target_include_directories(gaitopt_core PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(SUNDIALS 6.4 REQUIRED)
@@ -45,7 +48,8 @@ if(GAITOPT_BUILD_TESTS)
       problem/gait_problem_test
       solver/adjoint_gradient_test
       solver/minimizer_test
-      solver/gait_objective_test)
+      solver/gait_objective_test
+      solver/gait_solver_test)
     get_filename_component(name ${test} NAME)
     gaitopt_add_test(${name} SOURCES ${test}.cpp LIBS gaitopt_test_support)
   endforeach()

@@ -7,6 +7,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +25,10 @@ namespace {
 
 Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
   return {N_VGetArrayPointer(v), static_cast<Eigen::Index>(N_VGetLength(v))};
+}
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 std::string flagName(int flag) {
@@ -134,6 +139,12 @@ struct AdjointGradient::Impl {
     return true;
   }
 
+  bool cancelRequested() {
+    if (opt.cancel == nullptr || !opt.cancel->load(std::memory_order_relaxed)) return false;
+    cancelled = true;
+    return true;
+  }
+
   void noteDynamicsFailure(double t) {
     if (dynamics_failed) return;
     dynamics_failed = true;
@@ -145,6 +156,7 @@ struct AdjointGradient::Impl {
   // ---- CVODES callbacks (no allocation: everything lives in Impl) ----
   static int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
     auto* self = static_cast<Impl*>(data);
+    if (self->cancelRequested()) return -1;  // unrecoverable: CVODES stops
     const Eigen::Map<Eigen::VectorXd> z = view(yv);
     Eigen::Map<Eigen::VectorXd> f = view(ydot);
     int k = 0;
@@ -189,6 +201,7 @@ struct AdjointGradient::Impl {
   // lambda' = -A^T lambda - (df0/dz)^T.
   static int rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldot, void* data) {
     auto* self = static_cast<Impl*>(data);
+    if (self->cancelRequested()) return -1;
     const Eigen::Map<Eigen::VectorXd> z = view(yv);
     const Eigen::Map<Eigen::VectorXd> lambda = view(lv);
     Eigen::Map<Eigen::VectorXd> out = view(ldot);
@@ -196,7 +209,7 @@ struct AdjointGradient::Impl {
     double w = 0.0;
     if (!self->linearise(t, z, k, w)) return 1;
     out.noalias() = -self->A.transpose() * lambda;
-    out -= self->df0dz;
+    if (self->include_cost) out -= self->df0dz;
     return 0;
   }
 
@@ -209,7 +222,7 @@ struct AdjointGradient::Impl {
     double w = 0.0;
     if (!self->linearise(t, z, k, w)) return 1;
     self->gv.noalias() = self->B.transpose() * lambda;
-    self->gv += self->df0dv;
+    if (self->include_cost) self->gv += self->df0dv;
     Eigen::Map<Eigen::MatrixXd> G(N_VGetArrayPointer(qdot), self->M, self->nv);
     G.setZero();
     G.row(k) = -(1.0 - w) * self->gv.transpose();
@@ -237,7 +250,9 @@ struct AdjointGradient::Impl {
   AdjointStatus failure(const std::string& what, int flag) {
     AdjointStatus status;
     status.ok = false;
-    status.message = what;
+    status.cancelled = cancelled;
+    status.message = cancelled ? "cancelled" : what;
+    if (cancelled) return status;
     if (flag != 0) status.message += ": " + flagName(flag);
     if (dynamics_failed) status.message += " (" + dynamics_message + ")";
     if (!cvodes_message.empty()) status.message += " [" + cvodes_message + "]";
@@ -247,7 +262,10 @@ struct AdjointGradient::Impl {
   AdjointStatus forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                         const Eigen::Ref<const Eigen::MatrixXd>& controlsV, ObjectiveValue& value,
                         bool gradient);
+  // The costate from lambda(1) = dc_dz1^T `terminal`; with include_cost the running cost and
+  // the regularisation join in (the gradient of J), without it the result is terminal^T dc/dy.
   AdjointStatus backward(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
+                         const Eigen::VectorXd& terminal_weights, bool with_cost,
                          Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
 
   GaitProblem p;
@@ -272,6 +290,8 @@ struct AdjointGradient::Impl {
   Eigen::MatrixXd dc;
   Eigen::MatrixXd mass;
 
+  bool include_cost = true;  // the costate of J, or of the take-off residual alone
+  bool cancelled = false;
   bool dynamics_failed = false;
   std::string dynamics_message, cvodes_message;
 
@@ -293,7 +313,9 @@ struct AdjointGradient::Impl {
 AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                                              const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
                                              ObjectiveValue& value, bool gradient) {
+  const auto start = std::chrono::steady_clock::now();
   dynamics_failed = false;
+  cancelled = false;
   dynamics_message.clear();
   cvodes_message.clear();
   cache_valid = false;
@@ -340,6 +362,7 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
     return failure(where, flag);
   }
   GAITOPT_CV(CVodeGetQuad(mem, &t, q));
+  stats.forward_seconds = secondsSince(start);
   CVodeGetNumSteps(mem, &stats.forward_steps);
   CVodeGetNumRhsEvals(mem, &stats.forward_rhs_evals);
 
@@ -360,9 +383,12 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
 }
 
 AdjointStatus AdjointGradient::Impl::backward(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
-                                              Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V) {
-  terminal = multipliers + 2.0 * opt.penalty_weight * c;
-  view(yB).noalias() = dc.transpose() * terminal;  // lambda(1) = dphi/dz1
+                                              const Eigen::VectorXd& terminal_weights,
+                                              bool with_cost, Eigen::VectorXd& grad_z0p,
+                                              Eigen::MatrixXd& grad_V) {
+  const auto start = std::chrono::steady_clock::now();
+  include_cost = with_cost;
+  view(yB).noalias() = dc.transpose() * terminal_weights;  // lambda(1) = dphi/dz1
   view(qB).setZero();
   if (!backward_ready) {
     GAITOPT_CV(CVodeCreateB(mem, CV_BDF, &which));
@@ -390,12 +416,14 @@ AdjointStatus AdjointGradient::Impl::backward(const Eigen::Ref<const Eigen::Matr
   void* memB = CVodeGetAdjCVodeBmem(mem, which);
   CVodeGetNumSteps(memB, &stats.backward_steps);
   CVodeGetNumRhsEvals(memB, &stats.backward_rhs_evals);
+  stats.backward_seconds = secondsSince(start);
 
   grad_z0p.resize(p.nz0());
   grad_V.resize(M, nv);
   grad_z0p.noalias() = D.transpose() * view(yB);                              // eq. 33
   grad_V = Eigen::Map<const Eigen::MatrixXd>(N_VGetArrayPointer(qB), M, nv);  // eq. 34
-  if (opt.torque_weight != 0.0) grad_V.noalias() += 2.0 * opt.torque_weight * mass * controlsV;
+  if (with_cost && opt.torque_weight != 0.0)
+    grad_V.noalias() += 2.0 * opt.torque_weight * mass * controlsV;
   if (!grad_z0p.allFinite() || !grad_V.allFinite()) return failure("non-finite gradient", 0);
   return {};
 }
@@ -443,7 +471,38 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
                                         Eigen::MatrixXd& grad_V) {
   AdjointStatus status = impl_->forward(z0p, V, value, true);
   if (!status.ok) return status;
-  return impl_->backward(V, grad_z0p, grad_V);
+  Impl& m = *impl_;
+  m.terminal = m.multipliers + 2.0 * m.opt.penalty_weight * m.c;
+  return m.backward(V, m.terminal, true, grad_z0p, grad_V);
+}
+
+AdjointStatus AdjointGradient::takeoffJacobian(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& V,
+                                               ObjectiveValue& value, Eigen::MatrixXd& dc_dz0p,
+                                               Eigen::MatrixXd& dc_dV) {
+  Impl& m = *impl_;
+  AdjointStatus status = m.forward(z0p, V, value, true);
+  if (!status.ok) return status;
+  const int nc = 2 * m.p.nq;
+  dc_dz0p.resize(nc, m.p.nz0());
+  dc_dV.resize(nc, m.M * m.nv);
+  Eigen::VectorXd unit = Eigen::VectorXd::Zero(nc);
+  Eigen::VectorXd row_z0p;
+  Eigen::MatrixXd row_V;
+  AdjointStats total = m.stats;
+  for (int i = 0; i < nc; ++i) {
+    unit.setZero();
+    unit(i) = 1.0;
+    status = m.backward(V, unit, false, row_z0p, row_V);
+    if (!status.ok) return status;
+    dc_dz0p.row(i) = row_z0p.transpose();
+    dc_dV.row(i) = Eigen::Map<const Eigen::VectorXd>(row_V.data(), row_V.size()).transpose();
+    total.backward_steps += m.stats.backward_steps;
+    total.backward_rhs_evals += m.stats.backward_rhs_evals;
+    total.backward_seconds += m.stats.backward_seconds;
+  }
+  m.stats = total;
+  return {};
 }
 
 }  // namespace gaitopt

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
 #include <memory>
 #include <string>
 
@@ -40,6 +41,9 @@ struct AdjointOptions {
   double atol_adjoint = 1e-10;
   long max_steps = 200000;     // forward and backward step limits
   int checkpoint_steps = 200;  // steps between CVODES checkpoints
+  // Raised by another thread: the integration in progress stops at its next right-hand side
+  // evaluation (within milliseconds) and the evaluation reports `cancelled`.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // The objective and its pieces.
@@ -54,7 +58,8 @@ struct ObjectiveValue {
 
 struct AdjointStatus {
   bool ok = true;
-  std::string message;  // empty when ok
+  bool cancelled = false;  // stopped by AdjointOptions::cancel
+  std::string message;     // empty when ok
 };
 
 // Statistics of the last solve.
@@ -63,6 +68,8 @@ struct AdjointStats {
   long backward_steps = 0;
   long forward_rhs_evals = 0;
   long backward_rhs_evals = 0;
+  double forward_seconds = 0.0;   // landing state, state and cost integration
+  double backward_seconds = 0.0;  // costate and gradient quadratures
 };
 
 // One gradient evaluator per thread: the CVODES memory and all buffers are allocated once and
@@ -89,6 +96,13 @@ class AdjointGradient {
   AdjointStatus evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                          const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value,
                          Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
+
+  // The take-off residual c (2 nq) at (z0', V) and its Jacobian: dc_dz0p (2 nq x nz0) and
+  // dc_dV (2 nq x M 2N, V's entries column-major), one costate solve per row of c (eq. 30-34
+  // with the running cost left out and lambda(1) = dc_i/dz1). `value` as from evaluate().
+  AdjointStatus takeoffJacobian(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                                const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value,
+                                Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
 
   // The take-off term is mu . c + W |c|^2 (an augmented Lagrangian; eq. 20 with mu = 0): its
   // weight W and multipliers mu (2 nq, zero at construction) for the next evaluations.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -165,6 +166,69 @@ TEST(AdjointGradient, FailuresAreReported) {
   Eigen::VectorXd bad = z0p;
   bad(0) = std::nan("");
   EXPECT_FALSE(solver.evaluate(bad, testControls(p, 4), value).ok);
+}
+
+// The take-off Jacobian (one costate per row of c) against central differences of c: each z0'
+// column relative to its own largest entry, the control columns relative to the largest entry
+// of the control block (single columns of a far node are 1e-2 of it, and there the quadrature
+// through the control kinks leaves ~1e-6 absolute).
+TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  const int M = 5;
+  AdjointOptions options;
+  options.rtol = options.atol = options.rtol_adjoint = options.atol_adjoint = 1e-12;
+  AdjointGradient adjoint(p, M, options);
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+  Eigen::MatrixXd V(M, p.nv());
+  for (int k = 0; k < M; ++k) {
+    for (int j = 0; j < p.nv(); ++j) V(k, j) = 10.0 * std::cos(0.7 * k + 0.3 * j);
+  }
+  ObjectiveValue value;
+  Eigen::MatrixXd dc_dz0p, dc_dV;
+  const AdjointStatus status = adjoint.takeoffJacobian(z0p, V, value, dc_dz0p, dc_dV);
+  ASSERT_TRUE(status.ok) << status.message;
+  ASSERT_EQ(dc_dz0p.rows(), 2 * p.nq);
+  ASSERT_EQ(dc_dV.cols(), M * p.nv());
+  auto residual = [&](const Eigen::VectorXd& zz, const Eigen::MatrixXd& VV) {
+    ObjectiveValue v;
+    EXPECT_TRUE(adjoint.evaluate(zz, VV, v).ok);
+    return Eigen::VectorXd(adjoint.lastTakeoffResidual());
+  };
+  const double h = 1e-4;  // noise 1e-12 * |c| / h stays below 1e-7
+  for (int i = 0; i < p.nz0(); ++i) {
+    Eigen::VectorXd zp = z0p, zm = z0p;
+    zp(i) += h;
+    zm(i) -= h;
+    const Eigen::VectorXd fd = (residual(zp, V) - residual(zm, V)) / (2.0 * h);
+    EXPECT_LT((dc_dz0p.col(i) - fd).cwiseAbs().maxCoeff(), 1e-5 * fd.cwiseAbs().maxCoeff())
+        << "z0' entry " << i;
+  }
+  const double control_scale = dc_dV.cwiseAbs().maxCoeff();
+  for (int i = 0; i < M * p.nv(); i += 3) {
+    Eigen::MatrixXd Vp = V, Vm = V;
+    Vp.data()[i] += h;
+    Vm.data()[i] -= h;
+    const Eigen::VectorXd fd = (residual(z0p, Vp) - residual(z0p, Vm)) / (2.0 * h);
+    EXPECT_LT((dc_dV.col(i) - fd).cwiseAbs().maxCoeff(), 1e-5 * control_scale)
+        << "control entry " << i;
+  }
+}
+
+// A raised cancel flag stops the integration in progress and is reported as such.
+TEST(AdjointGradient, CancelFlagStopsTheIntegration) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  std::atomic<bool> cancel{true};
+  AdjointOptions options;
+  options.cancel = &cancel;
+  AdjointGradient adjoint(p, 4, options);
+  ObjectiveValue value;
+  const AdjointStatus status =
+      adjoint.evaluate(testing::runningTestPoint(p), Eigen::MatrixXd::Zero(4, p.nv()), value);
+  EXPECT_FALSE(status.ok);
+  EXPECT_TRUE(status.cancelled);
+  cancel = false;
+  EXPECT_TRUE(
+      adjoint.evaluate(testing::runningTestPoint(p), Eigen::MatrixXd::Zero(4, p.nv()), value).ok);
 }
 
 }  // namespace

@@ -10,10 +10,11 @@ namespace {
 constexpr double kMaxLogit = 30.0;
 }  // namespace
 
-GaitObjective::GaitObjective(AdjointGradient& gradient)
+GaitObjective::GaitObjective(AdjointGradient& gradient, double control_scale_Nm)
     : adjoint_(gradient),
       p_(gradient.problem()),
       M_(gradient.nodes()),
+      control_scale_(control_scale_Nm),
       z0p_(Eigen::VectorXd::Zero(p_.nz0())),
       grad_z0p_(Eigen::VectorXd::Zero(p_.nz0())),
       V_(Eigen::MatrixXd::Zero(M_, p_.nv())),
@@ -37,7 +38,7 @@ void GaitObjective::unpack(const Eigen::VectorXd& y, Eigen::VectorXd& z0p,
 
 Eigen::VectorXd GaitObjective::metric() const {
   Eigen::VectorXd w = Eigen::VectorXd::Ones(p_.nz0() + M_ * p_.nv());
-  const double h = 1.0 / (M_ - 1);
+  const double h = 1.0 / ((M_ - 1) * control_scale_ * control_scale_);
   for (int j = 0; j < p_.nv(); ++j) {
     for (int k = 0; k < M_; ++k) {
       w(p_.nz0() + j * M_ + k) = (k == 0 || k == M_ - 1) ? 0.5 * h : h;

@@ -4,7 +4,11 @@
 //
 // alpha = 1 / (1 + exp(-a)) keeps the support ratio strictly inside (0, 1) for every a. The
 // metric is Euclidean on z0' and the lumped (trapezoid) L2 mass of the hat functions on the
-// controls, so inner products, and with them the iterations, do not depend on M.
+// controls divided by the square of a torque scale, so inner products, and with them the
+// iterations, do not depend on M. The scale [N m] balances a unit of torque against a unit of
+// z0' (rad, m/s): a torque changes the take-off state a hundred times less per unit than a
+// posture does, and without the scale the minimisers and the restoration leave the torques
+// almost untouched.
 #pragma once
 
 #include <Eigen/Core>
@@ -16,7 +20,8 @@ namespace gaitopt {
 
 class GaitObjective : public Objective {
  public:
-  explicit GaitObjective(AdjointGradient& gradient);
+  // control_scale_Nm > 0: the torque scale of the metric.
+  GaitObjective(AdjointGradient& gradient, double control_scale_Nm);
 
   // y from z0' (nz0, alpha in (0, 1)) and V (M x 2N), and back.
   Eigen::VectorXd pack(const Eigen::VectorXd& z0p, const Eigen::MatrixXd& V) const;
@@ -33,6 +38,7 @@ class GaitObjective : public Objective {
   AdjointGradient& adjoint_;
   const GaitProblem& p_;
   int M_;
+  double control_scale_;
   Eigen::VectorXd z0p_, grad_z0p_;
   Eigen::MatrixXd V_, grad_V_;
   ObjectiveValue value_;

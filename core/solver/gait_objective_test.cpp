@@ -14,7 +14,8 @@ TEST(GaitObjective, PackingAndMetric) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   for (int M : {5, 17}) {
     AdjointGradient adjoint(p, M);
-    GaitObjective objective(adjoint);
+    const double scale = 50.0;
+    GaitObjective objective(adjoint, scale);
     const Eigen::VectorXd z0p = testing::runningTestPoint(p);
     const Eigen::MatrixXd V = Eigen::MatrixXd::Random(M, p.nv());
     Eigen::VectorXd z0p_back;
@@ -31,8 +32,9 @@ TEST(GaitObjective, PackingAndMetric) {
     }
     const Eigen::VectorXd w = objective.metric();
     EXPECT_TRUE((w.array() > 0.0).all());
-    EXPECT_NEAR(w.segment(p.nz0(), M).sum(), 1.0, 1e-14);
-    EXPECT_NEAR(w.tail(M).sum(), 1.0, 1e-14);
+    EXPECT_NEAR(w.segment(p.nz0(), M).sum() * scale * scale, 1.0, 1e-14);
+    EXPECT_NEAR(w.tail(M).sum() * scale * scale, 1.0, 1e-14);
+    EXPECT_EQ(w.head(p.nz0()), Eigen::VectorXd::Ones(p.nz0()));
   }
 }
 
@@ -44,7 +46,7 @@ TEST(GaitObjective, GradientMatchesFiniteDifferences) {
   options.rtol = options.atol = 1e-12;
   options.rtol_adjoint = options.atol_adjoint = 1e-12;
   AdjointGradient adjoint(p, M, options);
-  GaitObjective objective(adjoint);
+  GaitObjective objective(adjoint, 50.0);
   Eigen::MatrixXd V(M, p.nv());
   for (int k = 0; k < M; ++k) {
     for (int j = 0; j < p.nv(); ++j) V(k, j) = 4.0 * std::sin(0.9 * k + 0.5 * j);

@@ -1,0 +1,104 @@
+#include "core/solver/continuity_restoration.hpp"
+
+#include <Eigen/Cholesky>
+#include <chrono>
+#include <cmath>
+
+namespace gaitopt {
+
+RestorationSummary restoreContinuity(AdjointGradient& adjoint, const GaitObjective& objective,
+                                     Eigen::VectorXd& y, const RestorationOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const GaitProblem& p = adjoint.problem();
+  const int nz0 = p.nz0();
+  const int nc = 2 * p.nq;
+  const Eigen::VectorXd w_inv = objective.metric().cwiseInverse();
+  RestorationSummary summary;
+  Eigen::VectorXd z0p, trial_z0p;
+  Eigen::MatrixXd V, trial_V, dc_dz0p, dc_dV;
+  Eigen::MatrixXd J(nc, y.size());
+  ObjectiveValue value;
+  double damping = options.initial_damping;
+  Eigen::VectorXd rows = Eigen::VectorXd::Ones(nc);
+  rows.tail(p.nq).setConstant(options.velocity_row_scale_s > 0.0 ? options.velocity_row_scale_s
+                                                                 : 0.2 * p.period);
+  for (;;) {
+    objective.unpack(y, z0p, V);
+    const AdjointStatus status = adjoint.takeoffJacobian(z0p, V, value, dc_dz0p, dc_dV);
+    ++summary.jacobian_evaluations;
+    if (!status.ok) {
+      summary.cancelled = status.cancelled;
+      summary.message = "take-off Jacobian failed: " + status.message;
+      break;
+    }
+    const double true_norm = adjoint.lastTakeoffResidual().norm();
+    const Eigen::VectorXd c = rows.cwiseProduct(adjoint.lastTakeoffResidual());
+    const double norm = c.norm();
+    if (summary.iterations == 0) summary.initial_residual = true_norm;
+    summary.final_residual = true_norm;
+    if (true_norm <= options.tolerance) {
+      summary.converged = true;
+      summary.message = "continuity residual below tolerance";
+      break;
+    }
+    if (summary.iterations >= options.max_iterations) {
+      summary.message = "iteration limit";
+      break;
+    }
+    if (elapsed() > options.max_time_seconds) {
+      summary.message = "time limit";
+      break;
+    }
+    // dc/dy: the logit a of alpha enters through d alpha / d a = alpha (1 - alpha).
+    const double alpha = z0p(nz0 - 1);
+    J.leftCols(nz0) = dc_dz0p;
+    J.col(nz0 - 1) *= alpha * (1.0 - alpha);
+    J.rightCols(dc_dV.cols()) = dc_dV;
+    J = rows.asDiagonal() * J;
+    const Eigen::MatrixXd JWinv = J * w_inv.asDiagonal();
+    const Eigen::MatrixXd S = JWinv * J.transpose();
+    bool accepted = false;
+    for (int attempt = 0; attempt < 16 && !accepted && elapsed() <= options.max_time_seconds;
+         ++attempt) {
+      // The metric-minimum-norm LM step: d = -W^-1 J^T (J W^-1 J^T + mu I)^-1 c.
+      const Eigen::VectorXd m = (S + damping * Eigen::MatrixXd::Identity(nc, nc)).ldlt().solve(c);
+      const Eigen::VectorXd d = -JWinv.transpose() * m;
+      const double predicted = (c + J * d).norm();
+      const Eigen::VectorXd trial = y + d;
+      objective.unpack(trial, trial_z0p, trial_V);
+      ObjectiveValue trial_value;
+      const AdjointStatus trial_status = adjoint.evaluate(trial_z0p, trial_V, trial_value);
+      ++summary.residual_evaluations;
+      if (trial_status.cancelled) {
+        summary.cancelled = true;
+        summary.message = "cancelled";
+        summary.seconds = elapsed();
+        return summary;
+      }
+      const double actual =
+          trial_status.ok ? rows.cwiseProduct(adjoint.lastTakeoffResidual()).norm() : INFINITY;
+      const double gain =
+          (norm * norm - actual * actual) / std::max(1e-300, norm * norm - predicted * predicted);
+      if (trial_status.ok && gain > 0.1) {
+        y = trial;
+        accepted = true;
+        damping *= gain > 0.5 ? 0.2 : (gain < 0.25 ? 2.0 : 1.0);
+      } else {
+        damping *= 4.0;
+      }
+    }
+    ++summary.iterations;
+    if (!accepted) {
+      summary.message =
+          elapsed() > options.max_time_seconds ? "time limit" : "no step reduced the residual";
+      break;
+    }
+  }
+  summary.seconds = elapsed();
+  return summary;
+}
+
+}  // namespace gaitopt

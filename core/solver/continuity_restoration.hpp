@@ -1,0 +1,43 @@
+// Restoration of take-off continuity (eq. 20 as an equation, c(z1) = 0): Levenberg-Marquardt on
+// the residual c(y) of the minimiser's variables y, with the exact Jacobian from one costate
+// solve per row of c (AdjointGradient::takeoffJacobian) and the step measured in the metric of
+// the function space, so that torques (cheap in L2) carry most of each correction.
+//
+// Used before the augmented-Lagrangian iterations, to start them from a nearly periodic gait, and
+// after them, to remove the last O(1/W) gap.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "core/solver/gait_objective.hpp"
+
+namespace gaitopt {
+
+struct RestorationOptions {
+  int max_iterations = 30;
+  double tolerance = 1e-8;        // stop when ||c|| falls below it (mixed units, eq. 20)
+  double initial_damping = 1e-2;  // LM damping of the first step [units of ||J w^-1/2||^2]
+  double max_time_seconds = 1e9;
+  // The velocity rows of c enter the least-squares model multiplied by this time [s] (a
+  // velocity error times a time is a position error); 0: T / 5.
+  double velocity_row_scale_s = 0.0;
+};
+
+struct RestorationSummary {
+  int iterations = 0;
+  int jacobian_evaluations = 0;
+  int residual_evaluations = 0;
+  double initial_residual = 0.0;
+  double final_residual = 0.0;
+  bool converged = false;
+  bool cancelled = false;
+  std::string message;  // why it stopped
+  double seconds = 0.0;
+};
+
+// Moves y (the GaitObjective's variables) toward ||c|| <= tolerance.
+RestorationSummary restoreContinuity(AdjointGradient& adjoint, const GaitObjective& objective,
+                                     Eigen::VectorXd& y, const RestorationOptions& options);
+
+}  // namespace gaitopt

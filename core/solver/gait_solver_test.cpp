@@ -1,0 +1,168 @@
+#include "core/solver/gait_solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "core/dynamics/energy.hpp"
+#include "core/dynamics/impact_map.hpp"
+#include "core/dynamics/workspace.hpp"
+#include "core/problem/landing_state.hpp"
+#include "core/problem/problem_workspace.hpp"
+#include "tests/support/test_models.hpp"
+
+namespace gaitopt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// A guess close enough for the restoration to reach a periodic step: stance hip forward and
+// knees slightly bent, the ballistic pre-landing velocity of the default guess.
+GaitSolution nearGuess(const GaitProblem& p, int M) {
+  GaitSolution guess = defaultInitialGuess(p, M, 0.7);
+  guess.z0p.head(4) << -0.3, 0.15, 0.3, 0.15;  // left hip, left knee, right hip, right knee
+  return guess;
+}
+
+TEST(GaitSolverOptions, ValidateNamesTheField) {
+  GaitSolverOptions o;
+  EXPECT_EQ(o.validate(), "");
+  o.nodes = 1;
+  EXPECT_EQ(o.validate().rfind("nodes:", 0), 0u);
+  o.nodes = GaitSolverOptions::kMaxNodes + 1;
+  EXPECT_EQ(o.validate().rfind("nodes:", 0), 0u);
+  o = {};
+  o.torque_weight = -1.0;
+  EXPECT_EQ(o.validate().rfind("torque_weight:", 0), 0u);
+  o = {};
+  o.max_time_seconds = 0.0;
+  EXPECT_EQ(o.validate().rfind("max_time_seconds:", 0), 0u);
+  o = {};
+  o.penalty_growth = 1.0;
+  EXPECT_EQ(o.validate().rfind("penalty_growth:", 0), 0u);
+}
+
+TEST(GaitSolver, BadInputThrowsNamingTheField) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  GaitSolverOptions o;
+  o.nodes = 0;
+  GaitSolution guess = defaultInitialGuess(p, 4);
+  try {
+    solveGait(p, o, guess);
+    FAIL() << "expected ProblemError";
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), "nodes");
+  }
+  o = {};
+  guess.z0p.resize(3);
+  try {
+    solveGait(p, o, guess);
+    FAIL() << "expected ProblemError";
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), "initial_guess");
+  }
+  guess = defaultInitialGuess(p, 4);
+  guess.z0p(p.nz0() - 1) = 1.0;
+  EXPECT_THROW(solveGait(p, o, guess), ProblemError);
+}
+
+TEST(InitialGuess, PostureAndFlightAreAsDocumented) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  const GaitSolution g = defaultInitialGuess(p, 7, 0.6);
+  ASSERT_EQ(g.z0p.size(), p.nz0());
+  EXPECT_EQ(g.V, Eigen::MatrixXd::Zero(7, p.nv()));
+  EXPECT_DOUBLE_EQ(g.z0p(p.nz0() - 1), 0.6);
+  EXPECT_DOUBLE_EQ(g.z0p(p.ns + 5), 1.0);                        // S / T [m/s]
+  EXPECT_NEAR(g.z0p(p.ns + 6), -0.5 * 9.81 * 0.4 * 0.5, 1e-12);  // g (1 - alpha) T / 2
+  EXPECT_LT(g.z0p(0), 0.0);                                      // stance hip swung forward
+  EXPECT_GT(g.z0p(2), 0.0);                                      // other hip backward
+  const Eigen::MatrixXd V = resampleControls(Eigen::MatrixXd::Constant(3, 2, 5.0), 9);
+  EXPECT_EQ(V, Eigen::MatrixXd::Constant(9, 2, 5.0));
+}
+
+// The restoration reaches a periodic step (|c| < 1e-6), and on it the laws of the step hold:
+// with regeneration, the net actuator work equals the kinetic energy lost at landing (the stance
+// foot does no work). Tolerance 1e-3 of the step's scale, the pre-impact kinetic energy.
+TEST(ContinuityRestoration, ReachesAPeriodicStepWhoseWorkEqualsTheImpactLoss) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  const int M = 10;
+  AdjointOptions options;
+  options.rtol = options.atol = options.rtol_adjoint = options.atol_adjoint = 1e-10;
+  AdjointGradient adjoint(p, M, options);
+  GaitObjective objective(adjoint, 150.0);
+  const GaitSolution guess = nearGuess(p, M);
+  Eigen::VectorXd y = objective.pack(guess.z0p, guess.V);
+  RestorationOptions ro;
+  ro.max_iterations = 60;
+  const RestorationSummary r = restoreContinuity(adjoint, objective, y, ro);
+  EXPECT_GT(r.initial_residual, 1.0);
+  ASSERT_LT(r.final_residual, 1e-6) << r.message;
+
+  Eigen::VectorXd z0p;
+  Eigen::MatrixXd V;
+  objective.unpack(y, z0p, V);
+  ObjectiveValue value;
+  ASSERT_TRUE(adjoint.evaluate(z0p, V, value).ok);
+  ProblemWorkspace ws(p);
+  Eigen::VectorXd z0(p.nz);
+  ASSERT_TRUE(landingState(p, ws, z0p, z0, nullptr));
+  const Eigen::VectorXd x_land = z0.segment(p.xf(), p.nq);
+  const Eigen::VectorXd xd_pre = z0.segment(p.xfd(), p.nq);
+  const double ke_pre = kineticEnergy(*p.model, ws.dynamics, x_land, xd_pre);
+  const double ke_post = kineticEnergy(*p.model, ws.dynamics, x_land, ws.impact.xd_post);
+  const double loss = ke_pre - ke_post;
+  EXPECT_GE(loss, 0.0);
+  EXPECT_NEAR(value.net_work, loss, 1e-3 * ke_pre)
+      << "E " << value.net_work << " J, impact loss " << loss << " J";
+}
+
+// Cancellation from another thread and the time limit are both honoured within 1 s.
+TEST(GaitSolver, CancellationAndTimeLimitWithinOneSecond) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  {
+    std::atomic<bool> cancel{false};
+    GaitSolverOptions o;
+    o.cancel = &cancel;
+    GaitSolution guess = nearGuess(p, o.nodes);
+    Clock::time_point raised;
+    std::thread canceller([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+      raised = Clock::now();
+      cancel = true;
+    });
+    const GaitSolverSummary s = solveGait(p, o, guess);
+    const double late = secondsSince(raised);
+    canceller.join();
+    EXPECT_EQ(s.termination, SolverTermination::kCancelled) << s.fullReport();
+    EXPECT_LT(late, 1.0);
+  }
+  {
+    GaitSolverOptions o;
+    o.max_time_seconds = 2.0;
+    GaitSolution guess = nearGuess(p, o.nodes);
+    const auto start = Clock::now();
+    const GaitSolverSummary s = solveGait(p, o, guess);
+    EXPECT_EQ(s.termination, SolverTermination::kTimeLimit) << s.fullReport();
+    EXPECT_LT(secondsSince(start), o.max_time_seconds + 1.0);
+  }
+  {
+    GaitSolverOptions o;
+    o.restore_continuity = false;
+    int calls = 0;
+    o.callback = [&](const SolverProgress&) { return ++calls < 3; };
+    GaitSolution guess = nearGuess(p, o.nodes);
+    const GaitSolverSummary s = solveGait(p, o, guess);
+    EXPECT_EQ(s.termination, SolverTermination::kCancelled);
+    EXPECT_EQ(calls, 3);
+    EXPECT_EQ(s.iterations, 3);
+  }
+}
+
+}  // namespace
+}  // namespace gaitopt

@@ -1,0 +1,87 @@
+#include "core/solver/initial_guess.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/dynamics/contact_kinematics.hpp"
+#include "core/dynamics/kinematics.hpp"
+#include "core/dynamics/workspace.hpp"
+
+namespace gaitopt {
+
+GaitSolution defaultInitialGuess(const GaitProblem& p, int nodes, double support_ratio) {
+  if (nodes < 2) throw std::invalid_argument("defaultInitialGuess: at least 2 nodes");
+  if (!(support_ratio > 0.0 && support_ratio < 1.0))
+    throw std::invalid_argument("defaultInitialGuess: support ratio outside (0, 1)");
+  const Model& model = *p.model;
+  const int na = model.n_actuated;
+  Workspace ws(model);
+
+  Eigen::VectorXd theta0 = Eigen::VectorXd::Zero(na);
+  for (const Body& body : model.bodies) {
+    if (!body.actuated || !body.limits.has_position_limits) continue;
+    const double margin = 0.1 * (body.limits.upper - body.limits.lower);
+    theta0(body.coordinate) =
+        std::clamp(0.0, body.limits.lower + margin, body.limits.upper - margin);
+  }
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(model.nq);
+  x.head(na) = theta0;
+  forwardKinematics(model, ws, x);
+  const double height = contactPosition(model, ws.tree, p.stance).z();
+  const double d = 0.5 * p.stride * support_ratio;
+
+  // Minimum-norm Newton steps on the four foot coordinates (x, z of both feet, base frame).
+  const int cd = model.contact_dim();
+  Eigen::VectorXd target(2 * cd), r(2 * cd);
+  Eigen::MatrixXd J(2 * cd, na);
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    forwardKinematics(model, ws, x);
+    const Eigen::Vector3d stance = contactPosition(model, ws.tree, p.stance);
+    const Eigen::Vector3d other = contactPosition(model, ws.tree, p.landing);
+    for (int k = 0; k < cd; ++k) {
+      const int axis = model.contactAxis(k);
+      const Eigen::Vector3d s_goal(d, 0.0, height), o_goal(-d, 0.0, height);
+      r(k) = s_goal(axis) - stance(axis);
+      r(cd + k) = o_goal(axis) - other(axis);
+    }
+    if (r.norm() < 1e-12) break;
+    J.topRows(cd) = contactJacobian(model, ws, p.stance).leftCols(na);
+    J.bottomRows(cd) = contactJacobian(model, ws, p.landing).leftCols(na);
+    // Damped and limited to 0.1 rad per step, so that the joints stay on the branch of the
+    // start posture (knees keep their bend) instead of wrapping round.
+    Eigen::VectorXd step =
+        J.transpose() *
+        (J * J.transpose() + 1e-4 * Eigen::MatrixXd::Identity(2 * cd, 2 * cd)).ldlt().solve(r);
+    if (step.norm() > 0.1) step *= 0.1 / step.norm();
+    x.head(na) += step;
+  }
+
+  GaitSolution guess;
+  guess.z0p = Eigen::VectorXd::Zero(p.nz0());
+  guess.z0p.head(na) = x.head(na);  // support posture at t = 0, pitch 0
+  const double g = -model.gravity_W.z();
+  const int vx = p.ns + model.coordinateIndex("base_x");
+  const int vz = p.ns + model.coordinateIndex("base_z");
+  guess.z0p(vx) = p.stride / p.period;
+  guess.z0p(vz) = -0.5 * g * (1.0 - support_ratio) * p.period;
+  guess.z0p(p.nz0() - 1) = support_ratio;
+  guess.V = Eigen::MatrixXd::Zero(nodes, p.nv());
+  return guess;
+}
+
+Eigen::MatrixXd resampleControls(const Eigen::MatrixXd& V, int nodes) {
+  if (V.rows() < 2 || nodes < 2) throw std::invalid_argument("resampleControls: at least 2 nodes");
+  Eigen::MatrixXd out(nodes, V.cols());
+  const int m = static_cast<int>(V.rows());
+  for (int k = 0; k < nodes; ++k) {
+    const double s = static_cast<double>(k) / (nodes - 1) * (m - 1);
+    const int i = std::min(static_cast<int>(s), m - 2);
+    const double w = s - i;
+    out.row(k) = (1.0 - w) * V.row(i) + w * V.row(i + 1);
+  }
+  return out;
+}
+
+}  // namespace gaitopt

@@ -1,0 +1,34 @@
+// The default initial guess of a running step, built from the model alone (no tuning per
+// robot): a scissor posture at landing, a ballistic flight, zero torques.
+//
+// Posture: every actuated joint at 0 moved inside its URDF limits by 10 % of the range (so a
+// knee limited to [0, 2.5] rad starts bent at 0.25 rad), then the smallest change of the joints
+// that puts, with the base upright, the stance foot d = S alpha / 2 in front of the base origin
+// and the other foot d behind it, both at the height the start posture gives the stance foot.
+// d is half the distance the body travels over the foot in support at the mean speed S / T.
+// Pre-landing flight velocity: base forward at S / T [m/s] and down at g (1 - alpha) T / 2 (the
+// landing speed of a flight of (1 - alpha) T that starts and ends at the same height), joints
+// and pitch at rest. Torques zero in both phases.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "core/problem/gait_problem.hpp"
+
+namespace gaitopt {
+
+// An iterate of the solver: z0' (nz0; its last entry the support ratio alpha) and the control
+// nodes V (M x 2N) [N m].
+struct GaitSolution {
+  Eigen::VectorXd z0p;
+  Eigen::MatrixXd V;
+};
+
+// The guess for `nodes` = M >= 2 control nodes and support ratio alpha in (0, 1).
+GaitSolution defaultInitialGuess(const GaitProblem& problem, int nodes, double support_ratio = 0.7);
+
+// The controls of `V` (any number of rows >= 2, uniform nodes on [0, 1]) at `nodes` uniform
+// nodes, by linear interpolation: a previous result warm-starts a job with another M.
+Eigen::MatrixXd resampleControls(const Eigen::MatrixXd& V, int nodes);
+
+}  // namespace gaitopt
