@@ -179,10 +179,7 @@ TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
   options.rtol = options.atol = options.rtol_adjoint = options.atol_adjoint = 1e-12;
   AdjointGradient adjoint(p, M, options);
   const Eigen::VectorXd z0p = testing::runningTestPoint(p);
-  Eigen::MatrixXd V(M, p.nv());
-  for (int k = 0; k < M; ++k) {
-    for (int j = 0; j < p.nv(); ++j) V(k, j) = 10.0 * std::cos(0.7 * k + 0.3 * j);
-  }
+  const Eigen::MatrixXd V = testControls(p, M);
   ObjectiveValue value;
   Eigen::MatrixXd dc_dz0p, dc_dV;
   const AdjointStatus status = adjoint.takeoffJacobian(z0p, V, value, dc_dz0p, dc_dV);

@@ -6,30 +6,28 @@
 
 namespace gaitopt {
 
-RestorationSummary restoreContinuity(AdjointGradient& adjoint, const GaitObjective& objective,
-                                     Eigen::VectorXd& y, const RestorationOptions& options) {
+RestorationSummary restoreContinuity(GaitObjective& objective, Eigen::VectorXd& y,
+                                     const RestorationOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
+  AdjointGradient& adjoint = objective.adjoint();
   const GaitProblem& p = adjoint.problem();
-  const int nz0 = p.nz0();
   const int nc = 2 * p.nq;
   const Eigen::VectorXd w_inv = objective.metric().cwiseInverse();
   RestorationSummary summary;
-  Eigen::VectorXd z0p, trial_z0p;
-  Eigen::MatrixXd V, trial_V, dc_dz0p, dc_dV;
-  Eigen::MatrixXd J(nc, y.size());
-  ObjectiveValue value;
+  Eigen::VectorXd trial_z0p;
+  Eigen::MatrixXd trial_V, J;
   double damping = options.initial_damping;
   Eigen::VectorXd rows = Eigen::VectorXd::Ones(nc);
   rows.tail(p.nq).setConstant(options.velocity_row_scale_s > 0.0 ? options.velocity_row_scale_s
                                                                  : 0.2 * p.period);
   for (;;) {
-    objective.unpack(y, z0p, V);
-    const AdjointStatus status = adjoint.takeoffJacobian(z0p, V, value, dc_dz0p, dc_dV);
+    const AdjointStatus status = objective.takeoffJacobian(y, summary.jacobian);
     ++summary.jacobian_evaluations;
     if (!status.ok) {
+      summary.jacobian.resize(0, 0);
       summary.cancelled = status.cancelled;
       summary.message = "take-off Jacobian failed: " + status.message;
       break;
@@ -52,12 +50,7 @@ RestorationSummary restoreContinuity(AdjointGradient& adjoint, const GaitObjecti
       summary.message = "time limit";
       break;
     }
-    // dc/dy: the logit a of alpha enters through d alpha / d a = alpha (1 - alpha).
-    const double alpha = z0p(nz0 - 1);
-    J.leftCols(nz0) = dc_dz0p;
-    J.col(nz0 - 1) *= alpha * (1.0 - alpha);
-    J.rightCols(dc_dV.cols()) = dc_dV;
-    J = rows.asDiagonal() * J;
+    J.noalias() = rows.asDiagonal() * summary.jacobian;
     const Eigen::MatrixXd JWinv = J * w_inv.asDiagonal();
     const Eigen::MatrixXd S = JWinv * J.transpose();
     bool accepted = false;

@@ -34,10 +34,12 @@ struct RestorationSummary {
   bool cancelled = false;
   std::string message;  // why it stopped
   double seconds = 0.0;
+  // dc/dy at the final y (from the last iteration's Jacobian); empty when that failed.
+  Eigen::MatrixXd jacobian;
 };
 
 // Moves y (the GaitObjective's variables) toward ||c|| <= tolerance.
-RestorationSummary restoreContinuity(AdjointGradient& adjoint, const GaitObjective& objective,
-                                     Eigen::VectorXd& y, const RestorationOptions& options);
+RestorationSummary restoreContinuity(GaitObjective& objective, Eigen::VectorXd& y,
+                                     const RestorationOptions& options);
 
 }  // namespace gaitopt

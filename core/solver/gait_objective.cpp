@@ -47,6 +47,20 @@ Eigen::VectorXd GaitObjective::metric() const {
   return w;
 }
 
+AdjointStatus GaitObjective::takeoffJacobian(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy) {
+  unpack(y, z0p_, V_);
+  ObjectiveValue value;
+  const AdjointStatus status = adjoint_.takeoffJacobian(z0p_, V_, value, dc_dz0p_, dc_dV_);
+  if (!status.ok) return status;
+  dc_dy.resize(dc_dz0p_.rows(), y.size());
+  dc_dy.leftCols(p_.nz0()) = dc_dz0p_;
+  const double alpha = z0p_(p_.nz0() - 1);
+  const bool clamped = std::abs(y(p_.nz0() - 1)) > kMaxLogit;
+  dc_dy.col(p_.nz0() - 1) *= clamped ? 0.0 : alpha * (1.0 - alpha);  // d alpha / d a
+  dc_dy.rightCols(dc_dV_.cols()) = dc_dV_;
+  return status;
+}
+
 bool GaitObjective::evaluate(const Eigen::VectorXd& y, double* f, Eigen::VectorXd* gradient) {
   unpack(y, z0p_, V_);
   ObjectiveValue value;

@@ -30,6 +30,11 @@ class GaitObjective : public Objective {
   Eigen::VectorXd metric() const;
 
   bool evaluate(const Eigen::VectorXd& y, double* f, Eigen::VectorXd* gradient) override;
+  // The take-off residual c (AdjointGradient::lastTakeoffResidual) and its Jacobian in y,
+  // dc_dy (2 nq x size of y), the logit of alpha included.
+  AdjointStatus takeoffJacobian(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy);
+
+  AdjointGradient& adjoint() { return adjoint_; }
   // The pieces of the last successful evaluation, and the status of the last one.
   const ObjectiveValue& lastValue() const { return value_; }
   const AdjointStatus& lastStatus() const { return status_; }
@@ -40,7 +45,7 @@ class GaitObjective : public Objective {
   int M_;
   double control_scale_;
   Eigen::VectorXd z0p_, grad_z0p_;
-  Eigen::MatrixXd V_, grad_V_;
+  Eigen::MatrixXd V_, grad_V_, dc_dz0p_, dc_dV_;
   ObjectiveValue value_;
   AdjointStatus status_;
 };

@@ -233,63 +233,51 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
     summary.total_seconds = elapsed();
     return summary;
   };
-  auto residualAt = [&](double* energy) {
+  // ||c|| at y, -1 when y cannot be integrated.
+  auto residualAt = [&] {
     Eigen::VectorXd z0p;
     Eigen::MatrixXd V;
     objective.unpack(y, z0p, V);
     ObjectiveValue value;
-    const AdjointStatus status = adjoint.evaluate(z0p, V, value);
-    if (!status.ok) return -1.0;
-    if (energy != nullptr) *energy = value.net_work;
-    return value.residual_norm;
+    return adjoint.evaluate(z0p, V, value).ok ? value.residual_norm : -1.0;
   };
 
-  summary.initial_residual = residualAt(nullptr);
+  summary.initial_residual = residualAt();
   if (summary.initial_residual < 0.0)
     return finish(SolverTermination::kDiverged, "the initial guess cannot be integrated");
 
-  auto restore = [&](int iterations) {
+  auto restore = [&] {
     RestorationOptions restoration = options.restoration;
-    restoration.max_iterations = std::min(restoration.max_iterations, iterations);
     restoration.tolerance = std::min(restoration.tolerance, 0.01 * options.continuity_tolerance);
     restoration.max_time_seconds = options.max_time_seconds - elapsed();
-    const RestorationSummary r = restoreContinuity(adjoint, objective, y, restoration);
+    RestorationSummary r = restoreContinuity(objective, y, restoration);
     summary.jacobian_evaluations += r.jacobian_evaluations;
     summary.function_evaluations += r.residual_evaluations;
     summary.restoration_seconds += r.seconds;
     return r;
   };
+  Eigen::MatrixXd dc_dy;  // dc/dy at the restored start
   if (options.restore_continuity && options.restoration.max_iterations > 0) {
-    const RestorationSummary r = restore(options.restoration.max_iterations);
+    RestorationSummary r = restore();
     if (r.cancelled) return finish(SolverTermination::kCancelled, "cancelled in restoration");
     if (elapsed() > options.max_time_seconds)
       return finish(SolverTermination::kTimeLimit, "time limit in restoration");
+    dc_dy = std::move(r.jacobian);
   }
 
   Eigen::VectorXd multipliers = Eigen::VectorXd::Zero(2 * problem.nq);
   // Least-squares multipliers at the start: mu = -(J W^-1 J^T)^-1 J W^-1 grad(E + rho |v|^2),
   // the mu for which the start is stationary along the constraint normals. Without them the
   // first round trades continuity for (unphysical) negative net work.
-  if (options.restore_continuity) {
-    Eigen::VectorXd z0p, grad_z0p;
-    Eigen::MatrixXd V, grad_V, dc_dz0p, dc_dV;
-    objective.unpack(y, z0p, V);
-    ObjectiveValue value;
-    adjoint.setPenaltyWeight(0.0);
-    if (adjoint.evaluate(z0p, V, value, grad_z0p, grad_V).ok &&
-        adjoint.takeoffJacobian(z0p, V, value, dc_dz0p, dc_dV).ok) {
-      ++summary.jacobian_evaluations;
-      Eigen::MatrixXd J(2 * problem.nq, y.size());
-      J.leftCols(problem.nz0()) = dc_dz0p;
-      J.rightCols(dc_dV.cols()) = dc_dV;
-      Eigen::VectorXd g(y.size());
-      g.head(problem.nz0()) = grad_z0p;
-      g.tail(grad_V.size()) = Eigen::Map<const Eigen::VectorXd>(grad_V.data(), grad_V.size());
-      const Eigen::VectorXd w_inv = metric.cwiseInverse();
-      const Eigen::MatrixXd JWinv = J * w_inv.asDiagonal();
-      multipliers = -(JWinv * J.transpose()).ldlt().solve(JWinv * g);
-      if (!multipliers.allFinite()) multipliers.setZero();
-    }
+  adjoint.setPenaltyWeight(0.0);
+  double cost = 0.0;
+  Eigen::VectorXd grad;
+  if (dc_dy.size() != 0 && objective.evaluate(y, &cost, &grad)) {
+    ++summary.function_evaluations;
+    ++summary.gradient_evaluations;
+    const Eigen::MatrixXd JWinv = dc_dy * metric.cwiseInverse().asDiagonal();
+    multipliers = -(JWinv * dc_dy.transpose()).ldlt().solve(JWinv * grad);
+    if (!multipliers.allFinite()) multipliers.setZero();
   }
   double weight = options.penalty_weight;
   double previous_residual = INFINITY;
@@ -338,7 +326,7 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
     if (s.reason == TerminationReason::kTimeLimit || elapsed() > options.max_time_seconds)
       return finish(SolverTermination::kTimeLimit, "time limit");
 
-    const double residual = residualAt(nullptr);
+    const double residual = residualAt();
     if (residual < 0.0)
       return finish(SolverTermination::kDiverged, "the iterate cannot be integrated");
     summary.residual_history.push_back(residual);
@@ -353,14 +341,16 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
     if (residual > 0.25 * previous_residual)
       weight = std::min(options.max_penalty_weight, weight * options.penalty_growth);
     if (s.reason == TerminationReason::kLineSearchFailed && residual >= previous_residual &&
-        weight >= options.max_penalty_weight)
-      return finish(SolverTermination::kStalled,
-                    "line search failed with |c| = " + std::to_string(residual));
+        weight >= options.max_penalty_weight) {
+      char message[80];
+      std::snprintf(message, sizeof(message), "line search failed with |c| = %.3e", residual);
+      return finish(SolverTermination::kStalled, message);
+    }
     previous_residual = residual;
   }
   // A small remaining gap: the restoration removes it without changing E noticeably.
   if (options.restore_continuity && last_round_converged) {
-    const RestorationSummary r = restore(options.restoration.max_iterations);
+    const RestorationSummary r = restore();
     if (r.cancelled) return finish(SolverTermination::kCancelled, "cancelled in restoration");
     if (r.converged && r.final_residual <= options.continuity_tolerance)
       return finish(SolverTermination::kConverged, "continuity restored after the last round");

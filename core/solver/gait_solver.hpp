@@ -4,12 +4,13 @@
 // can be driven below a tolerance rather than leaving an O(1/W) gap.
 //
 // One solve:
-//   1. restoration (optional): Levenberg-Marquardt on c = 0 from the initial guess;
+//   1. restoration (optional): Levenberg-Marquardt on c = 0 from the initial guess, then the
+//      least-squares multipliers mu_0 at the restored start;
 //   2. outer iterations k: minimise J_k = E + rho int |v|^2 + mu_k . c + W_k |c|^2 with the
 //      chosen minimiser, then mu_{k+1} = mu_k + 2 W_k c and W grows when ||c|| did not fall
 //      to a quarter of its previous value;
 //   3. converged when ||c|| <= continuity_tolerance after an inner minimisation that stopped by
-//      its own convergence test.
+//      its own convergence test; after the last round the restoration may close a small gap.
 // Options in, summary out, as in Ceres: GaitSolverOptions, GaitSolverSummary::fullReport().
 #pragma once
 

@@ -100,7 +100,7 @@ TEST(ContinuityRestoration, ReachesAPeriodicStepWhoseWorkEqualsTheImpactLoss) {
   Eigen::VectorXd y = objective.pack(guess.z0p, guess.V);
   RestorationOptions ro;
   ro.max_iterations = 60;
-  const RestorationSummary r = restoreContinuity(adjoint, objective, y, ro);
+  const RestorationSummary r = restoreContinuity(objective, y, ro);
   EXPECT_GT(r.initial_residual, 1.0);
   ASSERT_LT(r.final_residual, 1e-6) << r.message;
 
