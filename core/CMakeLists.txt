@@ -20,12 +20,16 @@ add_library(gaitopt_core
   problem/bolza_dynamics.cpp
   problem/takeoff_continuity.cpp
   problem/running_cost.cpp
+  problem/physical_penalty.cpp
   solver/adjoint_gradient.cpp
   solver/minimizer.cpp
   solver/gait_objective.cpp
   solver/continuity_restoration.cpp
+  solver/periodic_objective.cpp
   solver/initial_guess.cpp
   solver/gait_solver.cpp
+  result/step_sampler.cpp
+  result/step_validity.cpp
 )
 target_include_directories(gaitopt_core PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(SUNDIALS 6.4 REQUIRED)
@@ -46,10 +50,12 @@ if(GAITOPT_BUILD_TESTS)
       dynamics/impact_map_test
       dynamics/energy_test
       problem/gait_problem_test
+      problem/physical_penalty_test
       solver/adjoint_gradient_test
       solver/minimizer_test
       solver/gait_objective_test
-      solver/gait_solver_test)
+      solver/gait_solver_test
+      result/step_sampler_test)
     get_filename_component(name ${test} NAME)
     gaitopt_add_test(${name} SOURCES ${test}.cpp LIBS gaitopt_test_support)
   endforeach()

@@ -40,3 +40,9 @@ if(GAITOPT_BUILD_TESTS)
   gaitopt_add_test(thread_safety_test SOURCES thread_safety_test.cpp
                    LIBS gaitopt_test_support Threads::Threads)
 endif()
+
+# The faithful example solved end to end with each minimiser (minutes, not seconds).
+if(GAITOPT_BUILD_TESTS)
+  gaitopt_add_test(five_link_running_test SOURCES five_link_running_test.cpp
+                   LIBS gaitopt_test_support)
+endif()

@@ -16,6 +16,7 @@
 
 #include "core/problem/bolza_dynamics.hpp"
 #include "core/problem/landing_state.hpp"
+#include "core/problem/physical_penalty.hpp"
 #include "core/problem/problem_workspace.hpp"
 #include "core/problem/takeoff_continuity.hpp"
 
@@ -45,6 +46,7 @@ struct AdjointGradient::Impl {
       : p(problem),
         ws(p),
         opt(options),
+        physical(p, options.physical),
         M(nodes),
         nz(p.nz),
         nv(p.nv()),
@@ -56,6 +58,8 @@ struct AdjointGradient::Impl {
         B(Eigen::MatrixXd::Zero(p.nz, p.nv())),
         df0dz(Eigen::VectorXd::Zero(p.nz)),
         df0dv(Eigen::VectorXd::Zero(p.nv())),
+        dPdz(Eigen::VectorXd::Zero(p.nz)),
+        dPdv(Eigen::VectorXd::Zero(p.nv())),
         cache_z(Eigen::VectorXd::Zero(p.nz)),
         z0(Eigen::VectorXd::Zero(p.nz)),
         z1(Eigen::VectorXd::Zero(p.nz)),
@@ -78,7 +82,9 @@ struct AdjointGradient::Impl {
       throw std::runtime_error("AdjointGradient: SUNContext_Create failed");
     ctx = context;
     y = N_VNew_Serial(nz, ctx);
-    q = N_VNew_Serial(2, ctx);  // (running cost, net work)
+    // (running cost, net work[, physical penalty]): the third only when a condition is on, so
+    // that the error test, an RMS over the quadratures, is unchanged without it.
+    q = N_VNew_Serial(physical.active() ? 3 : 2, ctx);
     yB = N_VNew_Serial(nz, ctx);
     qB = N_VNew_Serial(static_cast<sunindextype>(M) * nv, ctx);
     J = SUNDenseMatrix(nz, nz, ctx);
@@ -117,7 +123,8 @@ struct AdjointGradient::Impl {
   }
 
   // A = df/dz, B = df/dv, df0/dz, df0/dv at (tau, z), reused while (tau, z) is unchanged (CVODES
-  // calls the costate, its Jacobian and the quadrature at the same point).
+  // calls the costate, its Jacobian and the quadrature at the same point). df0 is the running
+  // cost's plus, for the costate of J, the physical penalty's: it belongs with the cost.
   bool linearise(double t, const Eigen::Map<Eigen::VectorXd>& z, int& k, double& w) {
     controls(t, k, w);
     if (cache_valid && t == cache_t &&
@@ -129,6 +136,16 @@ struct AdjointGradient::Impl {
       return false;
     }
     runningCost(p, opt.cost, z, v, &df0dz, &df0dv);
+    if (include_cost && physical.active()) {
+      // bolzaDynamics above left the support dynamics and their derivatives at (z, v) in ws.
+      double value = 0.0;
+      if (!physical.integrand(ws, z, v, true, value, &dPdz, &dPdv)) {
+        noteDynamicsFailure(t);
+        return false;
+      }
+      df0dz += dPdz;
+      df0dv += dPdv;
+    }
     if (!A.allFinite() || !B.allFinite() || !df0dz.allFinite() || !df0dv.allFinite()) {
       noteDynamicsFailure(t);
       return false;
@@ -177,9 +194,18 @@ struct AdjointGradient::Impl {
     self->controls(t, k, w);
     const double cost = runningCost(self->p, self->opt.cost, z, self->v, nullptr, nullptr);
     const double f0 = netWorkIntegrand(self->p, z, self->v, nullptr, nullptr);
+    // CVODES evaluates the quadrature at the corrected state, where rhs has not been called:
+    // the penalty computes its ground force itself.
+    double penalty = 0.0;
+    if (self->physical.active() &&
+        !self->physical.integrand(self->ws, z, self->v, false, penalty, nullptr, nullptr)) {
+      self->noteDynamicsFailure(t);
+      return 1;
+    }
     N_VGetArrayPointer(qdot)[0] = cost;
     N_VGetArrayPointer(qdot)[1] = f0;
-    return std::isfinite(cost) && std::isfinite(f0) ? 0 : 1;
+    if (self->physical.active()) N_VGetArrayPointer(qdot)[2] = penalty;
+    return std::isfinite(cost) && std::isfinite(f0) && std::isfinite(penalty) ? 0 : 1;
   }
 
   static int jacobian(sunrealtype t, N_Vector yv, N_Vector /*fy*/, SUNMatrix Jm, void* data,
@@ -198,7 +224,7 @@ struct AdjointGradient::Impl {
     return 0;
   }
 
-  // lambda' = -A^T lambda - (df0/dz)^T.
+  // lambda' = -A^T lambda - (df0/dz)^T (running cost and physical penalty).
   static int rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldot, void* data) {
     auto* self = static_cast<Impl*>(data);
     if (self->cancelRequested()) return -1;
@@ -265,12 +291,14 @@ struct AdjointGradient::Impl {
   // The costate from lambda(1) = dc_dz1^T `terminal`; with include_cost the running cost and
   // the regularisation join in (the gradient of J), without it the result is terminal^T dc/dy.
   AdjointStatus backward(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
-                         const Eigen::VectorXd& terminal_weights, bool with_cost,
+                         const Eigen::VectorXd& terminal_weights, bool with_cost, double tolerance,
                          Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
+  double backward_tolerance = 0.0;  // rtol = atol the backward problem is set to
 
   GaitProblem p;
   ProblemWorkspace ws;
   AdjointOptions opt;
+  PhysicalPenalty physical;  // the penalty of AdjointOptions::physical
   int M, nz, nv;
   AdjointStats stats;
 
@@ -279,6 +307,7 @@ struct AdjointGradient::Impl {
   Eigen::VectorXd f_scratch;  // the f that bolzaDynamics writes when its Jacobians are wanted
   Eigen::MatrixXd A, B;
   Eigen::VectorXd df0dz, df0dv;
+  Eigen::VectorXd dPdz, dPdv;  // the physical penalty's share of them
   bool cache_valid = false;
   double cache_t = 0.0;
   Eigen::VectorXd cache_z;
@@ -370,6 +399,7 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   takeoffResidual(p, ws, z1, c, gradient ? &dc : nullptr);
   value.running_cost = N_VGetArrayPointer(q)[0];
   value.net_work = N_VGetArrayPointer(q)[1];
+  value.physical_penalty = physical.active() ? N_VGetArrayPointer(q)[2] : 0.0;
   value.residual_norm = c.norm();
   // Augmented Lagrangian of the take-off conditions: mu . c + W |c|^2 (eq. 20 when mu = 0).
   value.penalty = multipliers.dot(c) + opt.penalty_weight * c.squaredNorm();
@@ -377,15 +407,16 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   for (int j = 0; j < nv; ++j)
     value.regularisation += V.col(j).dot(mass * V.col(j));  // exact for piecewise linear v
   value.regularisation *= opt.torque_weight;
-  value.objective = value.penalty + value.running_cost + value.regularisation;
+  value.objective =
+      value.penalty + value.running_cost + value.regularisation + value.physical_penalty;
   if (!std::isfinite(value.objective)) return failure("non-finite objective", 0);
   return {};
 }
 
 AdjointStatus AdjointGradient::Impl::backward(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
                                               const Eigen::VectorXd& terminal_weights,
-                                              bool with_cost, Eigen::VectorXd& grad_z0p,
-                                              Eigen::MatrixXd& grad_V) {
+                                              bool with_cost, double tolerance,
+                                              Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V) {
   const auto start = std::chrono::steady_clock::now();
   include_cost = with_cost;
   view(yB).noalias() = dc.transpose() * terminal_weights;  // lambda(1) = dphi/dz1
@@ -406,6 +437,12 @@ AdjointStatus AdjointGradient::Impl::backward(const Eigen::Ref<const Eigen::Matr
   } else {
     GAITOPT_CV(CVodeReInitB(mem, which, 1.0, yB));
     GAITOPT_CV(CVodeQuadReInitB(mem, which, qB));
+  }
+  if (tolerance != backward_tolerance) {  // rtol = tolerance, atol in the options' ratio
+    const double atol = tolerance * opt.atol_adjoint / opt.rtol_adjoint;
+    GAITOPT_CV(CVodeSStolerancesB(mem, which, tolerance, atol));
+    GAITOPT_CV(CVodeQuadSStolerancesB(mem, which, tolerance, atol));
+    backward_tolerance = tolerance;
   }
   cache_valid = false;
   const int flag = CVodeB(mem, 0.0, CV_NORMAL);
@@ -436,10 +473,15 @@ AdjointGradient::AdjointGradient(const GaitProblem& problem, int nodes,
   if (!(options.rtol > 0.0) || !(options.atol > 0.0) || !(options.rtol_adjoint > 0.0) ||
       !(options.atol_adjoint > 0.0))
     throw std::invalid_argument("AdjointGradient: tolerances must be positive");
+  if (!(options.jacobian_tolerance > 0.0))
+    throw std::invalid_argument("AdjointGradient: tolerances must be positive");
   if (options.max_steps <= 0 || options.checkpoint_steps <= 0)
     throw std::invalid_argument("AdjointGradient: step limits must be positive");
-  if (!(options.penalty_weight >= 0.0) || !(options.torque_weight >= 0.0))
+  if (!(options.penalty_weight >= 0.0) || !(options.torque_weight >= 0.0) ||
+      !(options.physical.weight >= 0.0))
     throw std::invalid_argument("AdjointGradient: weights must be non-negative");
+  if (!(options.physical.friction_coefficient >= 0.0))
+    throw std::invalid_argument("AdjointGradient: the friction coefficient must be non-negative");
   impl_ = std::make_unique<Impl>(problem, nodes, options);
 }
 
@@ -473,7 +515,7 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
   if (!status.ok) return status;
   Impl& m = *impl_;
   m.terminal = m.multipliers + 2.0 * m.opt.penalty_weight * m.c;
-  return m.backward(V, m.terminal, true, grad_z0p, grad_V);
+  return m.backward(V, m.terminal, true, m.opt.rtol_adjoint, grad_z0p, grad_V);
 }
 
 AdjointStatus AdjointGradient::takeoffJacobian(const Eigen::Ref<const Eigen::VectorXd>& z0p,
@@ -493,7 +535,7 @@ AdjointStatus AdjointGradient::takeoffJacobian(const Eigen::Ref<const Eigen::Vec
   for (int i = 0; i < nc; ++i) {
     unit.setZero();
     unit(i) = 1.0;
-    status = m.backward(V, unit, false, row_z0p, row_V);
+    status = m.backward(V, unit, false, m.opt.jacobian_tolerance, row_z0p, row_V);
     if (!status.ok) return status;
     dc_dz0p.row(i) = row_z0p.transpose();
     dc_dV.row(i) = Eigen::Map<const Eigen::VectorXd>(row_V.data(), row_V.size()).transpose();

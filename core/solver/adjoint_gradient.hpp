@@ -7,10 +7,13 @@
 // (M x 2N) matrix V holds node k in row k, columns v = (n_s, n_f) [N m] (eq. 17).
 //
 // Objective:
-//   J(z0', V) = mu . c(z1) + W ||c(z1)||^2 + int_0^1 L(z, v) dtau + rho int_0^1 ||v||^2 dtau,
+//   J(z0', V) = mu . c(z1) + W ||c(z1)||^2 + int_0^1 (L(z, v) + P(z, v)) dtau
+//               + rho int_0^1 ||v||^2 dtau,
 // z solving dz/dtau = f(z, v) (eq. 19) from z(0) = z0(z0') (eq. 22-25), c the take-off
 // residual (eq. 20), L the running cost (core/problem/running_cost.hpp; the net work f0 of
-// eq. 18 by default, whose integral is the step's net actuator work [J], eq. 9).
+// eq. 18 by default, whose integral is the step's net actuator work [J], eq. 9), P the
+// physical-validity penalty (core/problem/physical_penalty.hpp; zero unless
+// AdjointOptions::physical switches a condition on), which enters the costate as L does.
 //
 // Sign convention: CVODES's costate is the reference's -lambda. With lambda(1) = dphi/dz1 and
 // lambda' = -(df/dz)^T lambda - (dg/dz)^T backward, dJ/dz0' = (dz0/dz0')^T lambda(0) (eq. 33)
@@ -25,6 +28,7 @@
 #include <string>
 
 #include "core/problem/gait_problem.hpp"
+#include "core/problem/physical_constraints.hpp"
 #include "core/problem/running_cost.hpp"
 
 namespace gaitopt {
@@ -33,14 +37,24 @@ struct AdjointOptions {
   CostOptions cost;             // the running cost (net work by default)
   double penalty_weight = 1e3;  // W of eq. 20 [J per unit of squared residual]
   double torque_weight = 0.0;   // rho [J / (N m)^2]: torque-squared regularisation
+  // Physical-validity conditions held by a penalty in the running cost (none by default;
+  // core/problem/physical_penalty.hpp).
+  PhysicalConstraints physical;
   // Integration tolerances of the state and the net-work quadrature (forward), and of the
   // costate and the gradient quadratures (backward); quadratures are in the error test.
   double rtol = 1e-10;
   double atol = 1e-10;
   double rtol_adjoint = 1e-10;
   double atol_adjoint = 1e-10;
-  long max_steps = 200000;     // forward and backward step limits
-  int checkpoint_steps = 200;  // steps between CVODES checkpoints
+  // rtol of the costate solves of takeoffJacobian (atol in the ratio above): its rows serve
+  // the projection and the restoration, which need less than the gradient.
+  double jacobian_tolerance = 1e-10;
+  long max_steps = 200000;  // forward and backward step limits
+  // Steps between CVODES checkpoints. More steps than a solve takes keeps the whole forward
+  // solution in memory (27 x 2 doubles per step for the five-link model, 0.9 MB at 2000 steps)
+  // instead of recomputing it in every backward solve: a take-off Jacobian then costs 0.25 s
+  // instead of 0.65 s.
+  int checkpoint_steps = 20000;
   // Raised by another thread: the integration in progress stops at its next right-hand side
   // evaluation (within milliseconds) and the evaluation reports `cancelled`.
   const std::atomic<bool>* cancel = nullptr;
@@ -53,7 +67,8 @@ struct ObjectiveValue {
   double net_work = 0.0;        // int f0 dtau: the step's net actuator work [J], whatever the cost
   double penalty = 0.0;         // mu . c + W ||c(z1)||^2 [J]
   double regularisation = 0.0;  // rho int ||v||^2 dtau [J]
-  double residual_norm = 0.0;   // ||c(z1)|| (mixed units: rad, m, rad/s, m/s)
+  double physical_penalty = 0.0;  // int P dtau, the physical-validity penalty [J]
+  double residual_norm = 0.0;     // ||c(z1)|| (mixed units: rad, m, rad/s, m/s)
 };
 
 struct AdjointStatus {

@@ -9,17 +9,18 @@
 #include <random>
 
 #include "core/problem/gait_problem.hpp"
+#include "core/problem/physical_constraints.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace gaitopt {
 namespace {
 
-// Small smooth torques on the nodes [N m].
-Eigen::MatrixXd testControls(const GaitProblem& p, int M) {
+// Small smooth torques on the nodes, of the given amplitude [N m].
+Eigen::MatrixXd testControls(const GaitProblem& p, int M, double amplitude = 5.0) {
   Eigen::MatrixXd V(M, p.nv());
   for (int k = 0; k < M; ++k) {
     const double tau = static_cast<double>(k) / (M - 1);
-    for (int j = 0; j < p.nv(); ++j) V(k, j) = 5.0 * std::sin(2.0 * M_PI * tau + 0.7 * j);
+    for (int j = 0; j < p.nv(); ++j) V(k, j) = amplitude * std::sin(2.0 * M_PI * tau + 0.7 * j);
   }
   return V;
 }
@@ -37,13 +38,25 @@ double objective(AdjointGradient& solver, const Eigen::VectorXd& z0p, const Eige
 // the largest |dJ/dz0'| component: components that small are compared absolutely against it,
 // because the FD noise of the objective (about 1e-13 of J, amplified by the unstable step) is
 // about 1e-8 of the largest component and dominates the relative error of a small one.
-void checkGradient(double torque_weight, bool multipliers = false,
-                   CostType cost = CostType::kNetWork) {
-  const GaitProblem p = testing::fiveLinkRunningProblem();
+struct GradientCase {
+  double torque_weight = 0.0;
+  bool multipliers = false;
+  CostType cost = CostType::kNetWork;
+  PhysicalConstraints physical = {};                        // none by default
+  double takeoff_weight = AdjointOptions{}.penalty_weight;  // W
+  double control_amplitude = 5.0;                           // of testControls [N m]
+  double fd_step = 1e-5;  // relative FD step (truncation error O(h^2) far below 1e-5)
+  GaitProblem problem = testing::fiveLinkRunningProblem();
+};
+
+void checkGradient(const GradientCase& test) {
+  const GaitProblem& p = test.problem;
   const int M = 10;
   AdjointOptions options;
-  options.torque_weight = torque_weight;
-  options.cost.type = cost;
+  options.torque_weight = test.torque_weight;
+  options.cost.type = test.cost;
+  options.physical = test.physical;
+  options.penalty_weight = test.takeoff_weight;
   AdjointGradient solver(p, M, options);
   // The finite differences need tighter tolerances than the adjoint: an adaptive integrator's
   // error is not smooth in the inputs, and the open-loop unstable step amplifies it (at 1e-10
@@ -51,14 +64,14 @@ void checkGradient(double torque_weight, bool multipliers = false,
   AdjointOptions fd_options = options;
   fd_options.rtol = fd_options.atol = 1e-13;
   AdjointGradient fd_solver(p, M, fd_options);
-  if (multipliers) {  // the augmented-Lagrangian term mu . c(z1)
+  if (test.multipliers) {  // the augmented-Lagrangian term mu . c(z1)
     const Eigen::VectorXd mu = Eigen::VectorXd::LinSpaced(2 * p.nq, -50.0, 80.0);
     solver.setTakeoffMultipliers(mu);
     fd_solver.setTakeoffMultipliers(mu);
   }
-  const double hrel = 1e-5;  // relative FD step (truncation error O(h^2) far below 1e-5)
+  const double hrel = test.fd_step;
   const Eigen::VectorXd z0p = testing::runningTestPoint(p);
-  const Eigen::MatrixXd V = testControls(p, M);
+  const Eigen::MatrixXd V = testControls(p, M, test.control_amplitude);
 
   ObjectiveValue value;
   Eigen::VectorXd g_z0p;
@@ -69,10 +82,11 @@ void checkGradient(double torque_weight, bool multipliers = false,
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_TRUE(status.ok) << status.message;
   std::printf(
-      "J = %.9g J (net work %.9g J, penalty %.9g J, regularisation %.9g J, |c| = %.6g); "
-      "forward+backward %.2f ms (%ld forward, %ld backward steps)\n",
-      value.objective, value.net_work, value.penalty, value.regularisation, value.residual_norm,
-      1e3 * seconds, solver.stats().forward_steps, solver.stats().backward_steps);
+      "J = %.9g J (net work %.9g J, penalty %.9g J, regularisation %.9g J, physical penalty "
+      "%.9g J, |c| = %.6g); forward+backward %.2f ms (%ld forward, %ld backward steps)\n",
+      value.objective, value.net_work, value.penalty, value.regularisation, value.physical_penalty,
+      value.residual_norm, 1e3 * seconds, solver.stats().forward_steps,
+      solver.stats().backward_steps);
 
   const double floor = 1e-2 * g_z0p.cwiseAbs().maxCoeff();
   double worst = 0.0;
@@ -107,18 +121,146 @@ void checkGradient(double torque_weight, bool multipliers = false,
   std::printf("worst relative error %.2e\n", worst);
 }
 
-TEST(AdjointGradient, MatchesFiniteDifferencesOfTheObjective) { checkGradient(0.0); }
+TEST(AdjointGradient, MatchesFiniteDifferencesOfTheObjective) { checkGradient({}); }
 
-TEST(AdjointGradient, MatchesFiniteDifferencesWithTorqueRegularisation) { checkGradient(1e-2); }
+TEST(AdjointGradient, MatchesFiniteDifferencesWithTorqueRegularisation) {
+  checkGradient({.torque_weight = 1e-2});
+}
 
-TEST(AdjointGradient, MatchesFiniteDifferencesWithTakeoffMultipliers) { checkGradient(0.0, true); }
+TEST(AdjointGradient, MatchesFiniteDifferencesWithTakeoffMultipliers) {
+  checkGradient({.multipliers = true});
+}
 
 TEST(AdjointGradient, MatchesFiniteDifferencesForPositiveWork) {
-  checkGradient(0.0, false, CostType::kPositiveWork);
+  checkGradient({.cost = CostType::kPositiveWork});
 }
 
 TEST(AdjointGradient, MatchesFiniteDifferencesForTorqueSquared) {
-  checkGradient(0.0, false, CostType::kTorqueSquared);
+  checkGradient({.cost = CostType::kTorqueSquared});
+}
+
+PhysicalConstraints allPhysicalConstraints() {
+  PhysicalConstraints c;
+  c.normal_force = c.friction = c.foot_clearance = c.torque_limits = c.velocity_limits = true;
+  c.friction_coefficient = 0.3;
+  return c;
+}
+
+// The torque amplitude of the physical-constraint tests [N m]: at 5 N m the stance foot's
+// normal force stays positive over the whole step, at 20 N m it pulls on the ground for a while.
+constexpr double kPhysicalAmplitude = 20.0;
+
+// The five-link problem with every actuated joint's URDF limits lowered to 15 N m and 10 rad/s,
+// so that the test controls and the test point's motion violate them.
+GaitProblem lowLimitProblem() {
+  auto model = std::make_shared<Model>(*testing::fiveLinkRunner());
+  for (Body& body : model->bodies) {
+    if (!body.actuated) continue;
+    body.limits.effort = 15.0;
+    body.limits.velocity = 10.0;
+  }
+  return makeGaitProblem(model, "left_foot", "right_foot",
+                         {{"left_hip", "right_hip"}, {"left_knee", "right_knee"}}, 0.5, 0.5);
+}
+
+// Every physical condition is violated somewhere on the step at the test point: each alone
+// gives a positive penalty, and the penalty is part of J but not of the running cost.
+TEST(AdjointGradient, PhysicalConstraintsAreViolatedAtTheTestPoint) {
+  const GaitProblem p = lowLimitProblem();
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+  const Eigen::MatrixXd V = testControls(p, 10, kPhysicalAmplitude);
+  const PhysicalConstraints all = allPhysicalConstraints();
+  const char* names[] = {"normal force", "friction", "foot clearance", "torque limits",
+                         "velocity limits"};
+  bool PhysicalConstraints::*flags[] = {
+      &PhysicalConstraints::normal_force, &PhysicalConstraints::friction,
+      &PhysicalConstraints::foot_clearance, &PhysicalConstraints::torque_limits,
+      &PhysicalConstraints::velocity_limits};
+  double sum = 0.0;
+  for (int kind = 0; kind < 5; ++kind) {
+    AdjointOptions options;
+    options.physical.friction_coefficient = all.friction_coefficient;
+    options.physical.*flags[kind] = true;
+    AdjointGradient solver(p, 10, options);
+    ObjectiveValue value;
+    ASSERT_TRUE(solver.evaluate(z0p, V, value).ok);
+    std::printf("%-16s penalty %.6g J\n", names[kind], value.physical_penalty);
+    EXPECT_GT(value.physical_penalty, 0.0) << names[kind];
+    sum += value.physical_penalty;
+  }
+  AdjointOptions options;
+  options.physical = all;
+  AdjointGradient solver(p, 10, options);
+  ObjectiveValue value;
+  ASSERT_TRUE(solver.evaluate(z0p, V, value).ok);
+  std::printf("all              penalty %.6g J\n", value.physical_penalty);
+  EXPECT_NEAR(value.physical_penalty, sum, 1e-6 * sum);  // the terms add up
+  EXPECT_NEAR(value.objective,
+              value.running_cost + value.penalty + value.regularisation + value.physical_penalty,
+              1e-12 * std::abs(value.objective));
+  ObjectiveValue without;
+  AdjointGradient plain(p, 10);
+  ASSERT_TRUE(plain.evaluate(z0p, V, without).ok);
+  EXPECT_EQ(without.physical_penalty, 0.0);
+  // The same up to the integration error (the penalty's quadrature changes the steps).
+  EXPECT_NEAR(value.running_cost, without.running_cost, 1e-6 * std::abs(without.running_cost));
+}
+
+// The gradient check above with every physical condition on, each violated on the step. At the
+// test point the take-off term is W |c|^2 = 1.6e5 J against a physical penalty of 94 J, so a
+// second check leaves it out (W = 0), where the penalty's gradient is not hidden by it, and a
+// third keeps only the ground-force conditions (7 J of the 94), whose integrand reuses the
+// support dynamics of the costate's linearisation.
+//
+// The FD step is 1e-4, not 1e-5: the kinks of max(0, g)^2 where a condition starts or stops
+// being violated make the integrator's error rougher in the inputs. Measured on dJ/dz0'[8] with
+// W = 0 (adjoint 5.01269566, the same to 2e-9 at tolerance 1e-12): FD at h = 1e-3, 1e-4, 1e-5,
+// 1e-6 is off by 3e-8, 1.1e-6, 7.5e-6, 4.5e-5 relative, the noise growing as 1 / h.
+TEST(AdjointGradient, MatchesFiniteDifferencesWithPhysicalConstraints) {
+  checkGradient({.physical = allPhysicalConstraints(),
+                 .control_amplitude = kPhysicalAmplitude,
+                 .fd_step = 1e-4,
+                 .problem = lowLimitProblem()});
+}
+
+TEST(AdjointGradient, MatchesFiniteDifferencesOfThePhysicalPenaltyAlone) {
+  checkGradient({.physical = allPhysicalConstraints(),
+                 .takeoff_weight = 0.0,
+                 .control_amplitude = kPhysicalAmplitude,
+                 .fd_step = 1e-4,
+                 .problem = lowLimitProblem()});
+}
+
+TEST(AdjointGradient, MatchesFiniteDifferencesOfTheGroundForcePenalty) {
+  PhysicalConstraints ground;
+  ground.normal_force = ground.friction = true;
+  ground.friction_coefficient = allPhysicalConstraints().friction_coefficient;
+  checkGradient({.physical = ground,
+                 .takeoff_weight = 0.0,
+                 .control_amplitude = kPhysicalAmplitude,
+                 .fd_step = 1e-4,
+                 .problem = lowLimitProblem()});
+}
+
+// The physical penalty belongs with the cost: the take-off Jacobian leaves it out.
+TEST(AdjointGradient, TakeoffJacobianLeavesThePhysicalPenaltyOut) {
+  const GaitProblem p = lowLimitProblem();
+  const int M = 5;
+  AdjointOptions options;
+  options.rtol = options.atol = options.rtol_adjoint = options.atol_adjoint = 1e-12;
+  AdjointGradient plain(p, M, options);
+  options.physical = allPhysicalConstraints();
+  AdjointGradient physical(p, M, options);
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+  const Eigen::MatrixXd V = testControls(p, M, kPhysicalAmplitude);
+  ObjectiveValue value;
+  Eigen::MatrixXd a_z0p, a_V, b_z0p, b_V;
+  ASSERT_TRUE(plain.takeoffJacobian(z0p, V, value, a_z0p, a_V).ok);
+  ASSERT_TRUE(physical.takeoffJacobian(z0p, V, value, b_z0p, b_V).ok);
+  EXPECT_GT(value.physical_penalty, 0.0);
+  // Equal up to the integration error (the penalty's quadrature changes the forward steps).
+  EXPECT_LT((a_z0p - b_z0p).cwiseAbs().maxCoeff(), 1e-6 * a_z0p.cwiseAbs().maxCoeff());
+  EXPECT_LT((a_V - b_V).cwiseAbs().maxCoeff(), 1e-6 * a_V.cwiseAbs().maxCoeff());
 }
 
 // Repeated evaluations reuse the CVODES memory and give the same numbers.
@@ -144,8 +286,9 @@ TEST(AdjointGradient, RepeatedEvaluationsAgree) {
   EXPECT_EQ(a.objective, b.objective);
   EXPECT_EQ(ga, gb);
   EXPECT_EQ(gVa, gVb);
-  EXPECT_NEAR(a.objective, a.net_work + a.penalty + a.regularisation,
+  EXPECT_NEAR(a.objective, a.net_work + a.penalty + a.regularisation + a.physical_penalty,
               1e-12 * std::abs(a.objective));
+  EXPECT_EQ(a.physical_penalty, 0.0);  // no physical condition by default
 }
 
 // Bad inputs and failing integrations come back as a status with a message, not an exception.

@@ -3,8 +3,8 @@
 // solve per row of c (AdjointGradient::takeoffJacobian) and the step measured in the metric of
 // the function space, so that torques (cheap in L2) carry most of each correction.
 //
-// Used before the augmented-Lagrangian iterations, to start them from a nearly periodic gait, and
-// after them, to remove the last O(1/W) gap.
+// Used to make the initial guess periodic before the minimiser starts on the periodic steps
+// (core/solver/periodic_objective).
 #pragma once
 
 #include <Eigen/Core>
@@ -15,7 +15,7 @@
 namespace gaitopt {
 
 struct RestorationOptions {
-  int max_iterations = 30;
+  int max_iterations = 100;
   double tolerance = 1e-8;        // stop when ||c|| falls below it (mixed units, eq. 20)
   double initial_damping = 1e-2;  // LM damping of the first step [units of ||J w^-1/2||^2]
   double max_time_seconds = 1e9;

@@ -1,16 +1,16 @@
 // The minimum-energy running solver (section 3): the Bolza problem of the reference minimised
 // by conjugate gradient or L-BFGS on the adjoint gradient, with take-off continuity (eq. 20)
-// enforced by an augmented Lagrangian instead of a fixed penalty, so that the final residual
-// can be driven below a tolerance rather than leaving an O(1/W) gap.
+// held as an equation rather than a fixed penalty, so that there is no O(1/W) gap.
 //
 // One solve:
-//   1. restoration (optional): Levenberg-Marquardt on c = 0 from the initial guess, then the
-//      least-squares multipliers mu_0 at the restored start;
-//   2. outer iterations k: minimise J_k = E + rho int |v|^2 + mu_k . c + W_k |c|^2 with the
-//      chosen minimiser, then mu_{k+1} = mu_k + 2 W_k c and W grows when ||c|| did not fall
-//      to a quarter of its previous value;
-//   3. converged when ||c|| <= continuity_tolerance after an inner minimisation that stopped by
-//      its own convergence test; after the last round the restoration may close a small gap.
+//   1. restoration: Levenberg-Marquardt on c = 0 from the initial guess to a periodic step
+//      (core/solver/continuity_restoration);
+//   2. the chosen minimiser on the objective restricted to periodic steps
+//      (core/solver/periodic_objective): every accepted iterate has ||c|| <= 0.1 times the
+//      continuity tolerance and the gradient is the projected one (the Lagrangian's);
+//   3. converged when the minimiser's own test holds: the projected gradient's metric norm
+//      below gradient_tolerance of its initial value, or a relative change of the objective
+//      below function_tolerance in one iteration.
 // Options in, summary out, as in Ceres: GaitSolverOptions, GaitSolverSummary::fullReport().
 #pragma once
 
@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/problem/gait_problem.hpp"
+#include "core/problem/physical_constraints.hpp"
 #include "core/problem/running_cost.hpp"
 #include "core/solver/continuity_restoration.hpp"
 #include "core/solver/initial_guess.hpp"
@@ -28,22 +29,22 @@
 namespace gaitopt {
 
 enum class SolverTermination {
-  kConverged,       // ||c|| <= continuity_tolerance and the last minimisation converged
-  kIterationLimit,  // max_iterations or max_outer_iterations reached
+  kConverged,       // the minimiser's convergence test held at a periodic step
+  kIterationLimit,  // max_iterations (or the restoration's) reached
   kTimeLimit,       // max_time_seconds reached
   kCancelled,       // the cancel flag was raised or the callback returned false
   kDiverged,        // non-finite values or dynamics that cannot be integrated at the start
-  kStalled,         // no step reduced the objective any more while ||c|| > tolerance
+  kStalled,         // no step reduced the objective, or the guess could not be made periodic
 };
 const char* toString(SolverTermination termination);
 
 // What the progress callback sees after every iteration of the minimiser.
 struct SolverProgress {
-  int iteration = 0;        // over all outer iterations
-  int outer_iteration = 0;  // augmented-Lagrangian round
-  double objective = 0.0;   // J_k [J]
-  double gradient_norm = 0.0;
-  double penalty_weight = 0.0;  // W_k
+  int iteration = 0;
+  double energy_J = 0.0;       // net actuator work E of the step (eq. 9)
+  double objective = 0.0;      // the minimised cost plus regularisation
+  double gradient_norm = 0.0;  // projected gradient, metric norm
+  double residual = 0.0;       // ||c||
   double elapsed_seconds = 0.0;
 };
 
@@ -55,22 +56,24 @@ struct GaitSolverOptions {
   // rho [J/(N m)^2 per unit tau]: torque-squared regularisation; it makes the singular net-work
   // problem well posed. The energy is always reported without it.
   double torque_weight = 1e-4;
+  // Physical-validity conditions enforced as penalties (core/problem/physical_constraints).
+  PhysicalConstraints physical;
   // Torque scale of the metric [N m] (GaitObjective); 0: a quarter of the robot's weight times
   // its leg length (the stance foot's depth below the base at zero joint angles).
   double control_scale_Nm = 0.0;
   double continuity_tolerance = 1e-6;  // on ||c|| (rad, m, rad/s, m/s)
-  double penalty_weight = 1e3;         // W_0
-  double penalty_growth = 10.0;
-  double max_penalty_weight = 1e9;
-  int max_outer_iterations = 20;
-  int max_iterations = 2000;          // minimiser iterations over all rounds
-  int max_inner_iterations = 300;     // per round
-  double gradient_tolerance = 1e-6;   // relative, per round (see MinimizerOptions)
-  double function_tolerance = 1e-12;  // relative, per round
+  int max_iterations = 1000;           // minimiser iterations
+  double gradient_tolerance = 1e-2;    // relative to the initial projected gradient
+  double function_tolerance = 1e-5;    // relative change of the objective in one iteration
   double max_time_seconds = 600.0;
-  bool restore_continuity = true;  // step 1 and a final polish of the residual
-  RestorationOptions restoration;
-  double integration_tolerance = 1e-10;  // CVODES rtol = atol, forward and adjoint
+  RestorationOptions restoration;  // its tolerance is capped at 0.1 continuity_tolerance
+  int max_corrections = 12;        // restoration steps per trial point (PeriodicObjective)
+  // CVODES rtol = atol of the state (forward) and of the costate (adjoint). The five-link
+  // step amplifies the local error about 1e4 times: at 1e-10 the take-off residual carries
+  // 1e-6 of noise, at 1e-12 below 1e-8 (docs/solver.md).
+  double integration_tolerance = 1e-12;
+  double adjoint_tolerance = 1e-10;
+  double jacobian_tolerance = 1e-8;  // the take-off Jacobian's costate solves (AdjointOptions)
   const std::atomic<bool>* cancel = nullptr;
   std::function<bool(const SolverProgress&)> callback;  // false stops with kCancelled
 
@@ -83,25 +86,27 @@ struct GaitSolverSummary {
   std::string message;
   MinimizerType minimizer = MinimizerType::kLbfgs;
   int nodes = 0;
-  int iterations = 0;
-  int outer_iterations = 0;
-  int function_evaluations = 0;
-  int gradient_evaluations = 0;
-  int jacobian_evaluations = 0;  // restoration
-  double initial_residual = 0.0;
-  double final_residual = 0.0;
-  double final_energy = 0.0;     // net actuator work of the step E [J] (eq. 9)
-  double final_objective = 0.0;  // J of the last round [J]
+  int iterations = 0;                  // minimiser iterations
+  int restoration_iterations = 0;      // Levenberg-Marquardt steps of phase 1
+  int function_evaluations = 0;        // trial points of the line searches
+  int gradient_evaluations = 0;        // costate solves for the objective's gradient
+  int residual_evaluations = 0;        // forward solves restoring trial points (and phase 1)
+  int jacobian_evaluations = 0;        // take-off Jacobians (2 nq costate solves each)
+  double initial_residual = 0.0;       // ||c|| of the guess
+  double final_residual = 0.0;         // ||c|| of the result
+  double final_energy = 0.0;           // net actuator work of the step E [J] (eq. 9)
+  double final_objective = 0.0;        // the minimised cost plus regularisation
+  double initial_gradient_norm = 0.0;  // projected, metric norm, at the periodic start
   double final_gradient_norm = 0.0;
-  double final_penalty_weight = 0.0;
   double support_ratio = 0.0;
   std::vector<double> energy_history;         // E after every iteration [J]
-  std::vector<double> gradient_norm_history;  // metric norm after every iteration
-  std::vector<double> residual_history;       // ||c|| after every round
-  double forward_seconds = 0.0;               // state integrations, line searches included
-  double adjoint_seconds = 0.0;               // costate integrations
-  double line_search_seconds = 0.0;           // inside line searches, their integrations included
-  double restoration_seconds = 0.0;
+  std::vector<double> gradient_norm_history;  // projected gradient after every iteration
+  std::vector<double> residual_history;       // ||c|| after every iteration
+  double forward_seconds = 0.0;      // state integrations (restorations and Jacobians included)
+  double adjoint_seconds = 0.0;      // costate integrations for the objective's gradient
+  double jacobian_seconds = 0.0;     // take-off Jacobians (their forward solves included)
+  double line_search_seconds = 0.0;  // inside line searches, their integrations included
+  double restoration_seconds = 0.0;  // phase 1
   double total_seconds = 0.0;
 
   bool converged() const { return termination == SolverTermination::kConverged; }

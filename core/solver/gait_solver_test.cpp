@@ -44,8 +44,8 @@ TEST(GaitSolverOptions, ValidateNamesTheField) {
   o.max_time_seconds = 0.0;
   EXPECT_EQ(o.validate().rfind("max_time_seconds:", 0), 0u);
   o = {};
-  o.penalty_growth = 1.0;
-  EXPECT_EQ(o.validate().rfind("penalty_growth:", 0), 0u);
+  o.max_corrections = 0;
+  EXPECT_EQ(o.validate().rfind("max_corrections:", 0), 0u);
 }
 
 TEST(GaitSolver, BadInputThrowsNamingTheField) {
@@ -153,7 +153,6 @@ TEST(GaitSolver, CancellationAndTimeLimitWithinOneSecond) {
   }
   {
     GaitSolverOptions o;
-    o.restore_continuity = false;
     int calls = 0;
     o.callback = [&](const SolverProgress&) { return ++calls < 3; };
     GaitSolution guess = nearGuess(p, o.nodes);

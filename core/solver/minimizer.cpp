@@ -37,6 +37,21 @@ class ScaledObjective {
     *grad_u = grad_x_.cwiseQuotient(sqrt_w_);
     return grad_u->allFinite();
   }
+  // The objective's retraction of the accepted point u with f and its u-gradient.
+  bool retract(Eigen::VectorXd& u, double* f, Eigen::VectorXd& grad_u) {
+    x_ = u.cwiseQuotient(sqrt_w_);
+    grad_x_ = grad_u.cwiseProduct(sqrt_w_);
+    if (!objective_.retract(x_, f, &grad_x_) || !std::isfinite(*f)) return false;
+    u = x_.cwiseProduct(sqrt_w_);
+    grad_u = grad_x_.cwiseQuotient(sqrt_w_);
+    return grad_u.allFinite();
+  }
+  // The objective's tangent projection of a u-direction.
+  void tangent(Eigen::VectorXd& du) {
+    x_ = du.cwiseQuotient(sqrt_w_);
+    objective_.tangent(x_);
+    du = x_.cwiseProduct(sqrt_w_);
+  }
   Eigen::VectorXd toX(const Eigen::VectorXd& u) const { return u.cwiseQuotient(sqrt_w_); }
   Eigen::VectorXd toU(const Eigen::VectorXd& x) const { return x.cwiseProduct(sqrt_w_); }
 
@@ -92,6 +107,8 @@ LineSearchResult strongWolfe(ScaledObjective& obj, const MinimizerOptions& o, do
   const double f_slack = 1e-12 * std::abs(f0);
   auto decreases = [&](double a, double f) { return f <= f0 + o.wolfe_c1 * a * g0 + f_slack; };
   double a_prev = 0.0, f_prev = f0, g_prev = g0;
+  Eigen::VectorXd u_prev, grad_prev;  // the point at a_prev, kept for the domain-edge exit
+  double a_undefined = std::numeric_limits<double>::infinity();  // smallest undefined step
   double a = step;
   double lo = 0.0, f_lo = f0, g_lo = g0, hi = 0.0, f_hi = 0.0, g_hi = 0.0;
   bool bracketed = false;
@@ -110,6 +127,10 @@ LineSearchResult strongWolfe(ScaledObjective& obj, const MinimizerOptions& o, do
     }
     if (!bracketed) {
       if (!defined) {  // undefined: shrink towards the last good point
+        a_undefined = std::min(a_undefined, a);
+        // The edge of the domain is within 25 % beyond a good point with sufficient decrease:
+        // settle for that point (below).
+        if (a_prev > 0.0 && a - a_prev <= 0.25 * a_prev) break;
         a = a_prev + 0.25 * (a - a_prev);
         continue;
       }
@@ -124,7 +145,10 @@ LineSearchResult strongWolfe(ScaledObjective& obj, const MinimizerOptions& o, do
         bracketed = true;
       } else {
         a_prev = a, f_prev = f, g_prev = g;
-        a *= 2.0;
+        u_prev = u_new, grad_prev = grad_new;
+        // Expand, but never again into the undefined region: halve the gap to its edge.
+        a = std::min(2.0 * a, a + 0.5 * (a_undefined - a));
+        if (a - a_prev <= 0.25 * a_prev) break;
         continue;
       }
     } else {
@@ -148,12 +172,14 @@ LineSearchResult strongWolfe(ScaledObjective& obj, const MinimizerOptions& o, do
     }
     a = std::isfinite(f_hi) ? cubicStep(lo, f_lo, g_lo, hi, f_hi, g_hi) : 0.5 * (lo + hi);
   }
-  // Out of evaluations: accept the best sufficient-decrease point if there is one.
-  if (bracketed && lo > 0.0) {
+  // Out of evaluations, or the domain ends before the slope flattens: accept the best
+  // sufficient-decrease point if there is one (the Armijo condition alone).
+  if (!bracketed && a_prev > 0.0) {
+    u_new = u_prev, grad_new = grad_prev;
+    r.ok = true, r.step = a_prev, r.f = f_prev;
+  } else if (bracketed && lo > 0.0) {
     double f, g;
-    if (phi(lo, &f, &g)) {
-      r.ok = true, r.step = lo, r.f = f;
-    }
+    if (phi(lo, &f, &g)) r.ok = true, r.step = lo, r.f = f;
   }
   return r;
 }
@@ -240,7 +266,7 @@ MinimizerSummary minimize(Objective& objective, const Eigen::VectorXd& metric, E
   }
   s.initial_cost = s.final_cost = f;
   const double g0_norm = g.norm();
-  s.final_gradient_norm = g0_norm;
+  s.initial_gradient_norm = s.final_gradient_norm = g0_norm;
   std::deque<std::pair<Eigen::VectorXd, Eigen::VectorXd>> memory;  // L-BFGS (s, y) pairs
   double previous_slope = 0.0, previous_step = 0.0;
   int since_restart = 0;
@@ -295,6 +321,7 @@ MinimizerSummary minimize(Objective& objective, const Eigen::VectorXd& metric, E
       }
       d = -q;
     }
+    obj.tangent(d);
     double slope = g.dot(d);
     if (!(slope < 0.0)) {  // not a descent direction: steepest descent
       d = -g;
@@ -325,12 +352,21 @@ MinimizerSummary minimize(Objective& objective, const Eigen::VectorXd& metric, E
                     "no step met the strong Wolfe conditions");
     }
 
+    double f_new = ls.f;
+    if (!obj.retract(u_new, &f_new, g_new)) {
+      if (!restarted) {
+        force_restart = true;
+        continue;
+      }
+      return finish(TerminationReason::kLineSearchFailed,
+                    "the accepted point could not be retracted");
+    }
     const double f_old = f;
     const Eigen::VectorXd s_k = u_new - u;
     const Eigen::VectorXd y_k = g_new - g;
     const double beta = std::max(0.0, g_new.dot(y_k) / g.squaredNorm());  // Polak-Ribiere+
     u = u_new;
-    f = ls.f;
+    f = f_new;
     g = g_new;
     previous_slope = slope;
     previous_step = ls.step;

@@ -22,6 +22,14 @@ class Objective {
   virtual ~Objective() = default;
   // f(x), and its partial derivatives df/dx_i into *gradient when non-null.
   virtual bool evaluate(const Eigen::VectorXd& x, double* f, Eigen::VectorXd* gradient) = 0;
+  // Called with each accepted point of a line search, its f and gradient: may move x (a
+  // retraction onto a constraint manifold) and update both. False: x cannot be moved there.
+  virtual bool retract(Eigen::VectorXd& /*x*/, double* /*f*/, Eigen::VectorXd* /*gradient*/) {
+    return true;
+  }
+  // Maps a search direction dx at the current point onto the directions the constraints
+  // allow (their tangent space; orthogonal in the metric). The identity by default.
+  virtual void tangent(Eigen::VectorXd& /*dx*/) {}
 };
 
 enum class MinimizerType { kConjugateGradient, kLbfgs };
@@ -75,6 +83,7 @@ struct MinimizerSummary {
   int gradient_evaluations = 0;
   double initial_cost = 0.0;
   double final_cost = 0.0;
+  double initial_gradient_norm = 0.0;  // in the metric
   double final_gradient_norm = 0.0;
   double total_time_seconds = 0.0;
   double line_search_time_seconds = 0.0;  // inside line searches (includes their evaluations)

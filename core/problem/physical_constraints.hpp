@@ -1,0 +1,26 @@
+// The physical-validity conditions a step can be held to as constraints (the reference applies
+// none of them): each switched on per job, enforced by a penalty on its violation.
+#pragma once
+
+namespace gaitopt {
+
+struct PhysicalConstraints {
+  bool normal_force = false;     // the ground's normal force on the stance foot >= 0 in support
+  bool friction = false;         // |fx| <= friction_coefficient fz in support
+  bool foot_clearance = false;   // swing foot height >= 0 in support, both feet >= 0 in flight
+  bool torque_limits = false;    // |tau_j| <= the URDF effort limit (joints that give one)
+  bool velocity_limits = false;  // |qd_j| <= the URDF velocity limit (joints that give one)
+  double friction_coefficient = 1.0;  // mu of the friction cone
+  // Weight of the squared violations' integral [W = J/s]. Each violation is made
+  // dimensionless first, so one weight fits all kinds: forces by the robot's weight m |g|,
+  // heights by the leg length (the stance foot's depth below the base at zero coordinates),
+  // torques by the joint's effort limit, rates by its velocity limit (exact definitions in
+  // core/problem/physical_penalty.hpp). At 1e3 W a 10 % violation held for 0.1 s costs 1 J.
+  double weight = 1e3;
+
+  bool any() const {
+    return normal_force || friction || foot_clearance || torque_limits || velocity_limits;
+  }
+};
+
+}  // namespace gaitopt

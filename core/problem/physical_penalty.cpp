@@ -1,0 +1,165 @@
+#include "core/problem/physical_penalty.hpp"
+
+#include <cmath>
+
+#include "core/dynamics/contact_kinematics.hpp"
+#include "core/dynamics/kinematics.hpp"
+#include "core/dynamics/support_dynamics.hpp"
+
+namespace gaitopt {
+
+PhysicalPenalty::PhysicalPenalty(const GaitProblem& problem, const PhysicalConstraints& constraints)
+    : problem_(problem),
+      constraints_(constraints),
+      q_(Eigen::VectorXd::Zero(problem.nq)),
+      qd_(Eigen::VectorXd::Zero(problem.nq)),
+      stance_jc_(Eigen::MatrixXd::Zero(problem.model->contact_dim(), problem.nq)),
+      height_dxs_(Eigen::RowVectorXd::Zero(problem.ns)) {
+  const Model& model = *problem.model;
+  const double weight_N = model.total_mass * model.gravity_W.norm();
+  force_scale_ = weight_N > 0.0 ? weight_N : 1.0;
+  // The leg length as GaitSolverOptions::control_scale_Nm takes it.
+  Workspace ws(model);
+  forwardKinematics(model, ws, Eigen::VectorXd::Zero(model.nq));
+  const double leg = std::abs(contactPosition(model, ws.tree, problem.stance).z());
+  height_scale_ = leg >= 1e-3 ? leg : 1.0;
+  for (int r = 0; r < model.contact_dim(); ++r) {
+    if (model.contactAxis(r) == 2)
+      normal_row_ = r;
+    else
+      tangent_rows_.push_back(r);
+  }
+  for (int i = 0; i < model.n_actuated; ++i) {
+    const JointLimits& limits = model.bodies[model.body_of_coordinate[i]].limits;
+    if (limits.effort > 0.0) efforts_.push_back({i, limits.effort});
+    if (limits.velocity > 0.0) velocities_.push_back({i, limits.velocity});
+  }
+}
+
+bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& z,
+                                const Eigen::Ref<const Eigen::VectorXd>& v, bool support_ready,
+                                double& value, Eigen::VectorXd* dz, Eigen::VectorXd* dv) {
+  const GaitProblem& p = problem_;
+  const Model& model = *p.model;
+  const PhysicalConstraints& c = constraints_;
+  const int na = model.n_actuated;
+  const int ns = p.ns;
+  const int nq = p.nq;
+  value = 0.0;
+  if (dz != nullptr) dz->setZero();
+  if (dv != nullptr) dv->setZero();
+  if (!c.any()) return true;
+  const bool gradient = dz != nullptr || dv != nullptr;
+  const double alpha = z(p.alpha());
+  const double duration[2] = {alpha * p.period, (1.0 - alpha) * p.period};  // support, flight
+  double squares[2] = {0.0, 0.0};  // sum_k max(0, g_k)^2 per phase
+  // Adds max(0, g)^2 to the phase's sum; returns the factor of dg in the integrand's
+  // differential (0 when the condition holds).
+  auto term = [&](int phase, double g) {
+    if (!(g > 0.0)) return 0.0;
+    squares[phase] += g * g;
+    return 2.0 * g * c.weight * duration[phase];
+  };
+  // Bounds on the rates theta_d (both phases) and the torques n (both phases): two one-sided
+  // terms per limited joint.
+  const int rate_offset[2] = {p.xsd(), p.xfd()};
+  for (int phase = 0; phase < 2; ++phase) {
+    if (c.velocity_limits) {
+      for (const Limit& limit : velocities_) {
+        const int index = rate_offset[phase] + limit.joint;
+        for (const double sign : {1.0, -1.0}) {
+          const double factor = term(phase, sign * z(index) / limit.bound - 1.0);
+          if (factor != 0.0 && dz != nullptr) (*dz)(index) += factor * sign / limit.bound;
+        }
+      }
+    }
+    if (c.torque_limits) {
+      for (const Limit& limit : efforts_) {
+        const int index = phase * na + limit.joint;
+        for (const double sign : {1.0, -1.0}) {
+          const double factor = term(phase, sign * v(index) / limit.bound - 1.0);
+          if (factor != 0.0 && dv != nullptr) (*dv)(index) += factor * sign / limit.bound;
+        }
+      }
+    }
+  }
+
+  // Support: the ground force on the stance foot.
+  if (c.normal_force || c.friction) {
+    const auto xs = z.segment(p.xs(), ns);
+    const auto xsd = z.segment(p.xsd(), ns);
+    const auto n_s = v.head(na);
+    if (!support_ready && !(gradient ? supportForwardDynamicsDerivatives(
+                                           model, ws.dynamics, p.stance, xs, xsd, n_s, ws.support)
+                                     : supportForwardDynamics(model, ws.dynamics, p.stance, xs, xsd,
+                                                              n_s, ws.support)))
+      return false;
+    const SupportDynamics& s = ws.support;
+    const int rz = normal_row_;
+    const double F = force_scale_;
+    // dg = (a dfz + b dft) / F for the violation g = (a fz + b ft) / F of rows rz and rt.
+    auto addForce = [&](double factor, double a, int rt, double b) {
+      if (factor == 0.0) return;
+      const double ka = factor * a / F;
+      const double kb = factor * b / F;
+      if (dz != nullptr) {
+        dz->segment(p.xs(), ns) += ka * s.dgrf_dxs.row(rz).transpose();
+        dz->segment(p.xsd(), ns) += ka * s.dgrf_dxsd.row(rz).transpose();
+        if (b != 0.0) {
+          dz->segment(p.xs(), ns) += kb * s.dgrf_dxs.row(rt).transpose();
+          dz->segment(p.xsd(), ns) += kb * s.dgrf_dxsd.row(rt).transpose();
+        }
+      }
+      if (dv != nullptr) {
+        dv->head(na) += ka * s.dgrf_dn.row(rz).transpose();
+        if (b != 0.0) dv->head(na) += kb * s.dgrf_dn.row(rt).transpose();
+      }
+    };
+    const double fz = s.grf(rz);
+    if (c.normal_force) addForce(term(0, -fz / F), -1.0, rz, 0.0);
+    if (c.friction) {
+      const double mu = c.friction_coefficient;
+      for (const int rt : tangent_rows_) {
+        for (const double sign : {1.0, -1.0})
+          addForce(term(0, (sign * s.grf(rt) - mu * fz) / F), -mu, rt, sign);
+      }
+    }
+  }
+
+  // Foot heights: the landing (swing) foot in support, both feet in flight.
+  if (c.foot_clearance) {
+    const int rz = normal_row_;
+    const double l = height_scale_;
+    // Support: the full configuration (x_s, p = -h(x_s)). The landing foot's height varies with
+    // x_s directly and through p: d z / d x_s = Jc_L(z, x_s) - Jc_L(z, p) Jc_S(:, x_s).
+    q_.head(ns) = z.segment(p.xs(), ns);
+    qd_.head(ns) = z.segment(p.xsd(), ns);
+    completeSupportState<double>(model, ws.dynamics.tree, p.stance, q_, qd_);
+    forwardKinematics(model, ws.dynamics, q_);
+    const double height = contactPosition(model, ws.dynamics.tree, p.landing).z();
+    const double factor = term(0, -height / l);
+    if (factor != 0.0 && dz != nullptr) {
+      stance_jc_ = contactJacobian(model, ws.dynamics, p.stance);
+      const Eigen::MatrixXd& Jc = contactJacobian(model, ws.dynamics, p.landing);
+      height_dxs_ = Jc.row(rz).head(ns);
+      height_dxs_.noalias() -= Jc.row(rz).tail(nq - ns) * stance_jc_.leftCols(ns);
+      dz->segment(p.xs(), ns) -= (factor / l) * height_dxs_.transpose();
+    }
+    // Flight: the flight coordinates are the full configuration.
+    forwardKinematics(model, ws.dynamics, z.segment(p.xf(), nq));
+    for (const int foot : {p.stance, p.landing}) {
+      const double foot_height = contactPosition(model, ws.dynamics.tree, foot).z();
+      const double foot_factor = term(1, -foot_height / l);
+      if (foot_factor != 0.0 && dz != nullptr) {
+        dz->segment(p.xf(), nq) -=
+            (foot_factor / l) * contactJacobian(model, ws.dynamics, foot).row(rz).transpose();
+      }
+    }
+  }
+
+  value = c.weight * (duration[0] * squares[0] + duration[1] * squares[1]);
+  if (dz != nullptr) (*dz)(p.alpha()) += c.weight * p.period * (squares[0] - squares[1]);
+  return std::isfinite(value);
+}
+
+}  // namespace gaitopt

@@ -1,0 +1,384 @@
+#include "core/result/step_sampler.hpp"
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/dynamics/energy.hpp"
+#include "core/dynamics/flight_dynamics.hpp"
+#include "core/dynamics/impact_map.hpp"
+#include "core/dynamics/support_dynamics.hpp"
+#include "core/problem/bolza_dynamics.hpp"
+#include "core/problem/landing_state.hpp"
+#include "core/problem/problem_workspace.hpp"
+#include "core/result/step_validity.hpp"
+
+namespace gaitopt {
+namespace {
+
+constexpr int kMinPhaseSamples = 100;
+constexpr long kMaxSteps = 1000000;  // CVODES's step limit, far above what a step needs
+
+Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
+  return {N_VGetArrayPointer(v), static_cast<Eigen::Index>(N_VGetLength(v))};
+}
+
+// v(tau) (2N) of the controls V (M x 2N), piecewise linear on the uniform nodes k / (M - 1):
+// the same interpolation the adjoint integrates.
+void controlsAt(const Eigen::MatrixXd& V, double tau, Eigen::VectorXd& v) {
+  const int M = static_cast<int>(V.rows());
+  const double s = std::clamp(tau, 0.0, 1.0) * (M - 1);
+  const int k = std::min(static_cast<int>(s), M - 2);
+  const double w = s - k;
+  v = (1.0 - w) * V.row(k).transpose() + w * V.row(k + 1).transpose();
+}
+
+// What the CVODES callbacks read and write.
+struct CallbackData {
+  CallbackData(const GaitProblem& problem, ProblemWorkspace& workspace,
+               const Eigen::MatrixXd& controls)
+      : p(problem),
+        ws(workspace),
+        V(controls),
+        v(Eigen::VectorXd::Zero(problem.nv())),
+        f(Eigen::VectorXd::Zero(problem.nz)),
+        A(Eigen::MatrixXd::Zero(problem.nz, problem.nz)) {}
+  const GaitProblem& p;
+  ProblemWorkspace& ws;
+  const Eigen::MatrixXd& V;
+  Eigen::VectorXd v, f;
+  Eigen::MatrixXd A;
+  std::string dynamics_message, cvodes_message;
+
+  void noteDynamicsFailure(double tau) {
+    if (!dynamics_message.empty()) return;
+    char buffer[64];
+    std::snprintf(buffer, sizeof(buffer), "dynamics failed at tau = %.6g", tau);
+    dynamics_message = buffer;
+  }
+};
+
+int rhs(sunrealtype tau, N_Vector y, N_Vector ydot, void* user) {
+  auto& d = *static_cast<CallbackData*>(user);
+  Eigen::Map<Eigen::VectorXd> f = view(ydot);
+  controlsAt(d.V, tau, d.v);
+  if (!bolzaDynamics(d.p, d.ws, view(y), d.v, f, nullptr, nullptr)) {
+    d.noteDynamicsFailure(tau);
+    return 1;  // recoverable: CVODES retries with a smaller step
+  }
+  return 0;
+}
+
+// The work quadratures: the net work f0 of eq. 18, then each joint's share of it [W per unit
+// tau]; their integrals over tau in [0, 1] are works [J].
+int quadrature(sunrealtype tau, N_Vector y, N_Vector qdot, void* user) {
+  auto& d = *static_cast<CallbackData*>(user);
+  const GaitProblem& p = d.p;
+  const Eigen::Map<Eigen::VectorXd> z = view(y);
+  Eigen::Map<Eigen::VectorXd> q = view(qdot);
+  const int na = p.model->n_actuated;
+  const double alpha = z(p.alpha());
+  controlsAt(d.V, tau, d.v);
+  q(0) = netWorkIntegrand(p, z, d.v, nullptr, nullptr);
+  q.tail(na) = p.period * (alpha * z.segment(p.xsd(), na).cwiseProduct(d.v.head(na)) +
+                           (1.0 - alpha) * z.segment(p.xfd(), na).cwiseProduct(d.v.tail(na)));
+  return q.allFinite() ? 0 : 1;
+}
+
+int jacobian(sunrealtype tau, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user,
+             N_Vector /*tmp1*/, N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
+  auto& d = *static_cast<CallbackData*>(user);
+  controlsAt(d.V, tau, d.v);
+  if (!bolzaDynamics(d.p, d.ws, view(y), d.v, d.f, &d.A, nullptr) || !d.A.allFinite()) {
+    d.noteDynamicsFailure(tau);
+    return 1;
+  }
+  Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(J), d.p.nz, d.p.nz) = d.A;
+  return 0;
+}
+
+void errorHandler(int /*code*/, const char* module, const char* function, char* msg, void* user) {
+  static_cast<CallbackData*>(user)->cvodes_message =
+      std::string(module) + "::" + function + ": " + msg;
+}
+
+// The SUNDIALS objects of one solve, freed whatever stage their setup reached.
+struct Sundials {
+  Sundials() = default;
+  Sundials(const Sundials&) = delete;
+  Sundials& operator=(const Sundials&) = delete;
+  ~Sundials() {
+    if (mem != nullptr) CVodeFree(&mem);
+    if (ls != nullptr) SUNLinSolFree(ls);
+    if (J != nullptr) SUNMatDestroy(J);
+    for (N_Vector vec : {y, q})
+      if (vec != nullptr) N_VDestroy(vec);
+    if (ctx != nullptr) SUNContext_Free(&ctx);
+  }
+  SUNContext ctx = nullptr;
+  void* mem = nullptr;
+  N_Vector y = nullptr, q = nullptr;
+  SUNMatrix J = nullptr;
+  SUNLinearSolver ls = nullptr;
+};
+
+[[noreturn]] void integrationFailure(const std::string& what, int flag, const CallbackData& d) {
+  std::string message = "the step cannot be integrated: " + what;
+  if (flag < 0) {
+    char* name = CVodeGetReturnFlagName(flag);
+    message += std::string(": ") + (name != nullptr ? name : "unknown flag");
+    std::free(name);
+  }
+  if (!d.dynamics_message.empty()) message += " (" + d.dynamics_message + ")";
+  if (!d.cvodes_message.empty()) message += " [" + d.cvodes_message + "]";
+  throw ProblemError("solution", message);
+}
+
+// z on tau in [0, 1] from z(0) = z0, by CVODES BDF with the exact Jacobian of f on a dense
+// linear solver (the forward setup of core/solver/adjoint_gradient, without checkpoints):
+// z at the increasing `taus` (taus[0] = 0, the last 1) into the columns of Z, and the work
+// quadratures (1 + N) at tau = 1 into `work` [J], integrated with the state under the same
+// error control.
+void integrateStep(CallbackData& d, double tolerance, const Eigen::VectorXd& z0,
+                   const std::vector<double>& taus, Eigen::MatrixXd& Z, Eigen::VectorXd& work) {
+  const int nz = d.p.nz;
+  const int nw = 1 + d.p.model->n_actuated;
+  Sundials s;
+  if (SUNContext_Create(nullptr, &s.ctx) != 0) integrationFailure("SUNContext_Create", 0, d);
+  s.y = N_VNew_Serial(nz, s.ctx);
+  s.q = N_VNew_Serial(nw, s.ctx);
+  s.J = SUNDenseMatrix(nz, nz, s.ctx);
+  if (s.y == nullptr || s.q == nullptr || s.J == nullptr)
+    integrationFailure("SUNDIALS allocation", 0, d);
+  view(s.y) = z0;
+  view(s.q).setZero();
+  s.ls = SUNLinSol_Dense(s.y, s.J, s.ctx);
+  s.mem = CVodeCreate(CV_BDF, s.ctx);
+  if (s.ls == nullptr || s.mem == nullptr) integrationFailure("SUNDIALS allocation", 0, d);
+  auto check = [&](int flag, const char* call) {
+    if (flag < 0) integrationFailure(call, flag, d);
+  };
+  check(CVodeInit(s.mem, &rhs, 0.0, s.y), "CVodeInit");
+  check(CVodeSetUserData(s.mem, &d), "CVodeSetUserData");
+  check(CVodeSetErrHandlerFn(s.mem, &errorHandler, &d), "CVodeSetErrHandlerFn");
+  check(CVodeSStolerances(s.mem, tolerance, tolerance), "CVodeSStolerances");
+  check(CVodeSetMaxNumSteps(s.mem, kMaxSteps), "CVodeSetMaxNumSteps");
+  check(CVodeSetLinearSolver(s.mem, s.ls, s.J), "CVodeSetLinearSolver");
+  check(CVodeSetJacFn(s.mem, &jacobian), "CVodeSetJacFn");
+  check(CVodeQuadInit(s.mem, &quadrature, s.q), "CVodeQuadInit");
+  check(CVodeQuadSStolerances(s.mem, tolerance, tolerance), "CVodeQuadSStolerances");
+  check(CVodeSetQuadErrCon(s.mem, SUNTRUE), "CVodeSetQuadErrCon");
+  check(CVodeSetStopTime(s.mem, 1.0), "CVodeSetStopTime");
+
+  Z.col(0) = z0;
+  sunrealtype tau = 0.0;
+  for (size_t k = 1; k < taus.size(); ++k) {
+    // CV_NORMAL: CVODES steps past taus[k] and interpolates there, to the tolerance.
+    const int flag = CVode(s.mem, taus[k], s.y, &tau, CV_NORMAL);
+    if (flag < 0) {
+      char where[64];
+      std::snprintf(where, sizeof(where), "CVode failed at tau = %.6g", tau);
+      integrationFailure(where, flag, d);
+    }
+    Z.col(static_cast<Eigen::Index>(k)) = view(s.y);
+  }
+  check(CVodeGetQuad(s.mem, &tau, s.q), "CVodeGetQuad");
+  work = view(s.q);
+  if (!Z.allFinite() || !work.allFinite()) integrationFailure("non-finite state or work", 0, d);
+}
+
+void requireDynamics(bool ok, const char* phase, double t) {
+  if (ok) return;
+  char buffer[96];
+  std::snprintf(buffer, sizeof(buffer), "the %s dynamics failed at the sample t = %.6g s", phase,
+                t);
+  throw ProblemError("solution", buffer);
+}
+
+// a's figures averaged with b's, under `name`.
+JointMetrics average(const JointMetrics& a, const JointMetrics& b, std::string name) {
+  JointMetrics m;
+  m.joint = std::move(name);
+  m.peak_velocity = 0.5 * (a.peak_velocity + b.peak_velocity);
+  m.peak_torque = 0.5 * (a.peak_torque + b.peak_torque);
+  m.peak_power_positive = 0.5 * (a.peak_power_positive + b.peak_power_positive);
+  m.peak_power_negative = 0.5 * (a.peak_power_negative + b.peak_power_negative);
+  m.mean_power = 0.5 * (a.mean_power + b.mean_power);
+  return m;
+}
+
+}  // namespace
+
+StepResult sampleStep(const GaitProblem& problem, const GaitSolution& solution,
+                      const StepSamplerOptions& options) {
+  const Model& model = *problem.model;
+  const int na = model.n_actuated;
+  const int ns = problem.ns;
+  const int nq = problem.nq;
+  if (options.samples < 2 * kMinPhaseSamples)
+    throw ProblemError("samples", "at least " + std::to_string(2 * kMinPhaseSamples) +
+                                      " samples (" + std::to_string(kMinPhaseSamples) +
+                                      " per phase)");
+  if (!(options.integration_tolerance > 0.0) || !std::isfinite(options.integration_tolerance))
+    throw ProblemError("integration_tolerance", "must be positive and finite");
+  if (!(options.friction_coefficient >= 0.0) || !std::isfinite(options.friction_coefficient))
+    throw ProblemError("friction_coefficient", "must be non-negative and finite");
+  if (solution.z0p.size() != problem.nz0())
+    throw ProblemError("solution", "z0' must have " + std::to_string(problem.nz0()) +
+                                       " entries (support posture, pre-landing velocity, "
+                                       "support ratio), not " +
+                                       std::to_string(solution.z0p.size()));
+  if (solution.V.cols() != problem.nv() || solution.V.rows() < 2)
+    throw ProblemError("solution", "the controls must have " + std::to_string(problem.nv()) +
+                                       " columns (support then flight torques) and >= 2 rows");
+  if (!solution.z0p.allFinite() || !solution.V.allFinite())
+    throw ProblemError("solution", "z0' and the controls must be finite");
+  const double alpha = solution.z0p(problem.nz0() - 1);
+  if (!(alpha > 0.0 && alpha < 1.0))
+    throw ProblemError("solution", "the support ratio must lie strictly inside (0, 1)");
+
+  ProblemWorkspace ws(problem);
+  Eigen::VectorXd z0(problem.nz);
+  if (!landingState(problem, ws, solution.z0p, z0, nullptr) || !z0.allFinite())
+    throw ProblemError("solution", "the landing state (eq. 22-25) cannot be computed");
+
+  // Sample grid: support i / (n_s - 1) and flight k / (n_f - 1) on tau, both with 0 and 1.
+  // Equal fractions give the same double, so the merged list has each output tau once.
+  const double T = problem.period;
+  const double Ts = alpha * T;          // take-off time [s]
+  const double Tf = (1.0 - alpha) * T;  // flight duration [s]
+  const int n_support = std::clamp(static_cast<int>(std::lround(options.samples * alpha)),
+                                   kMinPhaseSamples, options.samples - kMinPhaseSamples);
+  const int n_flight = options.samples - n_support;
+  auto supportTau = [&](int i) { return static_cast<double>(i) / (n_support - 1); };
+  auto flightTau = [&](int k) { return static_cast<double>(k) / (n_flight - 1); };
+  std::vector<double> taus;
+  taus.reserve(options.samples);
+  for (int i = 0; i < n_support; ++i) taus.push_back(supportTau(i));
+  for (int k = 0; k < n_flight; ++k) taus.push_back(flightTau(k));
+  std::sort(taus.begin(), taus.end());
+  taus.erase(std::unique(taus.begin(), taus.end()), taus.end());
+  auto column = [&](double tau) {
+    return static_cast<Eigen::Index>(std::lower_bound(taus.begin(), taus.end(), tau) -
+                                     taus.begin());
+  };
+
+  CallbackData data(problem, ws, solution.V);
+  Eigen::MatrixXd Z(problem.nz, static_cast<Eigen::Index>(taus.size()));
+  Eigen::VectorXd work(1 + na);
+  integrateStep(data, options.integration_tolerance, z0, taus, Z, work);
+
+  StepResult result;
+  result.stride = problem.stride;
+  result.period = T;
+  result.support_ratio = alpha;
+  result.takeoff_time = Ts;
+  result.samples.reserve(options.samples);
+  Eigen::VectorXd v(problem.nv());
+  for (int i = 0; i < n_support; ++i) {
+    const double tau = supportTau(i);
+    const auto z = Z.col(column(tau));
+    controlsAt(solution.V, tau, v);
+    StepSample s;
+    s.t = Ts * tau;  // exactly Ts at take-off (tau = 1)
+    s.phase = StepPhase::kSupport;
+    requireDynamics(
+        supportForwardDynamics(model, ws.dynamics, problem.stance, z.segment(problem.xs(), ns),
+                               z.segment(problem.xsd(), ns), v.head(na), ws.support),
+        "support", s.t);
+    s.q = ws.support.x;
+    s.qd = ws.support.xd;
+    s.qdd = ws.support.xdd;
+    s.tau = v.head(na);
+    s.power = s.qd.head(na).cwiseProduct(s.tau);
+    s.grf = ws.support.grf;
+    result.samples.push_back(std::move(s));
+  }
+  for (int j = 0; j < n_flight; ++j) {
+    const int k = n_flight - 1 - j;  // flight runs backward in tau
+    const double tau = flightTau(k);
+    const auto z = Z.col(column(tau));
+    controlsAt(solution.V, tau, v);
+    StepSample s;
+    // T - Tf tau, with the ends exact: the take-off instant equals the last support sample's.
+    s.t = j == 0 ? Ts : (k == 0 ? T : T - Tf * tau);
+    s.phase = StepPhase::kFlight;
+    const auto x = z.segment(problem.xf(), nq);
+    const auto xd = z.segment(problem.xfd(), nq);
+    requireDynamics(flightForwardDynamics(model, ws.dynamics, x, xd, v.tail(na), ws.flight),
+                    "flight", s.t);
+    s.q = x;
+    s.qd = xd;
+    s.qdd = ws.flight.xdd;
+    s.tau = v.tail(na);
+    s.power = s.qd.head(na).cwiseProduct(s.tau);
+    result.samples.push_back(std::move(s));
+  }
+
+  // The landing at t = T: configuration and velocity of the last flight sample (tau = 0).
+  const StepSample& last = result.samples.back();
+  if (!impactMap(model, ws.dynamics, problem.landing, last.q, last.qd, ws.impact))
+    throw ProblemError("solution", "the impact map at the landing failed");
+  StepImpact& impact = result.impact;
+  impact.pre_qd = last.qd;
+  impact.post_qd = ws.impact.xd_post;
+  impact.impulse = ws.impact.impulse;
+  // KE(pre) - KE(post) is the kinetic energy of the velocity jump (xd_post is H-orthogonal to
+  // it, as Jc xd_post = 0): the same in exact arithmetic, but without the cancellation of two
+  // large energies when the loss is near zero, and never negative.
+  impact.energy_loss_J = kineticEnergy(model, ws.dynamics, last.q, impact.pre_qd - impact.post_qd);
+
+  StepMetrics& metrics = result.metrics;
+  metrics.energy_J = work(0);
+  metrics.mean_power_W = metrics.energy_J / T;
+  metrics.cost_of_transport =
+      metrics.energy_J / (model.total_mass * model.gravity_W.norm() * problem.stride);
+  metrics.impact_loss_J = impact.energy_loss_J;
+  // Trapezoid on the samples: |power| has kinks where a joint's power changes sign, which a
+  // quadrature under error control would resolve with many tiny steps for a figure that only
+  // serves as a scale. The take-off pair is a zero-width interval, so the power's jump there
+  // costs nothing.
+  for (size_t k = 0; k + 1 < result.samples.size(); ++k) {
+    const StepSample& a = result.samples[k];
+    const StepSample& b = result.samples[k + 1];
+    metrics.abs_work_J += 0.5 * (b.t - a.t) * (a.power.lpNorm<1>() + b.power.lpNorm<1>());
+  }
+  metrics.joints.resize(na);
+  for (int j = 0; j < na; ++j) {
+    JointMetrics& m = metrics.joints[j];
+    m.joint = model.coordinate_names[j];
+    for (const StepSample& s : result.samples) {
+      m.peak_velocity = std::max(m.peak_velocity, std::abs(s.qd(j)));
+      m.peak_torque = std::max(m.peak_torque, std::abs(s.tau(j)));
+      m.peak_power_positive = std::max(m.peak_power_positive, s.power(j));
+      m.peak_power_negative = std::min(m.peak_power_negative, s.power(j));
+    }
+    m.mean_power = work(1 + j) / T;
+  }
+  // Entry j: joint j averaged with its mirror joint (over two steps each actuator does both
+  // legs' parts), in actuated order like `joints`, named "joint/mirror" ("left_hip/right_hip",
+  // "right_hip/left_hip"); a joint that mirrors to itself keeps its name and figures.
+  metrics.left_right_mean.reserve(na);
+  for (int j = 0; j < na; ++j) {
+    const int m = problem.mirror[j];
+    metrics.left_right_mean.push_back(
+        average(metrics.joints[j], metrics.joints[m],
+                m == j ? model.coordinate_names[j]
+                       : model.coordinate_names[j] + "/" + model.coordinate_names[m]));
+  }
+
+  result.validity = checkValidity(problem, result, options.friction_coefficient);
+  return result;
+}
+
+}  // namespace gaitopt

@@ -1,0 +1,163 @@
+#include "core/solver/periodic_objective.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace gaitopt {
+namespace {
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+}  // namespace
+
+PeriodicObjective::PeriodicObjective(GaitObjective& objective,
+                                     const PeriodicObjectiveOptions& options)
+    : objective_(objective), options_(options), w_(objective.metric()), w_inv_(w_.cwiseInverse()) {}
+
+AdjointStatus PeriodicObjective::linearise(const Eigen::VectorXd& y,
+                                           const Eigen::MatrixXd* jacobian) {
+  if (jacobian != nullptr && jacobian->cols() == y.size()) {
+    J_ = *jacobian;
+  } else {
+    const auto start = std::chrono::steady_clock::now();
+    status_ = objective_.takeoffJacobian(y, J_);
+    ++stats_.jacobian_evaluations;
+    stats_.jacobian_seconds += secondsSince(start);
+    if (!status_.ok) return status_;
+  }
+  JWinv_ = J_ * w_inv_.asDiagonal();
+  Eigen::MatrixXd normal = JWinv_ * J_.transpose();
+  // A whisker of Tikhonov keeps the factorisation defined if two rows of c become dependent.
+  normal.diagonal().array() += 1e-14 * normal.diagonal().maxCoeff();
+  normal_.compute(normal);
+  linearised_ = true;
+  status_ = {};
+  return status_;
+}
+
+bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
+  AdjointGradient& adjoint = objective_.adjoint();
+  // Corrections dz = -w^-1 B^T (B w^-1 B^T)^-1 c, B starting at J of the linearisation point
+  // and improved by Broyden's update after each step (in the metric), so that they converge
+  // superlinearly near the point. Far from it (the manifold curves: a tangent step of 0.03 in
+  // the metric can leave ||c|| ~ 1) a correction that does not contract is undone and B is
+  // replaced by the exact Jacobian there, at most max_jacobian_refreshes times.
+  B_ = J_;
+  BWinv_ = JWinv_;
+  normalB_ = normal_;
+  double previous = INFINITY;
+  int refreshes = 0;
+  bool refreshed = false;  // c_prev_ and B are fresh at z: no Broyden update
+  for (int k = 0;; ++k) {
+    const bool ok = objective_.evaluate(z, f, nullptr);
+    ++stats_.residual_evaluations;
+    stats_.forward_seconds += adjoint.stats().forward_seconds;
+    status_ = objective_.lastStatus();
+    if (status_.cancelled) return false;
+    const double norm = ok ? adjoint.lastTakeoffResidual().norm() : INFINITY;
+    if (norm <= options_.tolerance) {
+      last_residual_ = norm;
+      return true;
+    }
+    if (k == 0 && !(norm <= options_.max_initial_residual)) return false;
+    const bool contracted = norm <= options_.min_contraction * previous;
+    if (k > 0 && contracted && !refreshed) {
+      // B <- B + (c - c_prev - B dz) (w dz)^T / (dz^T w dz)
+      const Eigen::VectorXd& c = adjoint.lastTakeoffResidual();
+      const Eigen::VectorXd wdz = w_.cwiseProduct(step_);
+      B_.noalias() += (c - c_prev_ - B_ * step_) * (wdz.transpose() / step_.dot(wdz));
+      BWinv_ = B_ * w_inv_.asDiagonal();
+      normalB_.compute(BWinv_ * B_.transpose());
+    }
+    refreshed = false;
+    if (k >= options_.max_corrections) return false;
+    if (!contracted) {
+      if (k == 0 || refreshes >= options_.max_jacobian_refreshes) return false;
+      z -= step_;  // back to the best point, with the exact Jacobian there
+      const auto start = std::chrono::steady_clock::now();
+      const AdjointStatus status = objective_.takeoffJacobian(z, B_);
+      ++stats_.jacobian_evaluations;
+      stats_.jacobian_seconds += secondsSince(start);
+      status_ = status;
+      if (!status.ok) return false;
+      ++refreshes;
+      refreshed = true;
+      BWinv_ = B_ * w_inv_.asDiagonal();
+      normalB_.compute(BWinv_ * B_.transpose());
+    } else {
+      previous = norm;
+    }
+    c_prev_ = adjoint.lastTakeoffResidual();
+    step_.noalias() = -BWinv_.transpose() * normalB_.solve(c_prev_);
+    z += step_;
+  }
+}
+
+void PeriodicObjective::project(const Eigen::VectorXd& raw_gradient, Eigen::VectorXd& gradient) {
+  // mu minimises the metric norm of w^-1 (g + J^T mu): the Lagrangian's gradient on the
+  // tangent space.
+  multipliers_ = -normal_.solve(JWinv_ * raw_gradient);
+  gradient = raw_gradient;
+  gradient.noalias() += J_.transpose() * multipliers_;
+}
+
+void PeriodicObjective::tangent(Eigen::VectorXd& dx) {
+  if (!linearised_) return;
+  dx.noalias() -= JWinv_.transpose() * normal_.solve(J_ * dx);
+}
+
+bool PeriodicObjective::evaluate(const Eigen::VectorXd& x, double* f, Eigen::VectorXd* gradient) {
+  if (!linearised_ && !linearise(x).ok) return false;
+  ++stats_.evaluations;
+  last_x_ = x;
+  last_z_ = x;
+  last_has_gradient_ = false;
+  if (!restore(last_z_, &last_f_)) {
+    ++stats_.failed_restorations;
+    last_x_.resize(0);
+    return false;
+  }
+  *f = last_f_;
+  if (gradient == nullptr) return true;
+  const bool ok = objective_.evaluate(last_z_, &last_f_, &last_raw_gradient_);
+  ++stats_.gradient_evaluations;
+  stats_.forward_seconds += objective_.adjoint().stats().forward_seconds;
+  stats_.adjoint_seconds += objective_.adjoint().stats().backward_seconds;
+  status_ = objective_.lastStatus();
+  if (!ok) {
+    last_x_.resize(0);
+    return false;
+  }
+  last_has_gradient_ = true;
+  last_value_ = objective_.lastValue();
+  // Kept: the line search may come back to this (defined) point after undefined trials.
+  kept_x_ = last_x_, kept_z_ = last_z_, kept_f_ = last_f_;
+  kept_raw_gradient_ = last_raw_gradient_, kept_residual_ = last_residual_;
+  kept_value_ = last_value_;
+  *f = last_f_;
+  project(last_raw_gradient_, *gradient);
+  return true;
+}
+
+bool PeriodicObjective::retract(Eigen::VectorXd& x, double* f, Eigen::VectorXd* gradient) {
+  const bool is_last = last_x_.size() == x.size() && last_x_ == x && last_has_gradient_;
+  if (!is_last && kept_x_.size() == x.size() && kept_x_ == x) {
+    // The line search settled on an earlier trial point: take its restoration back.
+    last_x_ = kept_x_, last_z_ = kept_z_, last_f_ = kept_f_;
+    last_raw_gradient_ = kept_raw_gradient_, last_residual_ = kept_residual_;
+    last_value_ = kept_value_;
+  } else if (!is_last && !evaluate(x, f, gradient)) {
+    return false;
+  }
+  kept_x_.resize(0);
+  x = last_z_;
+  *f = last_f_;
+  accepted_value_ = last_value_;
+  accepted_residual_ = last_residual_;
+  if (!linearise(x).ok) return false;
+  if (gradient != nullptr) project(last_raw_gradient_, *gradient);
+  return true;
+}
+
+}  // namespace gaitopt

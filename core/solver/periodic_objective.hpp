@@ -1,0 +1,102 @@
+// The gait objective restricted to periodic steps, c(y) = 0 (eq. 20 as an equation): the
+// minimisers of core/solver/minimizer run on it unchanged, and every point they accept is a
+// periodic gait. This is the gradient-restoration scheme of Miele's sequential
+// gradient-restoration algorithm, with the reference's CG or L-BFGS for the gradient phase:
+//
+//   - at a linearisation point y_k (periodic) the exact take-off Jacobian J = dc/dy
+//     (AdjointGradient::takeoffJacobian) gives the metric projection onto the tangent space
+//     P = I - w^-1 J^T (J w^-1 J^T)^-1 J;
+//   - a trial point x is first restored: x <- x - w^-1 B^T (B w^-1 B^T)^-1 c(x), repeated until
+//     ||c|| <= tolerance (forward solves only; B starts at J and takes Broyden's update after
+//     each correction); f is the objective there and the
+//     gradient the projected one, P^T df/dy, which is the gradient of the Lagrangian
+//     df/dy + J^T mu with the least-squares multipliers mu;
+//   - an accepted point is replaced by its restored point (retract), which becomes the next
+//     linearisation point.
+//
+// The penalty of eq. 20 with a fixed W leaves an O(1/W) gap, and an augmented Lagrangian on
+// this problem stalled at |c| ~ 1e-3 (docs/solver.md): here the residual stays below the
+// tolerance at every accepted iterate, so convergence is the minimiser's own test on the
+// projected gradient.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "core/solver/gait_objective.hpp"
+
+namespace gaitopt {
+
+struct PeriodicObjectiveOptions {
+  double tolerance = 1e-8;   // on ||c|| after restoring a trial point (rad, m, rad/s, m/s)
+  int max_corrections = 12;  // restoration steps per trial point
+  // A correction must shrink ||c|| by at least this factor; if it does not, it is undone and
+  // the exact Jacobian replaces Broyden's there, at most max_jacobian_refreshes times. Then
+  // the trial point counts as undefined and the line search steps back.
+  double min_contraction = 0.5;
+  // A trial point whose residual exceeds this before any correction is too far off the
+  // manifold for the corrections to bring back; it counts as undefined at the cost of one
+  // forward solve.
+  double max_initial_residual = 5.0;
+  int max_jacobian_refreshes = 1;
+};
+
+// Where the time goes, accumulated over the objective's life.
+struct PeriodicObjectiveStats {
+  int evaluations = 0;            // trial points
+  int gradient_evaluations = 0;   // costate solves for the objective
+  int residual_evaluations = 0;   // forward solves for the restoration
+  int jacobian_evaluations = 0;   // take-off Jacobians (linearisations)
+  int failed_restorations = 0;    // trial points that could not be restored
+  double forward_seconds = 0.0;   // all state integrations, Jacobians' included
+  double adjoint_seconds = 0.0;   // costate integrations for the gradient
+  double jacobian_seconds = 0.0;  // take-off Jacobians, their forward solves included
+};
+
+class PeriodicObjective : public Objective {
+ public:
+  PeriodicObjective(GaitObjective& objective, const PeriodicObjectiveOptions& options);
+
+  // Makes y (which should be periodic) the linearisation point. `jacobian`: dc/dy at y when
+  // already known (from the restoration), else computed.
+  AdjointStatus linearise(const Eigen::VectorXd& y, const Eigen::MatrixXd* jacobian = nullptr);
+
+  bool evaluate(const Eigen::VectorXd& x, double* f, Eigen::VectorXd* gradient) override;
+  bool retract(Eigen::VectorXd& x, double* f, Eigen::VectorXd* gradient) override;
+  // dx <- P dx at the linearisation point.
+  void tangent(Eigen::VectorXd& dx) override;
+
+  // The objective's pieces and ||c|| at the last retracted (accepted) point.
+  const ObjectiveValue& acceptedValue() const { return accepted_value_; }
+  double acceptedResidual() const { return accepted_residual_; }
+  // The least-squares multipliers of the last projected gradient (2 nq) [J per unit of c].
+  const Eigen::VectorXd& multipliers() const { return multipliers_; }
+  const AdjointStatus& lastStatus() const { return status_; }
+  const PeriodicObjectiveStats& stats() const { return stats_; }
+
+ private:
+  bool restore(Eigen::VectorXd& z, double* f);
+  void project(const Eigen::VectorXd& raw_gradient, Eigen::VectorXd& gradient);
+
+  GaitObjective& objective_;
+  PeriodicObjectiveOptions options_;
+  Eigen::VectorXd w_, w_inv_;
+  Eigen::MatrixXd J_, JWinv_;            // dc/dy at the linearisation point and J w^-1
+  Eigen::LDLT<Eigen::MatrixXd> normal_;  // J w^-1 J^T
+  Eigen::MatrixXd B_, BWinv_;            // the restoration's Broyden Jacobian, B w^-1
+  Eigen::LDLT<Eigen::MatrixXd> normalB_;
+  Eigen::VectorXd c_prev_;
+  bool linearised_ = false;
+  Eigen::VectorXd last_x_, last_z_, last_raw_gradient_, multipliers_, step_;
+  double last_f_ = 0.0, last_residual_ = 0.0;
+  // The last point evaluated with its gradient (the line search's last good point).
+  Eigen::VectorXd kept_x_, kept_z_, kept_raw_gradient_;
+  double kept_f_ = 0.0, kept_residual_ = 0.0;
+  ObjectiveValue last_value_, kept_value_, accepted_value_;
+  double accepted_residual_ = 0.0;
+  bool last_has_gradient_ = false;
+  AdjointStatus status_;
+  PeriodicObjectiveStats stats_;
+};
+
+}  // namespace gaitopt
