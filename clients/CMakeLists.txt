@@ -1,4 +1,32 @@
 # clients: command-line programs. Depend on api (and through it on core) only.
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 add_executable(gaitopt-models gaitopt_models.cpp)
 target_link_libraries(gaitopt-models PRIVATE gaitopt_api CLI11::CLI11)
+
+# Hand-written SVG figures of a solved step (no plotting library in the stack).
+add_library(gaitopt_figures STATIC svg_plot.cpp step_figures.cpp)
+target_include_directories(gaitopt_figures PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gaitopt_figures PUBLIC gaitopt_api)
+
+add_executable(gaitopt gaitopt.cpp)
+target_link_libraries(gaitopt PRIVATE gaitopt_api gaitopt_figures CLI11::CLI11 Threads::Threads)
+
+if(GAITOPT_BUILD_TESTS)
+  gaitopt_add_test(step_figures_test SOURCES step_figures_test.cpp LIBS gaitopt_figures)
+  # The CLI on bad input: exit 2 and the job's field on stderr (no solve runs).
+  foreach(case
+      bad_stride:gait.stride
+      unknown_key:solver.nodez
+      unknown_link:model.contacts.left.link
+      bad_json:JSON
+      missing_file:cannot\ read)
+    string(REPLACE ":" ";" parts "${case}")
+    list(GET parts 0 name)
+    list(GET parts 1 expected)
+    add_test(NAME gaitopt_solve_${name}
+             COMMAND ${CMAKE_COMMAND} -DGAITOPT=$<TARGET_FILE:gaitopt>
+                     -DJOB=${CMAKE_CURRENT_SOURCE_DIR}/testdata/${name}.json
+                     -DEXPECTED=${expected} -P ${CMAKE_CURRENT_SOURCE_DIR}/test_bad_job.cmake)
+  endforeach()
+endif()

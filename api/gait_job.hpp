@@ -1,0 +1,112 @@
+// A gait job: what a user asks gaitopt to solve (robot, gait, cost, solver options, physical
+// constraints, sampling, optional warm start), parsed from JSON and validated completely before
+// it runs. Every error is an ApiError whose field is the JSON path of the offending value
+// ("gait.stride", "model.contacts.left.link", "solver.nodes", "initial_guess.V[3]") and whose
+// message starts with that path.
+//
+// The job's JSON (api/openapi.yaml, components.schemas.Job); every key except `model` and
+// `gait` is optional, unknown keys are errors. SI units and radians throughout.
+//
+//   model:        {"bundled": NAME}, a model of models/catalog.json (its contacts and mirror
+//                 map come from the catalog), or an inline URDF:
+//                 {"urdf": TEXT,
+//                  "base": "planar",                (optional; the only base the problem has)
+//                  "base_link": NAME,               (optional check: the URDF's root link)
+//                  "gravity": [gx, 0, gz],          (optional [m/s^2], default [0, 0, -9.81])
+//                  "contacts": {"left":  {"link": NAME, "point": [x, y, z]},   (link frame [m])
+//                               "right": {"link": NAME, "point": [x, y, z]}},
+//                  "mirror": [[LEFT_JOINT, RIGHT_JOINT], ...],
+//                  "name", "coordinates", "actuated": (optional checks against the URDF)}
+//                 A result's `model` object is a valid inline model, so a result can be rerun.
+//   gait:         {"stride": S > 0 [m], "period": T > 0 [s], "stance": "left" | "right"}
+//   cost:         {"type": "net_work" | "positive_work" | "torque_squared",
+//                  "smoothing_W": s > 0 [W] (positive work only)}
+//   solver:       {"nodes", "minimizer": "lbfgs" | "cg", "torque_weight", "control_scale_Nm",
+//                  "continuity_tolerance", "gradient_tolerance", "function_tolerance",
+//                  "max_iterations", "max_time_seconds", "max_corrections",
+//                  "integration_tolerance", "adjoint_tolerance",
+//                  "restoration": {"max_iterations", "tolerance", "initial_damping",
+//                                  "max_time_seconds", "velocity_row_scale_s"}}
+//                 (defaults and units: GaitSolverOptions, core/solver/gait_solver.hpp)
+//   constraints:  {"normal_force", "friction", "foot_clearance", "torque_limits",
+//                  "velocity_limits": booleans (default false), "friction_coefficient": mu > 0,
+//                  "weight": >= 0 (core/problem/physical_constraints.hpp)}
+//   samples:      samples of the result's trajectory over the step, default 500, in
+//                 [kMinSamples, kMaxSamples]
+//   initial_guess: a previous result's `solution` ({"z0p", "V", "nodes"}; V may have any
+//                 number of rows >= 2, it is resampled to solver.nodes), or
+//                 {"support_ratio": alpha in (0, 1)} for the default guess at that ratio.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "api/api_error.hpp"
+#include "api/model_catalog.hpp"
+#include "core/model/model.hpp"
+#include "core/problem/gait_problem.hpp"
+#include "core/problem/physical_constraints.hpp"
+#include "core/solver/gait_solver.hpp"
+#include "core/solver/initial_guess.hpp"
+
+namespace gaitopt::api {
+
+// The robot of a job, resolved: the URDF text and the Model built from it.
+struct JobModel {
+  std::string bundled;  // catalog name; empty for an inline URDF
+  std::string urdf;     // the URDF text used (read from the catalog for a bundled model)
+  std::shared_ptr<const Model> model;  // planar floating base, contacts left then right
+  ContactSpec left;   // contact of the left foot: link and point in the link's frame [m]
+  ContactSpec right;  // contact of the right foot
+  // The left/right mirror map K (eq. 11) as (left joint, right joint) pairs of actuated
+  // joints, each pair once; joints in no pair map to themselves.
+  std::vector<std::pair<std::string, std::string>> mirror;
+};
+
+struct GaitJob {
+  JobModel model;
+  double stride = 0.0;          // S [m]
+  double period = 0.0;          // T [s]
+  std::string stance = "left";  // the support foot of the step: "left" or "right"
+  // Cost, minimiser, tolerances and the physical constraints (`physical`); `cancel` and
+  // `callback` are left empty for the caller.
+  GaitSolverOptions solver;
+  int samples = 500;                       // samples of the returned trajectory over [0, T]
+  static constexpr int kMinSamples = 200;  // the sampler keeps >= 100 per phase
+  static constexpr int kMaxSamples = 20000;
+  // The warm start (a previous result's solution); empty: the default guess at
+  // `initial_support_ratio`.
+  std::optional<GaitSolution> initial_guess;
+  double initial_support_ratio = 0.7;
+
+  // Contact names of the two feet in the Model.
+  const std::string& stanceContact() const {
+    return stance == "left" ? model.left.name : model.right.name;
+  }
+  const std::string& landingContact() const {
+    return stance == "left" ? model.right.name : model.left.name;
+  }
+};
+
+// Parses and validates a job. Throws ApiError with code "invalid_json" (not JSON),
+// "invalid_job" (a value out of range, of the wrong type, missing or unknown; the field is its
+// JSON path), "invalid_model" (a URDF that does not build: field "model.urdf" or the contact,
+// mirror or base field concerned) or "unknown_model" (field "model.bundled").
+GaitJob parseJob(const std::string& json_text, const ModelCatalog& catalog);
+
+// The gait problem of a parsed job (a valid job always gives one; a core ProblemError or
+// ModelError becomes an ApiError naming the job's JSON field).
+GaitProblem makeProblem(const GaitJob& job);
+
+// The initial guess the solve starts from: the job's warm start resampled to solver.nodes, or
+// the default guess.
+GaitSolution initialGuess(const GaitJob& job, const GaitProblem& problem);
+
+// The JSON names of the enums, as the job and the result use them.
+const char* costTypeName(CostType type);        // "net_work", ...
+const char* minimizerName(MinimizerType type);  // "lbfgs", "cg"
+
+}  // namespace gaitopt::api

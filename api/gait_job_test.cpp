@@ -1,0 +1,506 @@
+#include "api/gait_job.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <regex>
+
+namespace gaitopt::api {
+namespace {
+
+using nlohmann::json;
+
+const ModelCatalog& catalog() {
+  static const ModelCatalog c = ModelCatalog::load(GAITOPT_MODELS_DIR);
+  return c;
+}
+
+// An array of joint-name pairs (a braced list of two-string lists would make a JSON object).
+json pairs(std::vector<std::vector<std::string>> p) { return json(p); }
+
+std::string fiveLinkUrdf() { return readTextFile(GAITOPT_MODELS_DIR "/five_link_runner.urdf"); }
+
+json bundledJob() {
+  return json::parse(R"({"model": {"bundled": "five_link_runner"},
+                         "gait": {"stride": 0.5, "period": 0.5}})");
+}
+
+// The five-link runner given inline, as a user with their own URDF would.
+json inlineJob() {
+  json job = bundledJob();
+  job["model"] = {{"urdf", fiveLinkUrdf()},
+                  {"contacts",
+                   {{"left", {{"link", "left_shin"}, {"point", {0.0, 0.0, -0.3}}}},
+                    {"right", {{"link", "right_shin"}, {"point", {0.0, 0.0, -0.3}}}}}},
+                  {"mirror", pairs({{"left_hip", "right_hip"}, {"left_knee", "right_knee"}})}};
+  return job;
+}
+
+// The job must fail with an ApiError about `field`, whose message starts with the field.
+void expectError(const json& job, const std::string& field, const std::string& code = "",
+                 const std::string& message_part = "") {
+  SCOPED_TRACE("expected field " + field);
+  try {
+    parseJob(job.dump(), catalog());
+    ADD_FAILURE() << "no error";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.field(), field) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(field + ": ", 0), 0u) << e.what();
+    if (!code.empty()) {
+      EXPECT_EQ(e.code(), code) << e.what();
+    }
+    if (!message_part.empty()) {
+      EXPECT_NE(std::string(e.what()).find(message_part), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(GaitJob, BundledJobTakesTheCatalogsFeetAndMirrorAndTheDefaults) {
+  const GaitJob job = parseJob(bundledJob().dump(), catalog());
+  EXPECT_EQ(job.model.bundled, "five_link_runner");
+  EXPECT_NE(job.model.urdf.find("<robot name=\"five_link_runner\">"), std::string::npos);
+  EXPECT_EQ(job.model.model->n_actuated, 4);
+  EXPECT_EQ(job.model.left.link, "left_shin");
+  EXPECT_EQ(job.model.right.link, "right_shin");
+  ASSERT_EQ(job.model.mirror.size(), 2u);
+  EXPECT_EQ(job.stride, 0.5);
+  EXPECT_EQ(job.period, 0.5);
+  EXPECT_EQ(job.stance, "left");
+  EXPECT_EQ(job.stanceContact(), "left_foot");
+  EXPECT_EQ(job.landingContact(), "right_foot");
+  EXPECT_EQ(job.samples, 500);
+  EXPECT_FALSE(job.initial_guess.has_value());
+  const GaitSolverOptions defaults;
+  EXPECT_EQ(job.solver.nodes, defaults.nodes);
+  EXPECT_EQ(job.solver.cost.type, CostType::kNetWork);
+  EXPECT_EQ(job.solver.minimizer, defaults.minimizer);
+  EXPECT_FALSE(job.solver.physical.any());
+
+  const GaitProblem p = makeProblem(job);
+  EXPECT_EQ(p.stride, 0.5);
+  EXPECT_EQ(p.stance, job.model.model->contactIndex("left_foot"));
+  const GaitSolution guess = initialGuess(job, p);
+  EXPECT_EQ(guess.z0p.size(), p.nz0());
+  EXPECT_EQ(guess.V.rows(), job.solver.nodes);
+}
+
+TEST(GaitJob, EveryOptionIsRead) {
+  json j = bundledJob();
+  j["gait"]["stance"] = "right";
+  j["cost"] = {{"type", "positive_work"}, {"smoothing_W", 2.5}};
+  j["solver"] = {{"nodes", 16},
+                 {"minimizer", "cg"},
+                 {"torque_weight", 1e-3},
+                 {"control_scale_Nm", 100.0},
+                 {"continuity_tolerance", 1e-7},
+                 {"gradient_tolerance", 1e-4},
+                 {"function_tolerance", 1e-9},
+                 {"max_iterations", 50},
+                 {"max_time_seconds", 30.0},
+                 {"max_corrections", 5},
+                 {"integration_tolerance", 1e-11},
+                 {"adjoint_tolerance", 1e-9},
+                 {"restoration",
+                  {{"max_iterations", 70},
+                   {"tolerance", 1e-9},
+                   {"initial_damping", 0.1},
+                   {"max_time_seconds", 20.0},
+                   {"velocity_row_scale_s", 0.05}}}};
+  j["constraints"] = {
+      {"normal_force", true},  {"friction", true},         {"foot_clearance", true},
+      {"torque_limits", true}, {"velocity_limits", false}, {"friction_coefficient", 0.8},
+      {"weight", 50.0}};
+  j["samples"] = 1000;
+  j["initial_guess"] = {{"support_ratio", 0.6}};
+  const GaitJob job = parseJob(j.dump(), catalog());
+  EXPECT_EQ(job.stance, "right");
+  EXPECT_EQ(job.stanceContact(), "right_foot");
+  EXPECT_EQ(job.solver.cost.type, CostType::kPositiveWork);
+  EXPECT_EQ(job.solver.cost.smoothing_W, 2.5);
+  EXPECT_EQ(job.solver.nodes, 16);
+  EXPECT_EQ(job.solver.minimizer, MinimizerType::kConjugateGradient);
+  EXPECT_EQ(job.solver.torque_weight, 1e-3);
+  EXPECT_EQ(job.solver.control_scale_Nm, 100.0);
+  EXPECT_EQ(job.solver.continuity_tolerance, 1e-7);
+  EXPECT_EQ(job.solver.gradient_tolerance, 1e-4);
+  EXPECT_EQ(job.solver.function_tolerance, 1e-9);
+  EXPECT_EQ(job.solver.max_iterations, 50);
+  EXPECT_EQ(job.solver.max_time_seconds, 30.0);
+  EXPECT_EQ(job.solver.max_corrections, 5);
+  EXPECT_EQ(job.solver.integration_tolerance, 1e-11);
+  EXPECT_EQ(job.solver.adjoint_tolerance, 1e-9);
+  EXPECT_EQ(job.solver.restoration.max_iterations, 70);
+  EXPECT_EQ(job.solver.restoration.tolerance, 1e-9);
+  EXPECT_EQ(job.solver.restoration.initial_damping, 0.1);
+  EXPECT_EQ(job.solver.restoration.max_time_seconds, 20.0);
+  EXPECT_EQ(job.solver.restoration.velocity_row_scale_s, 0.05);
+  EXPECT_TRUE(job.solver.physical.normal_force);
+  EXPECT_TRUE(job.solver.physical.friction);
+  EXPECT_TRUE(job.solver.physical.foot_clearance);
+  EXPECT_TRUE(job.solver.physical.torque_limits);
+  EXPECT_FALSE(job.solver.physical.velocity_limits);
+  EXPECT_EQ(job.solver.physical.friction_coefficient, 0.8);
+  EXPECT_EQ(job.solver.physical.weight, 50.0);
+  EXPECT_EQ(job.samples, 1000);
+  EXPECT_EQ(job.initial_support_ratio, 0.6);
+  EXPECT_NO_THROW(makeProblem(job));
+}
+
+TEST(GaitJob, InlineUrdfJobParsesAndMatchesTheBundledOne) {
+  const GaitJob job = parseJob(inlineJob().dump(), catalog());
+  const GaitJob bundled = parseJob(bundledJob().dump(), catalog());
+  EXPECT_TRUE(job.model.bundled.empty());
+  EXPECT_EQ(job.model.model->coordinate_names, bundled.model.model->coordinate_names);
+  EXPECT_EQ(job.model.mirror, bundled.model.mirror);
+  EXPECT_EQ(job.model.left.name, "left_foot");
+  EXPECT_EQ(job.model.right.point_L, Eigen::Vector3d(0.0, 0.0, -0.3));
+  const GaitProblem a = makeProblem(job), b = makeProblem(bundled);
+  EXPECT_EQ(a.mirror, b.mirror);
+  EXPECT_EQ(a.nz0(), b.nz0());
+}
+
+TEST(GaitJob, MirrorPairsMayBeReversedOrRepeatedInReverse) {
+  json j = inlineJob();
+  // Both directions, as a result's model lists them, and a pair given right-first.
+  j["model"]["mirror"] = pairs({{"right_hip", "left_hip"},
+                                {"left_knee", "right_knee"},
+                                {"left_hip", "right_hip"},
+                                {"right_knee", "left_knee"}});
+  const GaitJob job = parseJob(j.dump(), catalog());
+  ASSERT_EQ(job.model.mirror.size(), 2u);
+  EXPECT_EQ(job.model.mirror[0], std::make_pair(std::string("left_hip"), std::string("right_hip")));
+  EXPECT_EQ(job.model.mirror[1],
+            std::make_pair(std::string("left_knee"), std::string("right_knee")));
+}
+
+TEST(GaitJob, OptionalModelChecksAcceptTheTruthAndNameAMismatch) {
+  json j = inlineJob();
+  j["model"]["base"] = "planar";
+  j["model"]["base_link"] = "torso";
+  j["model"]["name"] = "five_link_runner";
+  j["model"]["gravity"] = {0.0, 0.0, -9.81};
+  j["model"]["coordinates"] = {"left_hip",   "left_knee", "right_hip", "right_knee",
+                               "base_pitch", "base_x",    "base_z"};
+  j["model"]["actuated"] = {"left_hip", "left_knee", "right_hip", "right_knee"};
+  EXPECT_NO_THROW(parseJob(j.dump(), catalog()));
+  json k = j;
+  k["model"]["base_link"] = "pelvis";
+  expectError(k, "model.base_link", "invalid_model", "'torso'");
+  k = j;
+  k["model"]["coordinates"] = {"left_hip"};
+  expectError(k, "model.coordinates", "invalid_model");
+  k = j;
+  k["model"]["actuated"] = {"right_hip", "right_knee", "left_hip", "left_knee"};
+  expectError(k, "model.actuated", "invalid_model");
+  k = j;
+  k["model"]["name"] = "other";
+  expectError(k, "model.name", "invalid_model");
+  k = j;
+  k["model"]["gravity"] = {0.0, 1.0, -9.81};  // out of the plane of a planar base
+  expectError(k, "model.gravity", "invalid_model");
+  k = j;
+  k["model"]["base"] = "free";
+  expectError(k, "model.base", "invalid_job", "planar");
+  k["model"]["base"] = "fixed";
+  expectError(k, "model.base");
+}
+
+TEST(GaitJob, NonPositiveStrideOrPeriodIsRejected) {
+  for (double bad : {0.0, -0.5}) {
+    json j = bundledJob();
+    j["gait"]["stride"] = bad;
+    expectError(j, "gait.stride", "invalid_job", "must be > 0");
+    j = bundledJob();
+    j["gait"]["period"] = bad;
+    expectError(j, "gait.period", "invalid_job", "must be > 0");
+  }
+  json j = bundledJob();
+  j["gait"].erase("stride");
+  expectError(j, "gait.stride", "invalid_job", "missing");
+  j = bundledJob();
+  j["gait"]["stance"] = "middle";
+  expectError(j, "gait.stance");
+  j = bundledJob();
+  j.erase("gait");
+  expectError(j, "gait", "invalid_job", "missing");
+}
+
+TEST(GaitJob, UnknownContactLinkIsNamed) {
+  json j = inlineJob();
+  j["model"]["contacts"]["left"]["link"] = "foo";
+  expectError(j, "model.contacts.left.link", "invalid_model", "unknown link 'foo'");
+  j = inlineJob();
+  j["model"]["contacts"]["right"]["link"] = "left_shin";
+  expectError(j, "model.contacts.right.link", "invalid_model", "same link");
+  j = inlineJob();
+  j["model"]["contacts"]["right"]["point"] = {0.0, -0.3};
+  expectError(j, "model.contacts.right.point", "invalid_job", "3 entries");
+  j = inlineJob();
+  j["model"]["contacts"].erase("right");
+  expectError(j, "model.contacts.right", "invalid_job", "missing");
+}
+
+TEST(GaitJob, MirrorThatIsNotAOneToOneSwapOfTheLegsIsRejected) {
+  json j = inlineJob();
+  j["model"]["mirror"] = pairs({{"left_hip", "right_hip"}, {"left_hip", "right_knee"}});
+  expectError(j, "model.mirror", "invalid_model", "not a one-to-one map of the actuated joints");
+  j["model"]["mirror"] = pairs({{"left_hip", "right_hip"}, {"right_hip", "left_knee"}});
+  expectError(j, "model.mirror", "invalid_model", "not a one-to-one map of the actuated joints");
+  j["model"]["mirror"] = pairs({{"left_hip", "right_knee"}, {"left_knee", "right_hip"}});
+  expectError(j, "model.mirror", "invalid_model", "not a mirror of the legs");
+  j["model"]["mirror"] = pairs({{"left_hip", "right_hip"}});  // knees unpaired
+  expectError(j, "model.mirror", "invalid_model", "'left_knee' (left leg) is in no pair");
+  j["model"]["mirror"] = pairs({{"left_hip", "right_hip"}, {"left_knee", "right_ankle"}});
+  expectError(j, "model.mirror[1][1]", "invalid_model", "unknown joint 'right_ankle'");
+  j["model"]["mirror"] = pairs({{"left_hip", "right_hip"}, {"base_pitch", "right_knee"}});
+  expectError(j, "model.mirror[1][0]", "invalid_model", "not an actuated joint");
+  j["model"]["mirror"] = pairs({{"left_hip", "left_hip"}});
+  expectError(j, "model.mirror[0]", "invalid_model", "to itself");
+  j["model"]["mirror"] = pairs({{"left_hip", "right_hip", "left_knee"}});
+  expectError(j, "model.mirror[0]", "invalid_job", "pair");
+  j["model"]["mirror"] =
+      json::array({json::array({"left_hip", "right_hip"}), json::array({"left_knee", 3})});
+  expectError(j, "model.mirror[1][1]", "invalid_job", "must be a string");
+  j["model"]["mirror"] = pairs({{"left_hip", "right_hip"}, {"left_knee", "right_knee"}});
+  j["model"]["mirror"] = "left_hip=right_hip";
+  expectError(j, "model.mirror", "invalid_job", "pairs");
+  j["model"].erase("mirror");
+  expectError(j, "model.mirror", "invalid_job", "missing");
+}
+
+TEST(GaitJob, ModelWithoutFloatingBaseIsRejected) {
+  const std::string urdf = fiveLinkUrdf();
+  const std::string robot = "<robot name=\"five_link_runner\">";
+  const std::size_t at = urdf.find(robot) + robot.size();
+  // The ROS convention for a fixed-base robot: a root link 'world' and a fixed joint to it.
+  for (const char* joint : {"fixed", "revolute"}) {
+    SCOPED_TRACE(joint);
+    std::string fixed = urdf;
+    fixed.insert(at,
+                 std::string("\n  <link name=\"world\"/>\n  <joint name=\"world_joint\" type=\"") +
+                     joint +
+                     "\"><parent link=\"world\"/><child link=\"torso\"/><axis xyz=\"0 1 0\"/>"
+                     "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>");
+    json j = inlineJob();
+    j["model"]["urdf"] = fixed;
+    expectError(j, "model", "invalid_model", "no floating base");
+  }
+}
+
+TEST(GaitJob, BadModelsAreNamed) {
+  json j = inlineJob();
+  j["model"]["urdf"] = "<robot name='x'><link name='a'/>";
+  expectError(j, "model.urdf", "invalid_model");
+  j["model"]["urdf"] = "   ";
+  expectError(j, "model.urdf", "invalid_job", "empty");
+  j = bundledJob();
+  j["model"]["bundled"] = "quadruped";
+  expectError(j, "model.bundled", "unknown_model", "five_link_runner");
+  j["model"]["bundled"] = "biped12";
+  expectError(j, "model.bundled", "invalid_model", "planar");
+  j = bundledJob();
+  j["model"]["contacts"] = inlineJob()["model"]["contacts"];
+  expectError(j, "model.contacts", "invalid_job", "not allowed with \"bundled\"");
+  j = bundledJob();
+  j["model"] = json::object();
+  expectError(j, "model", "invalid_job", "\"bundled\"");
+  j["model"] = "five_link_runner";
+  expectError(j, "model", "invalid_job", "must be an object");
+}
+
+TEST(GaitJob, SolverOptionsOutOfRangeAreNamed) {
+  for (int nodes : {1, 401}) {
+    json j = bundledJob();
+    j["solver"]["nodes"] = nodes;
+    expectError(j, "solver.nodes", "invalid_job", "solver.nodes: must be in [2, 400]");
+  }
+  json j = bundledJob();
+  j["solver"]["integration_tolerance"] = 0.1;
+  expectError(j, "solver.integration_tolerance");
+  j = bundledJob();
+  j["solver"]["max_iterations"] = 0;
+  expectError(j, "solver.max_iterations");
+  j = bundledJob();
+  j["solver"]["max_time_seconds"] = -1.0;
+  expectError(j, "solver.max_time_seconds");
+  j = bundledJob();
+  j["solver"]["minimizer"] = "newton";
+  expectError(j, "solver.minimizer", "invalid_job", "\"lbfgs\" or \"cg\"");
+  j = bundledJob();
+  j["solver"]["restoration"] = {{"tolerance", 0.0}};
+  expectError(j, "solver.restoration.tolerance");
+  j = bundledJob();
+  j["solver"]["restoration"] = {{"initial_damping", 0.0}};
+  expectError(j, "solver.restoration.initial_damping");
+  j = bundledJob();
+  j["cost"] = {{"type", "metabolic"}};
+  expectError(j, "cost.type");
+  j["cost"] = {{"type", "net_work"}, {"smoothing_W", 1.0}};
+  expectError(j, "cost.smoothing_W", "invalid_job", "positive_work");
+  j["cost"] = {{"type", "positive_work"}, {"smoothing_W", 0.0}};
+  expectError(j, "cost.smoothing_W");
+  j = bundledJob();
+  j["constraints"] = {{"friction_coefficient", 0.0}};
+  expectError(j, "constraints.friction_coefficient");
+  j["constraints"] = {{"weight", -1.0}};
+  expectError(j, "constraints.weight");
+  j = bundledJob();
+  for (int samples : {10, 100000}) {
+    j["samples"] = samples;
+    expectError(j, "samples");
+  }
+}
+
+TEST(GaitJob, LimitConstraintWithoutAnyUrdfLimitIsRejected) {
+  // Continuous joints give no effort or velocity limit.
+  std::string urdf = std::regex_replace(fiveLinkUrdf(), std::regex("revolute"), "continuous");
+  urdf = std::regex_replace(urdf, std::regex("<limit[^>]*/>"), "");
+  json j = inlineJob();
+  j["model"]["urdf"] = urdf;
+  EXPECT_NO_THROW(parseJob(j.dump(), catalog()));
+  j["constraints"] = {{"torque_limits", true}};
+  expectError(j, "constraints.torque_limits", "invalid_job", "effort limit");
+  j["constraints"] = {{"velocity_limits", true}};
+  expectError(j, "constraints.velocity_limits", "invalid_job", "velocity limit");
+}
+
+TEST(GaitJob, UnknownKeysAreNamedWithTheNearestKnownKey) {
+  json j = bundledJob();
+  j["solver"] = {{"nodez", 10}};
+  expectError(j, "solver.nodez", "invalid_job", "did you mean 'nodes'?");
+  j = bundledJob();
+  j["gaits"] = j["gait"];
+  expectError(j, "gaits", "invalid_job", "unknown key");
+  j = bundledJob();
+  j["gait"]["strid"] = 0.5;
+  expectError(j, "gait.strid", "invalid_job", "did you mean 'stride'?");
+  j = inlineJob();
+  j["model"]["contacts"]["left"]["lnk"] = "left_shin";
+  expectError(j, "model.contacts.left.lnk", "invalid_job", "did you mean 'link'?");
+  j = bundledJob();
+  j["constraints"] = {{"normal_forces", true}};
+  expectError(j, "constraints.normal_forces", "invalid_job", "did you mean 'normal_force'?");
+  j = bundledJob();
+  j["solver"]["restoration"] = {{"max_iter", 3}};
+  expectError(j, "solver.restoration.max_iter", "invalid_job", "unknown key");
+  j = bundledJob();
+  j["initial_guess"] = {{"z0p", json::array()}, {"U", json::array()}};
+  expectError(j, "initial_guess.U", "invalid_job", "did you mean 'V'?");
+}
+
+TEST(GaitJob, WrongTypesAreNamed) {
+  json j = bundledJob();
+  j["gait"]["stride"] = "0.5";
+  expectError(j, "gait.stride", "invalid_job", "must be a number, got a string");
+  j = bundledJob();
+  j["solver"]["nodes"] = 10.5;
+  expectError(j, "solver.nodes", "invalid_job", "must be an integer");
+  j = bundledJob();
+  j["solver"]["nodes"] = "10";
+  expectError(j, "solver.nodes", "invalid_job", "must be an integer");
+  j = bundledJob();
+  j["samples"] = true;
+  expectError(j, "samples", "invalid_job", "must be an integer, got a boolean");
+  j = bundledJob();
+  j["constraints"] = {{"friction", "yes"}};
+  expectError(j, "constraints.friction", "invalid_job", "true or false");
+  j = bundledJob();
+  j["solver"] = json::array();
+  expectError(j, "solver", "invalid_job", "must be an object, got an array");
+  j = bundledJob();
+  j["model"]["bundled"] = 5;
+  expectError(j, "model.bundled", "invalid_job", "must be a string");
+  j = bundledJob();
+  j["gait"]["period"] = nullptr;
+  expectError(j, "gait.period", "invalid_job", "got null");
+  try {
+    parseJob("{\"model\": ", catalog());
+    ADD_FAILURE() << "no error";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.code(), "invalid_json");
+  }
+  try {
+    parseJob("[1, 2]", catalog());
+    ADD_FAILURE() << "no error";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.code(), "invalid_job");
+    EXPECT_NE(std::string(e.what()).find("must be an object"), std::string::npos);
+  }
+}
+
+TEST(GaitJob, InitialGuessIsCheckedAgainstTheModel) {
+  const GaitJob plain = parseJob(bundledJob().dump(), catalog());
+  const GaitProblem p = makeProblem(plain);
+  const GaitSolution guess = defaultInitialGuess(p, 6);
+  auto guessJson = [](const GaitSolution& s) {
+    json V = json::array();
+    for (Eigen::Index i = 0; i < s.V.rows(); ++i)
+      V.push_back(std::vector<double>(s.V.row(i).begin(), s.V.row(i).end()));
+    return json{
+        {"z0p", std::vector<double>(s.z0p.begin(), s.z0p.end())}, {"V", V}, {"nodes", s.V.rows()}};
+  };
+  json j = bundledJob();
+  j["initial_guess"] = guessJson(guess);
+  const GaitJob job = parseJob(j.dump(), catalog());
+  ASSERT_TRUE(job.initial_guess.has_value());
+  EXPECT_EQ(job.initial_guess->z0p, guess.z0p);
+  EXPECT_EQ(job.initial_guess->V, guess.V);
+  const GaitSolution start = initialGuess(job, p);  // resampled to solver.nodes
+  EXPECT_EQ(start.V.rows(), job.solver.nodes);
+  EXPECT_EQ(start.z0p, guess.z0p);
+
+  json k = j;
+  k["initial_guess"]["z0p"].erase(0);
+  expectError(k, "initial_guess.z0p", "invalid_job", "must have 13 entries");
+  k = j;
+  k["initial_guess"]["z0p"][12] = 1.0;  // alpha
+  expectError(k, "initial_guess.z0p[12]", "invalid_job", "(0, 1)");
+  k = j;
+  k["initial_guess"]["V"][1].erase(0);
+  expectError(k, "initial_guess.V[1]", "invalid_job", "must have 8 entries");
+  k = j;
+  k["initial_guess"]["V"] = json::array({k["initial_guess"]["V"][0]});
+  k["initial_guess"].erase("nodes");
+  expectError(k, "initial_guess.V", "invalid_job", ">= 2 control nodes");
+  k = j;
+  k["initial_guess"]["nodes"] = 7;
+  expectError(k, "initial_guess.nodes");
+  k = j;
+  k["initial_guess"]["V"][2][3] = "x";
+  expectError(k, "initial_guess.V[2][3]", "invalid_job", "must be a number");
+  k = j;
+  k["initial_guess"] = {{"support_ratio", 1.5}};
+  expectError(k, "initial_guess.support_ratio", "invalid_job", "(0, 1)");
+}
+
+TEST(GaitJob, ExamplesParse) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(GAITOPT_EXAMPLES_DIR)) {
+    if (entry.path().extension() != ".json") continue;
+    SCOPED_TRACE(entry.path().string());
+    ++count;
+    GaitJob job;
+    ASSERT_NO_THROW(job = parseJob(readTextFile(entry.path().string()), catalog()));
+    EXPECT_NO_THROW(makeProblem(job));
+  }
+  EXPECT_GE(count, 2);
+
+  const GaitJob reference =
+      parseJob(readTextFile(GAITOPT_EXAMPLES_DIR "/five_link_running.json"), catalog());
+  EXPECT_EQ(reference.model.bundled, "five_link_runner");
+  EXPECT_EQ(reference.stride, 0.5);
+  EXPECT_EQ(reference.period, 0.5);
+  EXPECT_EQ(reference.solver.cost.type, CostType::kNetWork);
+  EXPECT_FALSE(reference.solver.physical.any());
+
+  const GaitJob physical =
+      parseJob(readTextFile(GAITOPT_EXAMPLES_DIR "/five_link_running_physical.json"), catalog());
+  EXPECT_EQ(physical.solver.cost.type, CostType::kPositiveWork);
+  const PhysicalConstraints& c = physical.solver.physical;
+  EXPECT_TRUE(c.normal_force && c.friction && c.foot_clearance && c.torque_limits &&
+              c.velocity_limits);
+}
+
+}  // namespace
+}  // namespace gaitopt::api

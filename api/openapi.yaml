@@ -1,0 +1,388 @@
+# gaitopt's JSON types. The HTTP paths come with the service issue (gaitoptd); for now this
+# file describes the job (api/gait_job.hpp, parsed by parseJob) and the result
+# (api/result_json.hpp, written by writeResultJson) that `gaitopt solve` reads and writes.
+# SI units and radians throughout; world x forward, z up, y to the left.
+openapi: 3.1.0
+info:
+  title: gaitopt
+  version: 0.1.0
+  description: >
+    Minimum-energy periodic running gaits for planar bipeds, by the method of Fujimoto (2007),
+    Minimum Energy Trajectory Planning for Biped Robots.
+paths: {}
+components:
+  schemas:
+    Error:
+      description: >
+        A rejected job. `field` is the JSON path of the offending value ("gait.stride",
+        "model.contacts.left.link", "model.mirror[1][0]", "solver.nodes"; "model" for a model
+        without a floating base; empty for a body that is not JSON), and `message` starts with
+        it ("gait.stride: must be > 0 [m]").
+      type: object
+      required: [error]
+      properties:
+        error:
+          type: object
+          required: [code, message, field]
+          properties:
+            code:
+              type: string
+              enum: [invalid_json, invalid_job, invalid_model, unknown_model]
+            message: {type: string}
+            field: {type: string}
+
+    Job:
+      description: >
+        One running step to solve. Every key outside this schema is an error (the message
+        names it and the nearest known key). Only `model` and `gait` are required.
+      type: object
+      additionalProperties: false
+      required: [model, gait]
+      properties:
+        model:
+          oneOf:
+            - $ref: '#/components/schemas/BundledModel'
+            - $ref: '#/components/schemas/InlineModel'
+        gait:
+          type: object
+          additionalProperties: false
+          required: [stride, period]
+          properties:
+            stride: {type: number, exclusiveMinimum: 0, description: 'S [m]: the landing foot touches down at (S, 0)'}
+            period: {type: number, exclusiveMinimum: 0, description: 'T [s]: one step, landing to landing'}
+            stance: {type: string, enum: [left, right], default: left, description: the support foot of the step}
+        cost:
+          type: object
+          additionalProperties: false
+          properties:
+            type:
+              type: string
+              enum: [net_work, positive_work, torque_squared]
+              default: net_work
+              description: >
+                net_work: the integral of the joint powers, regeneration counted (eq. 9) [J];
+                positive_work: of their positive parts, smoothed [J]; torque_squared: of |tau|^2
+                [N^2 m^2 s].
+            smoothing_W:
+              type: number
+              exclusiveMinimum: 0
+              default: 1.0
+              description: 'positive_work only: max(0, P) is replaced by (P + sqrt(P^2 + s^2)) / 2 [W]'
+        solver:
+          $ref: '#/components/schemas/SolverOptions'
+        constraints:
+          $ref: '#/components/schemas/Constraints'
+        samples:
+          type: integer
+          minimum: 200
+          maximum: 20000
+          default: 500
+          description: samples of the result's trajectory over [0, T] (at least 100 per phase)
+        initial_guess:
+          oneOf:
+            - $ref: '#/components/schemas/Solution'
+            - type: object
+              additionalProperties: false
+              required: [support_ratio]
+              properties:
+                support_ratio:
+                  type: number
+                  exclusiveMinimum: 0
+                  exclusiveMaximum: 1
+                  default: 0.7
+                  description: the support ratio alpha of the default initial guess
+          description: a previous result's `solution` (warm start), or the default guess's alpha
+
+    BundledModel:
+      type: object
+      additionalProperties: false
+      required: [bundled]
+      properties:
+        bundled:
+          type: string
+          description: >
+            A model of models/catalog.json with a planar base (five_link_runner); its URDF,
+            feet and mirror map come from the catalog, so no other key is allowed.
+
+    InlineModel:
+      description: >
+        A robot given as URDF text. The root link becomes the base link on a planar floating
+        base (base_pitch, base_x, base_z); every revolute, continuous and prismatic joint is
+        actuated. A root link named 'world' (a fixed-base URDF) is rejected. A result's
+        `model` object is a valid InlineModel.
+      type: object
+      additionalProperties: false
+      required: [urdf, contacts, mirror]
+      properties:
+        urdf: {type: string, description: the URDF XML text}
+        base: {type: string, enum: [planar], default: planar}
+        base_link: {type: string, description: 'optional check: the URDF root link'}
+        name: {type: string, description: "optional check: the URDF robot's name"}
+        coordinates:
+          type: array
+          items: {type: string}
+          description: 'optional check: the names of q in order (see Result.model.coordinates)'
+        actuated:
+          type: array
+          items: {type: string}
+          description: 'optional check: the names of the actuated joints in order'
+        gravity:
+          $ref: '#/components/schemas/Vector3'
+          description: '[m/s^2], default [0, 0, -9.81]; no y component on a planar base'
+        contacts:
+          type: object
+          additionalProperties: false
+          required: [left, right]
+          properties:
+            left: {$ref: '#/components/schemas/Contact'}
+            right: {$ref: '#/components/schemas/Contact'}
+        mirror:
+          description: >
+            The left/right mirror map K (eq. 11): [left joint, right joint] pairs of actuated
+            joints, a one-to-one swap; a pair repeated in reverse is the same pair. It must map
+            joint k (from the base) of the left foot's leg onto joint k of the right foot's
+            leg; joints in no pair map to themselves.
+          type: array
+          items:
+            type: array
+            items: {type: string}
+            minItems: 2
+            maxItems: 2
+
+    Contact:
+      description: a point foot fixed on a link
+      type: object
+      additionalProperties: false
+      required: [link, point]
+      properties:
+        link: {type: string, description: a URDF link}
+        point:
+          $ref: '#/components/schemas/Vector3'
+          description: "the point in the link's frame [m]"
+
+    SolverOptions:
+      description: GaitSolverOptions (core/solver/gait_solver.hpp); defaults as there
+      type: object
+      additionalProperties: false
+      properties:
+        nodes: {type: integer, minimum: 2, maximum: 400, default: 10, description: M control nodes per phase}
+        minimizer: {type: string, enum: [lbfgs, cg], default: lbfgs}
+        torque_weight: {type: number, minimum: 0, default: 1.0e-4, description: 'torque-squared regularisation [J/(N m)^2 per unit reflected time]'}
+        control_scale_Nm: {type: number, minimum: 0, default: 0, description: 'torque scale of the metric [N m]; 0: automatic'}
+        continuity_tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-6, description: 'on the take-off residual |c| (rad, m, rad/s, m/s)'}
+        gradient_tolerance: {type: number, minimum: 0, default: 1.0e-5, description: relative to the initial projected gradient}
+        function_tolerance: {type: number, minimum: 0, default: 1.0e-10}
+        max_iterations: {type: integer, minimum: 1, default: 1000}
+        max_time_seconds: {type: number, exclusiveMinimum: 0, default: 600}
+        max_corrections: {type: integer, minimum: 1, default: 12}
+        integration_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-12}
+        adjoint_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-10}
+        restoration:
+          type: object
+          additionalProperties: false
+          properties:
+            max_iterations: {type: integer, minimum: 0, default: 100}
+            tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-8}
+            initial_damping: {type: number, exclusiveMinimum: 0, default: 1.0e-2}
+            max_time_seconds: {type: number, exclusiveMinimum: 0}
+            velocity_row_scale_s: {type: number, minimum: 0, default: 0, description: '[s]; 0: T / 5'}
+
+    Constraints:
+      description: >
+        Physical-validity conditions held as penalties (core/problem/physical_constraints.hpp);
+        all off by default, as in the reference. friction_coefficient is also the bound of the
+        result's friction check.
+      type: object
+      additionalProperties: false
+      properties:
+        normal_force: {type: boolean, default: false, description: 'the normal ground force >= 0 in support'}
+        friction: {type: boolean, default: false, description: '|fx| <= mu fz in support'}
+        foot_clearance: {type: boolean, default: false, description: 'swing foot at or above the ground'}
+        torque_limits: {type: boolean, default: false, description: '|tau| <= the URDF effort limits'}
+        velocity_limits: {type: boolean, default: false, description: '|qd| <= the URDF velocity limits'}
+        friction_coefficient: {type: number, exclusiveMinimum: 0, default: 1.0}
+        weight: {type: number, exclusiveMinimum: 0, default: 1000}
+
+    Vector3:
+      type: array
+      items: {type: number}
+      minItems: 3
+      maxItems: 3
+
+    Solution:
+      description: >
+        The solver's iterate, to warm-start another job on the same model: z0p = (theta, phi)
+        at t = 0 (ns = N + 1 entries), the pre-landing velocities qd at t = T (nq), and the
+        support ratio alpha; V, M rows (uniform nodes of the reflected time tau in [0, 1]) of
+        2N torques [N m]: the support-phase torques, then the flight-phase ones (eq. 17). V is
+        resampled to solver.nodes when M differs.
+      type: object
+      additionalProperties: false
+      required: [z0p, V]
+      properties:
+        nodes: {type: integer, minimum: 2, description: 'M, the rows of V'}
+        z0p: {type: array, items: {type: number}}
+        V:
+          type: array
+          minItems: 2
+          items: {type: array, items: {type: number}}
+
+    JointMetrics:
+      type: object
+      required: [joint, peak_velocity, peak_torque, peak_power_positive, peak_power_negative, mean_power]
+      properties:
+        joint: {type: string}
+        peak_velocity: {type: number, description: 'max |qd| [rad/s]'}
+        peak_torque: {type: number, description: 'max |tau| [N m]'}
+        peak_power_positive: {type: number, description: 'max(0, max power) [W]'}
+        peak_power_negative: {type: number, description: 'min(0, min power) [W], <= 0'}
+        mean_power: {type: number, description: '(1/T) integral of the power [W]'}
+
+    Result:
+      description: >
+        One solved running step, t in [0, T] in real time. JSON numbers only, never NaN or
+        infinity. Arrays indexed by sample hold one entry per sample, in order; per-sample
+        vectors follow model.coordinates (q, qd, qdd) or model.actuated (tau, power).
+      type: object
+      required: [model, gait, trajectory, impact, metrics, validity, convergence, job, solution]
+      properties:
+        model:
+          type: object
+          required: [name, urdf, base, base_link, coordinates, actuated, contacts, mirror, gravity]
+          properties:
+            name: {type: string}
+            urdf: {type: string, description: the URDF text used}
+            base: {type: string, enum: [planar]}
+            base_link: {type: string}
+            coordinates:
+              type: array
+              items: {type: string}
+              description: >
+                names of q in order: every movable URDF joint (depth-first from the base link,
+                siblings by name), then base_pitch, base_x, base_z
+            actuated: {type: array, items: {type: string}}
+            contacts:
+              type: object
+              properties:
+                left: {$ref: '#/components/schemas/Contact'}
+                right: {$ref: '#/components/schemas/Contact'}
+            mirror:
+              type: array
+              items: {type: array, items: {type: string}, minItems: 2, maxItems: 2}
+              description: a pure joint-name swap, each pair in both directions
+            gravity: {$ref: '#/components/schemas/Vector3'}
+        gait:
+          type: object
+          properties:
+            stride: {type: number, description: 'S [m]'}
+            period: {type: number, description: 'T [s]'}
+            support_ratio: {type: number, description: 'alpha: take-off at t = alpha T'}
+            stance: {type: string, enum: [left, right]}
+        trajectory:
+          description: >
+            Support samples from t = 0 (just after landing) to alpha T, then flight samples from
+            alpha T to T (just before the next landing): the take-off instant appears twice. In
+            support the stance foot is at the world origin and the base position follows from
+            it; the landing foot touches (S, 0) at t = T.
+          type: object
+          properties:
+            t: {type: array, items: {type: number}, description: '[s]'}
+            phase: {type: array, items: {type: string, enum: [support, flight]}}
+            q: {type: array, items: {type: array, items: {type: number}}, description: '[rad, m]'}
+            qd: {type: array, items: {type: array, items: {type: number}}, description: '[rad/s, m/s]'}
+            qdd: {type: array, items: {type: array, items: {type: number}}, description: '[rad/s^2, m/s^2], the dynamics at (q, qd, tau)'}
+            tau: {type: array, items: {type: array, items: {type: number}}, description: '[N m]'}
+            power: {type: array, items: {type: array, items: {type: number}}, description: 'qd_j tau_j [W]'}
+            grf:
+              type: array
+              items:
+                oneOf:
+                  - {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+                  - {type: 'null'}
+              description: '[fx, fz] [N] of the ground on the stance foot; null in flight'
+        impact:
+          description: the perfectly inelastic landing at t = T, in this step's labels
+          type: object
+          properties:
+            pre_qd: {type: array, items: {type: number}}
+            post_qd: {type: array, items: {type: number}}
+            impulse: {type: array, items: {type: number}, description: '[Fx, Fz] [N s] of the ground on the landing foot'}
+            energy_loss_J: {type: number}
+        metrics:
+          type: object
+          properties:
+            energy_J: {type: number, description: 'E, the net actuator work of the step (eq. 9)'}
+            mean_power_W: {type: number, description: 'E / T (Table 2: total consumption power)'}
+            cost_of_transport: {type: number, description: 'E / (m g S)'}
+            impact_loss_J: {type: number}
+            abs_work_J: {type: number, description: 'the integral of the sum of |joint power|'}
+            joints: {type: array, items: {$ref: '#/components/schemas/JointMetrics'}}
+            left_right_mean:
+              type: array
+              items: {$ref: '#/components/schemas/JointMetrics'}
+              description: "each joint's figures averaged with its mirror joint's (Table 2)"
+        validity:
+          type: object
+          properties:
+            ok: {type: boolean}
+            checks:
+              type: array
+              items:
+                type: object
+                properties:
+                  name: {type: string, description: 'e.g. min_normal_force_N; min_ checks hold when worst >= limit, max_ checks when worst <= limit'}
+                  worst: {type: number}
+                  t: {type: number, description: '[s] of the worst sample'}
+                  limit: {type: number}
+                  ok: {type: boolean}
+                  detail: {type: string, description: the joint or foot concerned}
+        convergence:
+          description: the solver's summary (GaitSolverSummary)
+          type: object
+          properties:
+            termination: {type: string, enum: [converged, iteration_limit, time_limit, cancelled, diverged, stalled]}
+            converged: {type: boolean}
+            message: {type: string}
+            minimizer: {type: string, enum: [lbfgs, cg]}
+            nodes: {type: integer}
+            iterations: {type: integer}
+            restoration_iterations: {type: integer}
+            evaluations:
+              type: object
+              properties:
+                function: {type: integer}
+                gradient: {type: integer}
+                residual: {type: integer}
+                jacobian: {type: integer}
+            energy_J: {type: number}
+            objective: {type: number}
+            initial_residual: {type: number}
+            residual: {type: number, description: '|c| at the result'}
+            initial_gradient_norm: {type: number}
+            gradient_norm: {type: number}
+            support_ratio: {type: number}
+            histories:
+              type: object
+              properties:
+                energy_J: {type: array, items: {type: number}}
+                gradient_norm: {type: array, items: {type: number}}
+                residual: {type: array, items: {type: number}}
+            times:
+              type: object
+              properties:
+                forward_seconds: {type: number}
+                adjoint_seconds: {type: number}
+                jacobian_seconds: {type: number}
+                line_search_seconds: {type: number}
+                restoration_seconds: {type: number}
+                total_seconds: {type: number}
+        job:
+          description: the settings solved with, in the Job's format
+          type: object
+          properties:
+            cost: {type: object}
+            solver: {$ref: '#/components/schemas/SolverOptions'}
+            constraints: {$ref: '#/components/schemas/Constraints'}
+            samples: {type: integer}
+        solution:
+          $ref: '#/components/schemas/Solution'

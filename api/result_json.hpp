@@ -1,0 +1,60 @@
+// The result JSON of a solved job (api/openapi.yaml, components.schemas.Result): one running
+// step, t in [0, T] in real time, densely sampled. SI units and radians; JSON numbers only,
+// never NaN or infinity (a non-finite value is an error, not written).
+//
+// Top-level keys, in this order:
+//   model:       {"name", "urdf" (the text used), "base": "planar", "base_link",
+//                 "coordinates" (names of q: the URDF's movable joints, then base_pitch,
+//                 base_x, base_z), "actuated" (names of tau), "contacts": {"left": {"link",
+//                 "point" [m, link frame]}, "right": ...}, "mirror" ([a, b] pairs of joint
+//                 names, each pair in both directions), "gravity" [m/s^2]}. It is a valid job
+//                 `model` (api/gait_job.hpp), so a result can be rerun.
+//   gait:        {"stride" [m], "period" [s], "support_ratio", "stance": "left" | "right"}
+//   trajectory:  {"t" [s], "phase" ("support" | "flight"), "q", "qd", "qdd" (per sample, one
+//                 entry per coordinate [rad, m, /s, /s^2]), "tau" [N m] and "power" [W] (per
+//                 sample, one entry per actuated joint), "grf" (per sample [fx, fz] [N] of the
+//                 ground on the stance foot, null in flight)}. Support samples from t = 0 (just
+//                 after landing) to alpha T, then flight samples from alpha T to T (just
+//                 before the next landing): the take-off instant appears twice.
+//   impact:      at t = T in this step's labels: {"pre_qd", "post_qd" (nq), "impulse" [Fx, Fz]
+//                 [N s] of the ground on the landing foot, "energy_loss_J"}
+//   metrics:     {"energy_J", "mean_power_W", "cost_of_transport", "impact_loss_J",
+//                 "abs_work_J", "joints": [{"joint", "peak_velocity" [rad/s], "peak_torque"
+//                 [N m], "peak_power_positive" [W], "peak_power_negative" [W, <= 0],
+//                 "mean_power" [W]}, ...] (actuated order), "left_right_mean": the same, each
+//                 joint's figures averaged with its mirror joint's (the reference's Table 2)}
+//   validity:    {"ok", "checks": [{"name", "worst", "t", "limit", "ok", "detail"}, ...]}
+//   convergence: the solver summary: {"termination", "converged", "message", "minimizer",
+//                 "nodes", "iterations", "restoration_iterations", "evaluations": {"function",
+//                 "gradient", "residual", "jacobian"}, "energy_J", "objective",
+//                 "initial_residual", "residual", "initial_gradient_norm", "gradient_norm",
+//                 "support_ratio", "histories": {"energy_J", "gradient_norm", "residual"},
+//                 "times": {"forward_seconds", "adjoint_seconds", "jacobian_seconds",
+//                 "line_search_seconds", "restoration_seconds", "total_seconds"}}
+//   job:         the settings the step was solved with: {"cost", "solver", "constraints",
+//                 "samples"} in the job's own format
+//   solution:    {"nodes" M, "z0p" (nz0: support posture theta, phi at t = 0, pre-landing
+//                 velocities qd at t = T, support ratio), "V" (M rows of 2N torques [N m],
+//                 support then flight, at uniform nodes of the reflected time)}: a valid job
+//                 `initial_guess`, to warm-start another job.
+#pragma once
+
+#include <string>
+
+#include "api/api_error.hpp"
+#include "api/gait_job.hpp"
+#include "core/problem/gait_problem.hpp"
+#include "core/result/step_result.hpp"
+#include "core/solver/gait_solver.hpp"
+#include "core/solver/initial_guess.hpp"
+
+namespace gaitopt::api {
+
+// The result JSON text: objects indented by two spaces, each array of numbers on one line
+// (so a trajectory has one line per sample). Throws ApiError("non_finite_result", PATH, ...)
+// naming the first value that is NaN or infinite (e.g. "trajectory.qdd[17][3]") and
+// ApiError("invalid_result", PATH, ...) when an array has the wrong length.
+std::string writeResultJson(const GaitJob& job, const GaitProblem& problem, const StepResult& step,
+                            const GaitSolverSummary& summary, const GaitSolution& solution);
+
+}  // namespace gaitopt::api

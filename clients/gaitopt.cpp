@@ -1,0 +1,345 @@
+// gaitopt: the command-line client.
+//
+//   gaitopt solve JOB.json [-o RESULT.json] [--plots DIR]   solve a job in this process
+//   gaitopt check JOB.json                                  validate a job, print its problem
+//
+// Exit codes: 0 converged (check: valid), 1 not converged (the outputs are written all the
+// same), 2 bad input (the message names the job's field), 130 a second Ctrl-C.
+// Ctrl-C during a solve raises the solver's cancel flag: the solve stops within about a
+// second and the last iterate is reported and written.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "api/gait_job.hpp"
+#include "api/model_catalog.hpp"
+#include "api/result_json.hpp"
+#include "clients/step_figures.hpp"
+#include "core/result/step_sampler.hpp"
+
+namespace {
+
+using namespace gaitopt;
+
+constexpr int kConverged = 0;
+constexpr int kNotConverged = 1;
+constexpr int kBadInput = 2;
+
+std::atomic<bool> g_cancel{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void onInterrupt(int) {
+  if (g_cancel.exchange(true)) std::_Exit(130);  // the second Ctrl-C: stop at once
+}
+
+struct SolveArgs {
+  std::string job_file;
+  std::string output;
+  std::string plots;
+  std::string models_dir;
+  bool quiet = false;
+};
+
+api::GaitJob loadJob(const std::string& file, const std::string& models_dir) {
+  const std::string text = api::readTextFile(file);
+  return api::parseJob(text, api::ModelCatalog::load(models_dir));
+}
+
+// A file we can write to later, checked before a long solve.
+void checkWritable(const std::string& path, const char* what) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::absolute(fs::path(path)).parent_path();
+  if (!fs::is_directory(dir) || ::access(dir.c_str(), W_OK) != 0)
+    throw api::ApiError("not_writable", path,
+                        std::string(what) + " " + path + ": folder " + dir.string() +
+                            " does not exist or is not writable");
+}
+
+// The live progress line, on stderr: rewritten in place on a terminal, one line every ten
+// seconds otherwise.
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool quiet) : quiet_(quiet), tty_(::isatty(STDERR_FILENO) != 0) {}
+  void update(const SolverProgress& p) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_ = p;
+    have_ = true;
+  }
+  void tick(double elapsed) {
+    if (quiet_) return;
+    if (!tty_ && elapsed < next_plain_) return;
+    next_plain_ = elapsed + 10.0;
+    char line[200];
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (have_) {
+        std::snprintf(
+            line, sizeof(line), "iteration %4d   E %11.5f J   |grad| %9.3e   |c| %9.3e   %7.1f s",
+            last_.iteration, last_.energy_J, last_.gradient_norm, last_.residual, elapsed);
+      } else {
+        std::snprintf(line, sizeof(line),
+                      "restoring take-off continuity of the initial guess ...   %7.1f s", elapsed);
+      }
+    }
+    if (g_cancel.load())
+      std::strncat(line, "   (cancelling)", sizeof(line) - std::strlen(line) - 1);
+    std::fprintf(stderr, tty_ ? "\r%-96s" : "%s\n", line);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void finish() {
+    if (!quiet_ && tty_ && shown_) std::fprintf(stderr, "\r%-96s\r", "");
+  }
+
+ private:
+  bool quiet_, tty_;
+  bool have_ = false, shown_ = false;
+  double next_plain_ = 0.0;
+  SolverProgress last_;
+  std::mutex mutex_;
+};
+
+// The reference's Table 2: each joint pair's figures averaged over left and right.
+void printActuatorTable(const api::GaitJob& job, const Model& model, const StepResult& step) {
+  struct Column {
+    std::string name;
+    const JointMetrics* m;
+  };
+  std::vector<Column> columns;
+  std::vector<bool> done(model.n_actuated, false);
+  for (int j = 0; j < model.n_actuated; ++j) {
+    if (done[j] || j >= static_cast<int>(step.metrics.left_right_mean.size())) continue;
+    std::string name = model.coordinate_names[j];
+    for (const auto& [l, r] : job.model.mirror) {
+      if (l == name || r == name) {
+        done[model.coordinateIndex(l)] = done[model.coordinateIndex(r)] = true;
+        name = clients::pairName(l, r);
+      }
+    }
+    done[j] = true;
+    columns.push_back({name, &step.metrics.left_right_mean[j]});
+  }
+  std::printf("\nActuator requirement (as the reference's Table 2: left and right averaged)\n");
+  std::printf("  %-32s", "");
+  for (const Column& c : columns) std::printf(" %12s", c.name.c_str());
+  std::printf("\n");
+  auto row = [&](const char* label, double JointMetrics::*field) {
+    std::printf("  %-32s", label);
+    for (const Column& c : columns) std::printf(" %12.2f", c.m->*field);
+    std::printf("\n");
+  };
+  row("peak angular velocity [rad/s]", &JointMetrics::peak_velocity);
+  row("peak torque [N m]", &JointMetrics::peak_torque);
+  row("peak power (positive) [W]", &JointMetrics::peak_power_positive);
+  row("peak power (negative) [W]", &JointMetrics::peak_power_negative);
+  row("consumption power [W]", &JointMetrics::mean_power);
+  const StepMetrics& m = step.metrics;
+  std::printf("  %-32s %12.2f\n", "total consumption power [W]", m.mean_power_W);
+  std::printf("  %-32s %12.4f\n", "energy per step E [J]", m.energy_J);
+  std::printf("  %-32s %12.4f\n", "impact loss [J]", m.impact_loss_J);
+  std::printf("  %-32s %12.4f\n", "support ratio alpha", step.support_ratio);
+  std::printf("  %-32s %12.4f\n", "cost of transport E / (m g S)", m.cost_of_transport);
+}
+
+void printValidity(const StepResult& step) {
+  std::printf("\nValidity (physical checks over the samples; the reference applies none)\n");
+  int failed = 0;
+  for (const ValidityCheck& c : step.validity.checks) {
+    const bool min_check = c.name.rfind("min_", 0) == 0;
+    std::printf("  %-4s  %-26s %12.4g  %s %-10.4g at t = %.4f s  %s\n", c.ok ? "ok" : "FAIL",
+                c.name.c_str(), c.worst, min_check ? ">=" : "<=", c.limit, c.t, c.detail.c_str());
+    if (!c.ok) ++failed;
+  }
+  if (failed == 0) {
+    std::printf("  the step is physically valid\n");
+  } else {
+    std::printf("  the step is NOT physically valid: %d of %zu checks fail\n", failed,
+                step.validity.checks.size());
+  }
+}
+
+int solve(const SolveArgs& args) {
+  api::GaitJob job;
+  GaitProblem problem;
+  try {
+    job = loadJob(args.job_file, args.models_dir);
+    problem = api::makeProblem(job);
+    if (!args.output.empty()) checkWritable(args.output, "-o");
+    if (!args.plots.empty()) std::filesystem::create_directories(args.plots);
+  } catch (const api::ApiError& e) {
+    std::fprintf(stderr, "gaitopt: %s: %s\n", args.job_file.c_str(), e.what());
+    return kBadInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::fprintf(stderr, "gaitopt: --plots %s: %s\n", args.plots.c_str(), e.what());
+    return kBadInput;
+  }
+
+  GaitSolution solution = api::initialGuess(job, problem);
+  GaitSolverOptions options = job.solver;
+  ProgressLine progress(args.quiet);
+  options.cancel = &g_cancel;
+  options.callback = [&](const SolverProgress& p) {
+    progress.update(p);
+    return true;
+  };
+  std::signal(SIGINT, onInterrupt);
+  std::signal(SIGTERM, onInterrupt);
+
+  GaitSolverSummary summary;
+  std::exception_ptr error;
+  std::atomic<bool> done{false};
+  const auto start = std::chrono::steady_clock::now();
+  std::thread worker([&] {
+    try {
+      summary = solveGait(problem, options, solution);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    done = true;
+  });
+  while (!done.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    progress.tick(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  worker.join();
+  progress.finish();
+  if (error) {
+    try {
+      std::rethrow_exception(error);
+    } catch (const ProblemError& e) {
+      std::fprintf(stderr, "gaitopt: %s: %s: %s\n", args.job_file.c_str(), e.field().c_str(),
+                   e.what());
+      return kBadInput;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "gaitopt: the solver failed: %s\n", e.what());
+      return kNotConverged;
+    }
+  }
+  std::printf("%s", summary.fullReport().c_str());
+  if (!summary.converged())
+    std::printf("\nnote: the solve did not converge (%s); what follows is its last iterate\n",
+                toString(summary.termination));
+
+  StepResult step;
+  try {
+    StepSamplerOptions sampler;
+    sampler.samples = job.samples;
+    sampler.integration_tolerance = job.solver.integration_tolerance;
+    sampler.friction_coefficient = job.solver.physical.friction_coefficient;
+    step = sampleStep(problem, solution, sampler);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr,
+                 "gaitopt: the step of the last iterate cannot be sampled (%s); no "
+                 "result written\n",
+                 e.what());
+    return kNotConverged;
+  }
+  printActuatorTable(job, *problem.model, step);
+  printValidity(step);
+
+  int status = summary.converged() ? kConverged : kNotConverged;
+  if (!args.output.empty()) {
+    try {
+      const std::string text = api::writeResultJson(job, problem, step, summary, solution);
+      std::ofstream out(args.output, std::ios::binary);
+      out << text;
+      out.close();
+      if (!out) throw std::runtime_error("cannot write " + args.output);
+      std::printf("\nresult written to %s\n", args.output.c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "gaitopt: result not written: %s\n", e.what());
+      status = kNotConverged;
+    }
+  }
+  if (!args.plots.empty()) {
+    try {
+      char title[160];
+      std::snprintf(title, sizeof(title), "%s, S = %g m, T = %g s, %s", problem.model->name.c_str(),
+                    job.stride, job.period, api::costTypeName(job.solver.cost.type));
+      const auto files =
+          clients::writeStepFigures(args.plots, problem, step, job.model.mirror, title);
+      std::printf("%zu figures written to %s\n", files.size(), args.plots.c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "gaitopt: figures not written: %s\n", e.what());
+      status = kNotConverged;
+    }
+  }
+  if (g_cancel.load()) std::fprintf(stderr, "gaitopt: cancelled\n");
+  return status;
+}
+
+int check(const std::string& job_file, const std::string& models_dir) {
+  try {
+    const api::GaitJob job = loadJob(job_file, models_dir);
+    const GaitProblem p = api::makeProblem(job);
+    const Model& m = *p.model;
+    std::printf("%s: valid\n", job_file.c_str());
+    std::printf("  model        %s (%s), %d actuated joints, %.3f kg\n", m.name.c_str(),
+                job.model.bundled.empty() ? "inline URDF" : "bundled", m.n_actuated, m.total_mass);
+    std::printf("  gait         S = %g m, T = %g s, stance %s\n", job.stride, job.period,
+                job.stance.c_str());
+    std::printf("  cost         %s\n", api::costTypeName(job.solver.cost.type));
+    std::printf("  solver       %s, M = %d nodes, at most %d iterations and %g s\n",
+                api::minimizerName(job.solver.minimizer), job.solver.nodes,
+                job.solver.max_iterations, job.solver.max_time_seconds);
+    std::printf("  constraints  %s\n", job.solver.physical.any() ? "on" : "none");
+    std::printf("  start        %s\n",
+                job.initial_guess ? "the given solution" : "the default initial guess");
+    return 0;
+  } catch (const api::ApiError& e) {
+    std::fprintf(stderr, "gaitopt: %s: %s\n", job_file.c_str(), e.what());
+    return kBadInput;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"gaitopt: minimum-energy periodic running gaits for planar bipeds (Fujimoto 2007)"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  SolveArgs args;
+  args.models_dir = api::defaultModelsDir();
+  app.add_option("--models-dir", args.models_dir, "folder of catalog.json and the bundled URDFs")
+      ->envname("GAITOPT_MODELS_DIR")
+      ->capture_default_str();
+
+  CLI::App* solve_cmd = app.add_subcommand(
+      "solve",
+      "Solve a job in this process. Exit 0 converged, 1 not converged (outputs written all the "
+      "same), 2 bad input. Ctrl-C stops the solve and writes what it has.");
+  solve_cmd->add_option("job", args.job_file, "the job, JSON (see api/openapi.yaml: Job)")
+      ->required();
+  solve_cmd->add_option("-o,--output", args.output, "write the result JSON here");
+  solve_cmd->add_option("--plots", args.plots,
+                        "write SVG figures here (joint angles, velocities, torques, powers, "
+                        "ground force, base motion, snapshots)");
+  solve_cmd->add_flag("-q,--quiet", args.quiet, "no progress line");
+
+  CLI::App* check_cmd = app.add_subcommand("check", "Validate a job without solving it");
+  std::string check_file;
+  check_cmd->add_option("job", check_file, "the job, JSON")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kBadInput;
+  }
+  if (*solve_cmd) return solve(args);
+  if (*check_cmd) return check(check_file, args.models_dir);
+  return kBadInput;
+}

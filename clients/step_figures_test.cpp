@@ -1,0 +1,104 @@
+#include "clients/step_figures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "api/gait_job.hpp"
+#include "clients/svg_plot.hpp"
+
+namespace gaitopt::clients {
+namespace {
+
+TEST(SvgPlot, NiceTicksCoverTheRangeInRoundSteps) {
+  const std::vector<double> time = niceTicks(0.0, 0.5, 10);
+  ASSERT_EQ(time.size(), 11u);
+  for (std::size_t i = 0; i < time.size(); ++i) EXPECT_NEAR(time[i], 0.05 * i, 1e-15);
+  const std::vector<double> t = niceTicks(-699.0, 1265.0, 5);
+  EXPECT_LE(t.front(), -699.0);
+  EXPECT_GE(t.back(), 1265.0);
+  EXPECT_EQ(t[1] - t[0], 500.0);
+  EXPECT_EQ(niceTicks(2.0, 2.0).size(), 5u);  // a flat curve still gets an axis
+  EXPECT_EQ(tickLabel(0.25, 0.05), "0.25");
+  EXPECT_EQ(tickLabel(-100.0, 50.0), "-100");
+  EXPECT_EQ(tickLabel(1e-17, 0.1), "0.0");
+}
+
+TEST(SvgPlot, JointPairsAreNamedWithoutTheirSide) {
+  EXPECT_EQ(pairName("left_hip", "right_hip"), "hip");
+  EXPECT_EQ(pairName("knee_l", "knee_r"), "knee");
+  EXPECT_EQ(pairName("a", "b"), "a / b");
+  EXPECT_EQ(escapeXml("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
+}
+
+// A made-up step of the five-link runner (not a solution): the figures' structure only.
+TEST(StepFigures, EveryFigureIsAWellFormedSvgWithOnePanelPerJointPair) {
+  const api::ModelCatalog catalog = api::ModelCatalog::load(GAITOPT_MODELS_DIR);
+  const api::GaitJob job = api::parseJob(
+      R"({"model": {"bundled": "five_link_runner"}, "gait": {"stride": 0.5, "period": 0.5}})",
+      catalog);
+  const GaitProblem problem = api::makeProblem(job);
+  const Model& model = *problem.model;
+  StepResult step;
+  step.stride = step.period = 0.5;
+  step.support_ratio = 0.6;
+  step.takeoff_time = 0.3;
+  for (int k = 0; k <= 60; ++k) {
+    StepSample s;
+    s.t = k <= 30 ? 0.01 * k : 0.01 * (k - 1);
+    s.phase = k <= 30 ? StepPhase::kSupport : StepPhase::kFlight;
+    const double w = 2.0 * M_PI * s.t / 0.5;
+    s.q = Eigen::VectorXd::Zero(model.nq);
+    s.q << -0.4 * std::cos(w), 0.3 + 0.2 * std::sin(w), 0.4 * std::cos(w), 0.6 - 0.2 * std::sin(w),
+        0.05, -0.25 + s.t, 0.58;
+    s.qd = Eigen::VectorXd::Constant(model.nq, std::sin(w));
+    s.qdd = Eigen::VectorXd::Zero(model.nq);
+    s.tau = Eigen::VectorXd::Constant(model.n_actuated, 40.0 * std::cos(w));
+    s.power = s.tau.cwiseProduct(s.qd.head(model.n_actuated));
+    if (s.phase == StepPhase::kSupport) s.grf = (Eigen::VectorXd(2) << 50.0, 600.0).finished();
+    step.samples.push_back(s);
+  }
+  const auto figures = stepFigures(problem, step, job.model.mirror, "test");
+  ASSERT_EQ(figures.size(), 7u);
+  for (const StepFigure& f : figures) {
+    SCOPED_TRACE(f.file);
+    EXPECT_EQ(f.svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0), 0u);
+    EXPECT_EQ(f.svg.substr(f.svg.size() - 7), "</svg>\n");
+    EXPECT_EQ(f.svg.find("nan"), std::string::npos);
+    EXPECT_EQ(f.svg.find("inf"), std::string::npos);
+  }
+  auto count = [](const std::string& s, const std::string& what) {
+    int n = 0;
+    for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+    return n;
+  };
+  // Angles: a hip and a knee panel, each with the right leg solid and the left leg dashed.
+  const std::string& angles = figures[0].svg;
+  EXPECT_EQ(figures[0].file, "joint_angles.svg");
+  EXPECT_EQ(count(angles, "<polyline"), 4);
+  EXPECT_NE(angles.find(">hip</text>"), std::string::npos);
+  EXPECT_NE(angles.find(">knee</text>"), std::string::npos);
+  EXPECT_NE(angles.find("angle [rad]"), std::string::npos);
+  EXPECT_NE(angles.find(">right_hip</text>"), std::string::npos);
+  EXPECT_NE(angles.find(">take-off</text>"), std::string::npos);
+  EXPECT_NE(figures[3].svg.find("power [W]"), std::string::npos);
+  EXPECT_NE(figures[2].svg.find("torque [N m]"), std::string::npos);
+  // Snapshots: five links per frame, nine frames in each of the two rows.
+  const std::string& snapshots = figures[6].svg;
+  EXPECT_EQ(figures[6].file, "snapshots.svg");
+  EXPECT_GE(count(snapshots, "<line"), 2 * 9 * 5);
+  EXPECT_NE(snapshots.find("t = 0.250 s"), std::string::npos);
+
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "figures_test";
+  std::filesystem::remove_all(dir);
+  const auto paths = writeStepFigures(dir.string(), problem, step, job.model.mirror, "test");
+  EXPECT_EQ(paths.size(), 7u);
+  for (const std::string& p : paths) EXPECT_GT(std::filesystem::file_size(p), 1000u) << p;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace gaitopt::clients
