@@ -1,8 +1,14 @@
 # Google Benchmark programs: ns per call of the dynamics core beside MuJoCo on the same URDFs
-# (run them all with scripts/run-benchmarks.sh).
+# (dynamics_bench) and one whole solve of the faithful example per minimiser (solver_bench).
+# Run them all with scripts/run-benchmarks.sh.
 find_package(benchmark REQUIRED)
 find_package(mujoco REQUIRED)
 add_executable(dynamics_bench dynamics_bench.cpp)
 target_link_libraries(dynamics_bench PRIVATE gaitopt_mujoco_support gaitopt_test_support
                                              benchmark::benchmark mujoco::mujoco)
 target_compile_options(dynamics_bench PRIVATE -O3)
+
+# One whole solve of the faithful example per minimiser (minutes: one iteration, seconds).
+add_executable(solver_bench solver_bench.cpp)
+target_link_libraries(solver_bench PRIVATE gaitopt_test_support benchmark::benchmark)
+target_compile_options(solver_bench PRIVATE -O3)

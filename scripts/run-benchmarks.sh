@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Runs every benchmark program under BUILD_DIR/bench and prints its figures (ns per call).
+# Runs every benchmark program under BUILD_DIR/bench and prints its figures (ns per call of the
+# dynamics core; seconds and counters of one whole solve per minimiser for solver_bench).
 # Usage: scripts/run-benchmarks.sh BUILD_DIR [extra Google Benchmark flags...]
-# A short --benchmark_min_time keeps the whole run under ~2 minutes; exits non-zero if any
-# program fails or none is found.
+# A short --benchmark_min_time keeps dynamics_bench under ~2 minutes; solver_bench runs each
+# solve exactly once whatever the flags (about a minute each). Exits non-zero if any program
+# fails or none is found.
 set -euo pipefail
 
 if [ $# -lt 1 ]; then

@@ -1,0 +1,92 @@
+// One whole solve of the faithful example (the reference's five-link runner, S = 0.5 m,
+// T = 0.5 s, net work, tests/support/test_models.hpp) from the default initial guess with
+// default GaitSolverOptions, once per minimiser (L-BFGS, conjugate gradient).
+//
+// A solve takes minutes, so each benchmark runs exactly one iteration and one repetition
+// (Iterations(1) ignores --benchmark_min_time, Repetitions(1) --benchmark_repetitions, both of
+// which scripts/run-benchmarks.sh may pass); its time is wall-clock seconds. The counters are
+// plain values of the solver's summary, not rates:
+//   converged (1/0), iterations, restoration_iterations, trial_points (function evaluations
+//   of the line searches), gradients, takeoff_jacobians, final_c (||c||), E_J (net actuator
+//   work, eq. 9), mean_power_W (E / T), total_s, and per minimiser iteration the forward,
+//   adjoint, take-off Jacobian and line-search seconds (*_s_per_iter), plus restoration_s
+//   (phase 1, once per solve).
+// The solver's full report is printed to stdout after each solve.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "core/solver/gait_solver.hpp"
+#include "tests/support/test_models.hpp"
+
+namespace gaitopt {
+namespace {
+
+void solveFiveLinkRunning(benchmark::State& state, MinimizerType minimizer) {
+  const GaitProblem problem = testing::fiveLinkRunningProblem();
+  GaitSolverOptions options;
+  options.minimizer = minimizer;
+  GaitSolverSummary summary;
+  for (auto _ : state) {
+    state.PauseTiming();
+    GaitSolution solution = defaultInitialGuess(problem, options.nodes);
+    state.ResumeTiming();
+    try {
+      summary = solveGait(problem, options, solution);
+    } catch (const std::exception& e) {
+      state.SkipWithError((std::string("solveGait threw: ") + e.what()).c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(solution.z0p.data());
+  }
+
+  std::printf("%s", summary.fullReport().c_str());
+  const double per_iteration = 1.0 / std::max(summary.iterations, 1);
+  const double mean_power = summary.final_energy / problem.period;
+  std::printf("E %.6f J, T %.3f s, mean power E / T %.4f W, |c| %.3e, total %.3f s\n",
+              summary.final_energy, problem.period, mean_power, summary.final_residual,
+              summary.total_seconds);
+  std::fflush(stdout);
+
+  auto& c = state.counters;
+  using benchmark::Counter;
+  c["converged"] = Counter(summary.converged() ? 1.0 : 0.0);
+  c["iterations"] = Counter(summary.iterations);
+  c["restoration_iterations"] = Counter(summary.restoration_iterations);
+  c["trial_points"] = Counter(summary.function_evaluations);
+  c["gradients"] = Counter(summary.gradient_evaluations);
+  c["takeoff_jacobians"] = Counter(summary.jacobian_evaluations);
+  c["final_c"] = Counter(summary.final_residual);
+  c["E_J"] = Counter(summary.final_energy);
+  c["mean_power_W"] = Counter(mean_power);
+  c["total_s"] = Counter(summary.total_seconds);
+  c["forward_s_per_iter"] = Counter(summary.forward_seconds * per_iteration);
+  c["adjoint_s_per_iter"] = Counter(summary.adjoint_seconds * per_iteration);
+  c["jacobian_s_per_iter"] = Counter(summary.jacobian_seconds * per_iteration);
+  c["line_search_s_per_iter"] = Counter(summary.line_search_seconds * per_iteration);
+  c["restoration_s"] = Counter(summary.restoration_seconds);
+}
+
+void registerSolve(const char* name, MinimizerType minimizer) {
+  benchmark::RegisterBenchmark(name, solveFiveLinkRunning, minimizer)
+      ->Iterations(1)
+      ->Repetitions(1)
+      ->Unit(benchmark::kSecond)
+      ->UseRealTime();
+}
+
+}  // namespace
+}  // namespace gaitopt
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  gaitopt::registerSolve("BM_FiveLinkRunning_Solve/lbfgs", gaitopt::MinimizerType::kLbfgs);
+  gaitopt::registerSolve("BM_FiveLinkRunning_Solve/cg", gaitopt::MinimizerType::kConjugateGradient);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
