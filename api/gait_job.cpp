@@ -366,7 +366,7 @@ void validateSolver(const GaitSolverOptions& o) {
 PhysicalConstraints parseConstraints(const json& value, const Model& model) {
   const Object c(value, "constraints",
                  {"normal_force", "friction", "foot_clearance", "torque_limits", "velocity_limits",
-                  "friction_coefficient", "weight"});
+                  "friction_coefficient", "weight", "margin"});
   PhysicalConstraints p;
   auto flag = [&](const char* key, bool& out) {
     if (c.has(key)) out = boolean(c.at(key), c.pathOf(key));
@@ -383,6 +383,10 @@ PhysicalConstraints parseConstraints(const json& value, const Model& model) {
   if (c.has("weight")) {
     p.weight = number(c.at("weight"), c.pathOf("weight"));
     if (!(p.weight > 0.0)) fail(c.pathOf("weight"), "must be > 0");
+  }
+  if (c.has("margin")) {
+    p.margin = number(c.at("margin"), c.pathOf("margin"));
+    if (!(p.margin >= 0.0 && p.margin < 1.0)) fail(c.pathOf("margin"), "must be in [0, 1)");
   }
   // A limit switched on that no joint gives would silently constrain nothing.
   auto anyLimit = [&](double JointLimits::*field) {

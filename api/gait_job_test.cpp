@@ -345,6 +345,8 @@ TEST(GaitJob, SolverOptionsOutOfRangeAreNamed) {
   expectError(j, "constraints.friction_coefficient");
   j["constraints"] = {{"weight", -1.0}};
   expectError(j, "constraints.weight");
+  j["constraints"] = {{"margin", 1.0}};
+  expectError(j, "constraints.margin");
   j = bundledJob();
   for (int samples : {10, 100000}) {
     j["samples"] = samples;

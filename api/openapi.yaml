@@ -201,7 +201,8 @@ components:
         torque_limits: {type: boolean, default: false, description: '|tau| <= the URDF effort limits'}
         velocity_limits: {type: boolean, default: false, description: '|qd| <= the URDF velocity limits'}
         friction_coefficient: {type: number, exclusiveMinimum: 0, default: 1.0}
-        weight: {type: number, exclusiveMinimum: 0, default: 1000}
+        weight: {type: number, exclusiveMinimum: 0, default: 1000, description: '[W], on the dimensionless squared violations'}
+        margin: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0, description: 'bounds tightened by this fraction (not the flight foot heights)'}
 
     Vector3:
       type: array

@@ -170,6 +170,7 @@ Json settingsJson(const GaitJob& job) {
   constraints["friction_coefficient"] =
       number(p.friction_coefficient, "job.constraints.friction_coefficient");
   constraints["weight"] = number(p.weight, "job.constraints.weight");
+  constraints["margin"] = number(p.margin, "job.constraints.margin");
   Json out;
   out["cost"] = cost;
   out["solver"] = solver;

@@ -17,6 +17,12 @@ struct PhysicalConstraints {
   // torques by the joint's effort limit, rates by its velocity limit (exact definitions in
   // core/problem/physical_penalty.hpp). At 1e3 W a 10 % violation held for 0.1 s costs 1 J.
   double weight = 1e3;
+  // A quadratic penalty leaves violations of order 1 / weight. The bounds are tightened by this
+  // fraction (in the dimensionless units above: 0.05 is 5 % of an effort or velocity limit, 5 %
+  // of m |g| of force, 5 % of the leg length of swing-foot clearance in support), so that the
+  // true bounds hold. Flight foot heights keep their bound 0: the feet touch the ground at
+  // take-off and at landing.
+  double margin = 0.0;
 
   bool any() const {
     return normal_force || friction || foot_clearance || torque_limits || velocity_limits;

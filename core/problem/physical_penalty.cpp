@@ -55,7 +55,8 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
   double squares[2] = {0.0, 0.0};  // sum_k max(0, g_k)^2 per phase
   // Adds max(0, g)^2 to the phase's sum; returns the factor of dg in the integrand's
   // differential (0 when the condition holds).
-  auto term = [&](int phase, double g) {
+  auto term = [&](int phase, double g, bool tightened = true) {
+    if (tightened) g += c.margin;
     if (!(g > 0.0)) return 0.0;
     squares[phase] += g * g;
     return 2.0 * g * c.weight * duration[phase];
@@ -149,7 +150,7 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
     forwardKinematics(model, ws.dynamics, z.segment(p.xf(), nq));
     for (const int foot : {p.stance, p.landing}) {
       const double foot_height = contactPosition(model, ws.dynamics.tree, foot).z();
-      const double foot_factor = term(1, -foot_height / l);
+      const double foot_factor = term(1, -foot_height / l, false);
       if (foot_factor != 0.0 && dz != nullptr) {
         dz->segment(p.xf(), nq) -=
             (foot_factor / l) * contactJacobian(model, ws.dynamics, foot).row(rz).transpose();

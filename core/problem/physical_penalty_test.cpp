@@ -213,6 +213,28 @@ TEST(PhysicalPenalty, MatchesItsDefinitionOnOneTorqueBound) {
   EXPECT_NEAR(physical.heightScale(), 0.6, 1e-12);
 }
 
+// The margin tightens a bound: a torque 5 % inside its limit is violated by 5 % at a 10 %
+// margin, and the gradient stays exact.
+TEST(PhysicalPenalty, MarginTightensTheBounds) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  ProblemWorkspace ws(p);
+  PhysicalConstraints c;
+  c.torque_limits = true;
+  c.weight = 7.0;
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(p.nv());
+  v(1) = -142.5;  // support, left knee: 0.95 of its effort limit of 150 N m
+  const Eigen::VectorXd z = validState(p);
+  PhysicalPenalty without(p, c);
+  EXPECT_EQ(penalty(without, ws, z, v), 0.0);
+  c.margin = 0.1;
+  PhysicalPenalty with(p, c);
+  const double expected = 7.0 * 0.4 * p.period * 0.05 * 0.05;
+  Eigen::VectorXd dz(p.nz), dv(p.nv());
+  EXPECT_NEAR(penalty(with, ws, z, v, &dz, &dv), expected, 1e-12);
+  // d/dn of 7 alpha T (-n / 150 - 1 + 0.1)^2 at n = -142.5.
+  EXPECT_NEAR(dv(1), 2.0 * 7.0 * 0.4 * p.period * 0.05 * (-1.0 / 150.0), 1e-12);
+}
+
 // With the support dynamics of bolzaDynamics in the workspace the integrand reuses them and
 // gives the same numbers as when it computes them itself.
 TEST(PhysicalPenalty, ReusesTheSupportDynamicsOfBolzaDynamics) {
