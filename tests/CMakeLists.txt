@@ -46,3 +46,11 @@ if(GAITOPT_BUILD_TESTS)
   gaitopt_add_test(five_link_running_test SOURCES five_link_running_test.cpp
                    LIBS gaitopt_test_support)
 endif()
+
+# The physical example job end to end (parsed by api/, solved, sampled; several minutes).
+if(GAITOPT_BUILD_TESTS)
+  gaitopt_add_test(physical_example_test SOURCES physical_example_test.cpp
+                   LIBS gaitopt_api gaitopt_test_support)
+  target_compile_definitions(physical_example_test
+                             PRIVATE GAITOPT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+endif()

@@ -1,0 +1,48 @@
+// examples/five_link_running_physical.json solved as the CLI solves it (job parsed by api/,
+// default guess, solveGait, sampleStep): positive work (no regeneration) with every
+// physical-validity condition held by the penalty. It must stop by its convergence test at a
+// periodic step whose validity report shows no violation. Several minutes.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "api/gait_job.hpp"
+#include "api/model_catalog.hpp"
+#include "core/result/step_sampler.hpp"
+#include "core/solver/gait_solver.hpp"
+
+namespace gaitopt {
+namespace {
+
+TEST(PhysicalExample, ConvergesToAPeriodicStepWithoutViolations) {
+  std::ifstream file(std::string(GAITOPT_EXAMPLES_DIR) + "/five_link_running_physical.json");
+  ASSERT_TRUE(file) << "examples/five_link_running_physical.json not found";
+  std::stringstream text;
+  text << file.rdbuf();
+  const api::ModelCatalog catalog = api::ModelCatalog::load(GAITOPT_MODELS_DIR);
+  const api::GaitJob job = api::parseJob(text.str(), catalog);
+  ASSERT_TRUE(job.solver.physical.any());
+  const GaitProblem problem = api::makeProblem(job);
+  GaitSolution solution = api::initialGuess(job, problem);
+  const GaitSolverSummary summary = solveGait(problem, job.solver, solution);
+  std::printf("%s", summary.fullReport().c_str());
+  ASSERT_EQ(summary.termination, SolverTermination::kConverged) << summary.fullReport();
+  EXPECT_LT(summary.final_residual, job.solver.continuity_tolerance);
+
+  StepSamplerOptions sampler;
+  sampler.samples = job.samples;
+  sampler.friction_coefficient = job.solver.physical.friction_coefficient;
+  const StepResult r = sampleStep(problem, solution, sampler);
+  for (const ValidityCheck& c : r.validity.checks) {
+    std::printf("%-4s %-26s %12.5g (limit %g) at t = %.4f s %s\n", c.ok ? "ok" : "FAIL",
+                c.name.c_str(), c.worst, c.limit, c.t, c.detail.c_str());
+    EXPECT_TRUE(c.ok) << c.name << " " << c.detail << ": " << c.worst << " against " << c.limit;
+  }
+  std::printf("E %.4f J, mean power %.3f W, impact loss %.4f J\n", r.metrics.energy_J,
+              r.metrics.mean_power_W, r.metrics.impact_loss_J);
+}
+
+}  // namespace
+}  // namespace gaitopt
