@@ -1,7 +1,7 @@
 // Continuity of the state at take-off (tau = 1, t = alpha T): the support state, completed with
 // the base position and velocity the fixed stance foot implies, must equal the flight state.
 // The reference penalises the squared residual with a weight W (eq. 20, gradient eq. 44); the
-// residual and its Jacobian serve that penalty and an augmented Lagrangian alike.
+// residual and its Jacobian serve that penalty and the restoration alike.
 #pragma once
 
 #include <Eigen/Core>

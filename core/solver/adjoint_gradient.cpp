@@ -65,7 +65,6 @@ struct AdjointGradient::Impl {
         z1(Eigen::VectorXd::Zero(p.nz)),
         D(Eigen::MatrixXd::Zero(p.nz, p.nz0())),
         c(Eigen::VectorXd::Zero(2 * p.nq)),
-        multipliers(Eigen::VectorXd::Zero(2 * p.nq)),
         terminal(Eigen::VectorXd::Zero(2 * p.nq)),
         dc(Eigen::MatrixXd::Zero(2 * p.nq, p.nz)),
         mass(Eigen::MatrixXd::Zero(nodes, nodes)) {
@@ -314,8 +313,7 @@ struct AdjointGradient::Impl {
   Eigen::VectorXd z0, z1;
   Eigen::MatrixXd D;  // dz0/dz0'
   Eigen::VectorXd c;
-  Eigen::VectorXd multipliers;  // mu of the take-off conditions (2 nq)
-  Eigen::VectorXd terminal;     // dphi/dc (2 nq)
+  Eigen::VectorXd terminal;  // dphi/dc (2 nq)
   Eigen::MatrixXd dc;
   Eigen::MatrixXd mass;
 
@@ -401,8 +399,7 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   value.net_work = N_VGetArrayPointer(q)[1];
   value.physical_penalty = physical.active() ? N_VGetArrayPointer(q)[2] : 0.0;
   value.residual_norm = c.norm();
-  // Augmented Lagrangian of the take-off conditions: mu . c + W |c|^2 (eq. 20 when mu = 0).
-  value.penalty = multipliers.dot(c) + opt.penalty_weight * c.squaredNorm();
+  value.penalty = opt.penalty_weight * c.squaredNorm();  // g of eq. 20
   value.regularisation = 0.0;
   for (int j = 0; j < nv; ++j)
     value.regularisation += V.col(j).dot(mass * V.col(j));  // exact for piecewise linear v
@@ -492,12 +489,6 @@ const GaitProblem& AdjointGradient::problem() const { return impl_->p; }
 const AdjointOptions& AdjointGradient::options() const { return impl_->opt; }
 const AdjointStats& AdjointGradient::stats() const { return impl_->stats; }
 
-void AdjointGradient::setPenaltyWeight(double weight) { impl_->opt.penalty_weight = weight; }
-
-void AdjointGradient::setTakeoffMultipliers(const Eigen::Ref<const Eigen::VectorXd>& mu) {
-  impl_->multipliers = mu;
-}
-
 const Eigen::VectorXd& AdjointGradient::lastTakeoffResidual() const { return impl_->c; }
 const Eigen::VectorXd& AdjointGradient::finalState() const { return impl_->z1; }
 
@@ -514,7 +505,7 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
   AdjointStatus status = impl_->forward(z0p, V, value, true);
   if (!status.ok) return status;
   Impl& m = *impl_;
-  m.terminal = m.multipliers + 2.0 * m.opt.penalty_weight * m.c;
+  m.terminal = 2.0 * m.opt.penalty_weight * m.c;
   return m.backward(V, m.terminal, true, m.opt.rtol_adjoint, grad_z0p, grad_V);
 }
 

@@ -7,7 +7,7 @@
 // (M x 2N) matrix V holds node k in row k, columns v = (n_s, n_f) [N m] (eq. 17).
 //
 // Objective:
-//   J(z0', V) = mu . c(z1) + W ||c(z1)||^2 + int_0^1 (L(z, v) + P(z, v)) dtau
+//   J(z0', V) = W ||c(z1)||^2 + int_0^1 (L(z, v) + P(z, v)) dtau
 //               + rho int_0^1 ||v||^2 dtau,
 // z solving dz/dtau = f(z, v) (eq. 19) from z(0) = z0(z0') (eq. 22-25), c the take-off
 // residual (eq. 20), L the running cost (core/problem/running_cost.hpp; the net work f0 of
@@ -65,7 +65,7 @@ struct ObjectiveValue {
   double objective = 0.0;       // J [J]
   double running_cost = 0.0;    // int of the running cost dtau [J, or N^2 m^2 s for torque squared]
   double net_work = 0.0;        // int f0 dtau: the step's net actuator work [J], whatever the cost
-  double penalty = 0.0;         // mu . c + W ||c(z1)||^2 [J]
+  double penalty = 0.0;         // W ||c(z1)||^2 [J] (eq. 20)
   double regularisation = 0.0;  // rho int ||v||^2 dtau [J]
   double physical_penalty = 0.0;  // int P dtau, the physical-validity penalty [J]
   double residual_norm = 0.0;     // ||c(z1)|| (mixed units: rad, m, rad/s, m/s)
@@ -119,10 +119,6 @@ class AdjointGradient {
                                 const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value,
                                 Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
 
-  // The take-off term is mu . c + W |c|^2 (an augmented Lagrangian; eq. 20 with mu = 0): its
-  // weight W and multipliers mu (2 nq, zero at construction) for the next evaluations.
-  void setPenaltyWeight(double weight);
-  void setTakeoffMultipliers(const Eigen::Ref<const Eigen::VectorXd>& mu);
   // The take-off residual c(z1) of the last forward solve (2 nq).
   const Eigen::VectorXd& lastTakeoffResidual() const;
 

@@ -40,7 +40,6 @@ double objective(AdjointGradient& solver, const Eigen::VectorXd& z0p, const Eige
 // about 1e-8 of the largest component and dominates the relative error of a small one.
 struct GradientCase {
   double torque_weight = 0.0;
-  bool multipliers = false;
   CostType cost = CostType::kNetWork;
   PhysicalConstraints physical = {};                        // none by default
   double takeoff_weight = AdjointOptions{}.penalty_weight;  // W
@@ -64,11 +63,6 @@ void checkGradient(const GradientCase& test) {
   AdjointOptions fd_options = options;
   fd_options.rtol = fd_options.atol = 1e-13;
   AdjointGradient fd_solver(p, M, fd_options);
-  if (test.multipliers) {  // the augmented-Lagrangian term mu . c(z1)
-    const Eigen::VectorXd mu = Eigen::VectorXd::LinSpaced(2 * p.nq, -50.0, 80.0);
-    solver.setTakeoffMultipliers(mu);
-    fd_solver.setTakeoffMultipliers(mu);
-  }
   const double hrel = test.fd_step;
   const Eigen::VectorXd z0p = testing::runningTestPoint(p);
   const Eigen::MatrixXd V = testControls(p, M, test.control_amplitude);
@@ -125,10 +119,6 @@ TEST(AdjointGradient, MatchesFiniteDifferencesOfTheObjective) { checkGradient({}
 
 TEST(AdjointGradient, MatchesFiniteDifferencesWithTorqueRegularisation) {
   checkGradient({.torque_weight = 1e-2});
-}
-
-TEST(AdjointGradient, MatchesFiniteDifferencesWithTakeoffMultipliers) {
-  checkGradient({.multipliers = true});
 }
 
 TEST(AdjointGradient, MatchesFiniteDifferencesForPositiveWork) {

@@ -69,8 +69,6 @@ class PeriodicObjective : public Objective {
   // The objective's pieces and ||c|| at the last retracted (accepted) point.
   const ObjectiveValue& acceptedValue() const { return accepted_value_; }
   double acceptedResidual() const { return accepted_residual_; }
-  // The least-squares multipliers of the last projected gradient (2 nq) [J per unit of c].
-  const Eigen::VectorXd& multipliers() const { return multipliers_; }
   const AdjointStatus& lastStatus() const { return status_; }
   const PeriodicObjectiveStats& stats() const { return stats_; }
 
