@@ -16,6 +16,10 @@
 #include "core/dynamics/rnea.hpp"
 #include "core/dynamics/rnea_derivatives.hpp"
 #include "core/dynamics/support_dynamics.hpp"
+#include "core/problem/bolza_dynamics.hpp"
+#include "core/problem/physical_penalty.hpp"
+#include "core/problem/problem_workspace.hpp"
+#include "core/problem/running_cost.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace {
@@ -127,6 +131,38 @@ TEST_P(Allocation, HotPathsAllocateNothing) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, Allocation, testing::bundledModels(), testing::bundledModelName);
+
+// The right-hand sides CVODES calls thousands of times per solve: the Bolza dynamics with
+// their Jacobians, the running costs and the physical penalty with its gradients.
+TEST(Allocation, BolzaRightHandSidesAllocateNothing) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  ProblemWorkspace ws(p);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(p.nz);
+  z.segment(p.xs(), p.ns) << 0.2, 0.3, -0.3, 0.4, 0.05;
+  z.segment(p.xsd(), p.ns) << 0.5, -1.0, 0.8, 1.2, 0.1;
+  z.segment(p.xf(), p.nq) << 0.2, 0.4, -0.2, 0.4, 0.0, 0.3, 0.9;
+  z.segment(p.xfd(), p.nq) << 1.0, -1.0, 1.0, -1.0, 0.2, 1.0, -0.5;
+  z(p.alpha()) = 0.6;
+  Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(p.nv(), -200.0, 200.0);  // past the limits
+  Eigen::VectorXd f(p.nz), dz(p.nz), dv(p.nv());
+  Eigen::MatrixXd A(p.nz, p.nz), B(p.nz, p.nv());
+  PhysicalConstraints all;
+  all.normal_force = all.friction = all.foot_clearance = all.torque_limits = all.velocity_limits =
+      true;
+  PhysicalPenalty penalty(p, all);
+  CostOptions positive;
+  positive.type = CostType::kPositiveWork;
+  bool ok = true;
+  double value = 0.0;
+  EXPECT_EQ(allocationsPerCall([&] { ok &= bolzaDynamics(p, ws, z, v, f, &A, &B); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { ok &= bolzaDynamics(p, ws, z, v, f, nullptr, nullptr); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { value += netWorkIntegrand(p, z, v, &dz, &dv); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { value += runningCost(p, positive, z, v, &dz, &dv); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { ok &= penalty.integrand(ws, z, v, false, value, &dz, &dv); }),
+            0);
+  EXPECT_TRUE(ok);
+  EXPECT_GT(value, 0.0);  // the penalty saw violations, so its gradient branches ran
+}
 
 }  // namespace
 }  // namespace gaitopt

@@ -30,7 +30,7 @@ bool bolzaDynamics(const GaitProblem& p, ProblemWorkspace& ws,
                 flightForwardDynamics(model, ws.dynamics, xf, xfd, n_f, ws.flight);
   if (!ok) return false;
   const auto fs = ws.support.xdd.head(ns);
-  const auto ff = ws.flight.xdd;
+  const Eigen::VectorXd& ff = ws.flight.xdd;  // a reference: a copy would allocate per call
   f.segment(p.xs(), ns) = Ts * xsd;
   f.segment(p.xsd(), ns) = Ts * fs;
   f.segment(p.xf(), nq) = Tf * xfd;
