@@ -233,19 +233,8 @@ StepResult sampleStep(const GaitProblem& problem, const GaitSolution& solution,
     throw ProblemError("integration_tolerance", "must be positive and finite");
   if (!(options.friction_coefficient >= 0.0) || !std::isfinite(options.friction_coefficient))
     throw ProblemError("friction_coefficient", "must be non-negative and finite");
-  if (solution.z0p.size() != problem.nz0())
-    throw ProblemError("solution", "z0' must have " + std::to_string(problem.nz0()) +
-                                       " entries (support posture, pre-landing velocity, "
-                                       "support ratio), not " +
-                                       std::to_string(solution.z0p.size()));
-  if (solution.V.cols() != problem.nv() || solution.V.rows() < 2)
-    throw ProblemError("solution", "the controls must have " + std::to_string(problem.nv()) +
-                                       " columns (support then flight torques) and >= 2 rows");
-  if (!solution.z0p.allFinite() || !solution.V.allFinite())
-    throw ProblemError("solution", "z0' and the controls must be finite");
+  checkSolution(problem, solution, "solution");
   const double alpha = solution.z0p(problem.nz0() - 1);
-  if (!(alpha > 0.0 && alpha < 1.0))
-    throw ProblemError("solution", "the support ratio must lie strictly inside (0, 1)");
 
   ProblemWorkspace ws(problem);
   Eigen::VectorXd z0(problem.nz);

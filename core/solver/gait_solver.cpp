@@ -169,18 +169,7 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   if (const std::string error = options.validate(); !error.empty())
     throw ProblemError(error.substr(0, error.find(':')), error);
-  if (solution.z0p.size() != problem.nz0())
-    throw ProblemError("initial_guess", "z0' must have " + std::to_string(problem.nz0()) +
-                                            " entries (support posture, pre-landing velocity, "
-                                            "support ratio)");
-  if (solution.V.cols() != problem.nv() || solution.V.rows() < 2)
-    throw ProblemError("initial_guess", "the controls must have " + std::to_string(problem.nv()) +
-                                            " columns (support then flight torques) and >= 2 rows");
-  if (!solution.z0p.allFinite() || !solution.V.allFinite())
-    throw ProblemError("initial_guess", "must be finite");
-  const double alpha0 = solution.z0p(problem.nz0() - 1);
-  if (!(alpha0 > 0.0 && alpha0 < 1.0))
-    throw ProblemError("initial_guess", "the support ratio must lie strictly inside (0, 1)");
+  checkSolution(problem, solution, "initial_guess");
   if (solution.V.rows() != options.nodes) solution.V = resampleControls(solution.V, options.nodes);
 
   GaitSolverSummary summary;

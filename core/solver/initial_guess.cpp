@@ -71,6 +71,23 @@ GaitSolution defaultInitialGuess(const GaitProblem& p, int nodes, double support
   return guess;
 }
 
+void checkSolution(const GaitProblem& problem, const GaitSolution& solution,
+                   const std::string& field) {
+  if (solution.z0p.size() != problem.nz0())
+    throw ProblemError(field, "z0' must have " + std::to_string(problem.nz0()) +
+                                  " entries (support posture, pre-landing velocity, support "
+                                  "ratio), not " +
+                                  std::to_string(solution.z0p.size()));
+  if (solution.V.cols() != problem.nv() || solution.V.rows() < 2)
+    throw ProblemError(field, "the controls must have " + std::to_string(problem.nv()) +
+                                  " columns (support then flight torques) and >= 2 rows");
+  if (!solution.z0p.allFinite() || !solution.V.allFinite())
+    throw ProblemError(field, "z0' and the controls must be finite");
+  const double alpha = solution.z0p(problem.nz0() - 1);
+  if (!(alpha > 0.0 && alpha < 1.0))
+    throw ProblemError(field, "the support ratio must lie strictly inside (0, 1)");
+}
+
 Eigen::MatrixXd resampleControls(const Eigen::MatrixXd& V, int nodes) {
   if (V.rows() < 2 || nodes < 2) throw std::invalid_argument("resampleControls: at least 2 nodes");
   Eigen::MatrixXd out(nodes, V.cols());

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 
 #include "core/problem/gait_problem.hpp"
 
@@ -23,6 +24,11 @@ struct GaitSolution {
   Eigen::VectorXd z0p;
   Eigen::MatrixXd V;
 };
+
+// Throws ProblemError(field, ...) unless `solution` fits `problem`: z0' of nz0 finite entries
+// with the support ratio strictly inside (0, 1), V finite with 2N columns and >= 2 rows.
+void checkSolution(const GaitProblem& problem, const GaitSolution& solution,
+                   const std::string& field);
 
 // The guess for `nodes` = M >= 2 control nodes and support ratio alpha in (0, 1).
 GaitSolution defaultInitialGuess(const GaitProblem& problem, int nodes, double support_ratio = 0.7);
