@@ -44,6 +44,7 @@ endif()
 add_subdirectory(tests)  # first: the unit tests in core/ use its support library
 add_subdirectory(core)
 add_subdirectory(api)
+add_subdirectory(server)
 add_subdirectory(clients)
 if(GAITOPT_BUILD_BENCH)
   add_subdirectory(bench)

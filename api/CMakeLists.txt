@@ -1,9 +1,16 @@
-# api: the JSON-facing layer: the bundled-model catalog, the gait job (parsing and validation)
-# and the result JSON; openapi.yaml describes both. Depends on core only.
+# api: the user-facing layer: the bundled-model catalog, the gait job (parsing and validation),
+# running a job, and the result's documents (JSON, CSV, hand-written SVG figures: no plotting
+# library in the stack); openapi.yaml describes the JSON and the HTTP API. Depends on core only.
 find_package(nlohmann_json 3.11 REQUIRED)
-add_library(gaitopt_api model_catalog.cpp json_fields.cpp gait_job.cpp result_json.cpp)
+# The OpenAPI document compiled in (gaitoptd serves it); regenerated when the YAML changes.
+file(READ openapi.yaml GAITOPT_OPENAPI_YAML)
+configure_file(openapi_document.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS openapi.yaml)
+add_library(gaitopt_api model_catalog.cpp json_fields.cpp gait_job.cpp result_json.cpp
+            model_json.cpp result_csv.cpp svg_plot.cpp step_figures.cpp job_run.cpp
+            ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp)
 target_include_directories(gaitopt_api PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(gaitopt_api PUBLIC gaitopt_core PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(gaitopt_api PUBLIC gaitopt_core nlohmann_json::nlohmann_json)
 target_compile_definitions(gaitopt_api PRIVATE GAITOPT_SOURCE_MODELS_DIR="${GAITOPT_MODELS_DIR}")
 
 if(GAITOPT_BUILD_TESTS)
@@ -14,4 +21,5 @@ if(GAITOPT_BUILD_TESTS)
                              GAITOPT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
   gaitopt_add_test(result_json_test SOURCES result_json_test.cpp
                    LIBS gaitopt_api nlohmann_json::nlohmann_json)
+  gaitopt_add_test(step_figures_test SOURCES step_figures_test.cpp LIBS gaitopt_api)
 endif()

@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "api/result_csv.hpp"
 
 namespace gaitopt::api {
 namespace {
@@ -311,6 +314,42 @@ TEST(ResultJson, SolutionAndModelRoundTripThroughAJob) {
   const GaitProblem p = makeProblem(again);
   EXPECT_EQ(p.mirror, f.problem.mirror);
   EXPECT_EQ(initialGuess(again, p).V, f.solution.V);
+}
+
+// The CSV table of the trajectory: the header names every column, one row per sample, the
+// doubles read back exactly, flight rows leave the ground force empty.
+TEST(ResultCsv, OneRowPerSampleWithExactNumbers) {
+  Fixture f;
+  const std::string csv = resultCsv(f.write());
+  std::istringstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  const int nq = f.problem.model->nq, na = f.problem.model->n_actuated;
+  const auto columns = std::count(header.begin(), header.end(), ',') + 1;
+  EXPECT_EQ(columns, 2 + 3 * nq + 2 * na + 2);
+  EXPECT_EQ(header.rfind("t,phase,q.", 0), 0u) << header;
+  EXPECT_NE(header.find(",tau." + f.problem.model->coordinate_names[0] + ","), std::string::npos);
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), f.step.samples.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    std::vector<std::string> cells;
+    std::stringstream row(rows[i]);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (rows[i].back() == ',') cells.push_back("");
+    ASSERT_EQ(static_cast<long>(cells.size()), columns) << rows[i];
+    const StepSample& s = f.step.samples[i];
+    EXPECT_EQ(std::stod(cells[0]), s.t);
+    EXPECT_EQ(cells[1], s.phase == StepPhase::kSupport ? "support" : "flight");
+    for (int k = 0; k < nq; ++k) EXPECT_EQ(std::stod(cells[2 + k]), s.q(k));
+    for (int k = 0; k < na; ++k) EXPECT_EQ(std::stod(cells[2 + 3 * nq + k]), s.tau(k));
+    if (s.phase == StepPhase::kSupport) {
+      EXPECT_EQ(std::stod(cells[columns - 1]), s.grf(1));
+    } else {
+      EXPECT_EQ(cells[columns - 1], "");
+    }
+  }
+  EXPECT_THROW(resultCsv("{}"), ApiError);
 }
 
 }  // namespace

@@ -4,16 +4,10 @@ find_package(Threads REQUIRED)
 add_executable(gaitopt-models gaitopt_models.cpp)
 target_link_libraries(gaitopt-models PRIVATE gaitopt_api CLI11::CLI11)
 
-# Hand-written SVG figures of a solved step (no plotting library in the stack).
-add_library(gaitopt_figures STATIC svg_plot.cpp step_figures.cpp)
-target_include_directories(gaitopt_figures PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(gaitopt_figures PUBLIC gaitopt_api)
-
 add_executable(gaitopt gaitopt.cpp)
-target_link_libraries(gaitopt PRIVATE gaitopt_api gaitopt_figures CLI11::CLI11 Threads::Threads)
+target_link_libraries(gaitopt PRIVATE gaitopt_api CLI11::CLI11 Threads::Threads)
 
 if(GAITOPT_BUILD_TESTS)
-  gaitopt_add_test(step_figures_test SOURCES step_figures_test.cpp LIBS gaitopt_figures)
   # The CLI on bad input: exit 2 and the job's field on stderr (no solve runs).
   foreach(case
       bad_stride:gait.stride

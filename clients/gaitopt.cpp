@@ -26,10 +26,9 @@
 #include <thread>
 
 #include "api/gait_job.hpp"
+#include "api/job_run.hpp"
 #include "api/model_catalog.hpp"
-#include "api/result_json.hpp"
-#include "clients/step_figures.hpp"
-#include "core/result/step_sampler.hpp"
+#include "api/step_figures.hpp"
 
 namespace {
 
@@ -127,7 +126,7 @@ void printActuatorTable(const api::GaitJob& job, const Model& model, const StepR
     for (const auto& [l, r] : job.model.mirror) {
       if (l == name || r == name) {
         done[model.coordinateIndex(l)] = done[model.coordinateIndex(r)] = true;
-        name = clients::pairName(l, r);
+        name = api::pairName(l, r);
       }
     }
     done[j] = true;
@@ -172,12 +171,23 @@ void printValidity(const StepResult& step) {
   }
 }
 
+// Writes `text` to `path` whole or not at all (a temporary file renamed into place).
+void writeFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  std::ofstream out(tmp, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write " + path);
+  }
+}
+
 int solve(const SolveArgs& args) {
   api::GaitJob job;
-  GaitProblem problem;
   try {
     job = loadJob(args.job_file, args.models_dir);
-    problem = api::makeProblem(job);
+    api::makeProblem(job);  // a bad model or gait is reported before anything is created
     if (!args.output.empty()) checkWritable(args.output, "-o");
     if (!args.plots.empty()) std::filesystem::create_directories(args.plots);
   } catch (const api::ApiError& e) {
@@ -188,24 +198,21 @@ int solve(const SolveArgs& args) {
     return kBadInput;
   }
 
-  GaitSolution solution = api::initialGuess(job, problem);
-  GaitSolverOptions options = job.solver;
   ProgressLine progress(args.quiet);
-  options.cancel = &g_cancel;
-  options.callback = [&](const SolverProgress& p) {
-    progress.update(p);
-    return true;
-  };
+  api::JobRunOptions run;
+  run.cancel = &g_cancel;
+  run.progress = [&](const SolverProgress& p) { progress.update(p); };
+  run.figures = !args.plots.empty();
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
 
-  GaitSolverSummary summary;
+  api::JobOutcome outcome;
   std::exception_ptr error;
   std::atomic<bool> done{false};
   const auto start = std::chrono::steady_clock::now();
   std::thread worker([&] {
     try {
-      summary = solveGait(problem, options, solution);
+      outcome = api::runJob(job, run);
     } catch (...) {
       error = std::current_exception();
     }
@@ -220,45 +227,33 @@ int solve(const SolveArgs& args) {
   if (error) {
     try {
       std::rethrow_exception(error);
-    } catch (const ProblemError& e) {
-      std::fprintf(stderr, "gaitopt: %s: %s: %s\n", args.job_file.c_str(), e.field().c_str(),
-                   e.what());
+    } catch (const api::ApiError& e) {
+      std::fprintf(stderr, "gaitopt: %s: %s\n", args.job_file.c_str(), e.what());
       return kBadInput;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "gaitopt: the solver failed: %s\n", e.what());
       return kNotConverged;
     }
   }
+  const GaitSolverSummary& summary = outcome.summary;
   std::printf("%s", summary.fullReport().c_str());
   if (!summary.converged())
     std::printf("\nnote: the solve did not converge (%s); what follows is its last iterate\n",
                 toString(summary.termination));
-
-  StepResult step;
-  try {
-    StepSamplerOptions sampler;
-    sampler.samples = job.samples;
-    sampler.integration_tolerance = job.solver.integration_tolerance;
-    sampler.friction_coefficient = job.solver.physical.friction_coefficient;
-    step = sampleStep(problem, solution, sampler);
-  } catch (const std::exception& e) {
+  if (!outcome.step) {
     std::fprintf(stderr,
                  "gaitopt: the step of the last iterate cannot be sampled (%s); no "
                  "result written\n",
-                 e.what());
+                 outcome.sample_error.c_str());
     return kNotConverged;
   }
-  printActuatorTable(job, *problem.model, step);
-  printValidity(step);
+  printActuatorTable(job, *outcome.problem.model, *outcome.step);
+  printValidity(*outcome.step);
 
   int status = summary.converged() ? kConverged : kNotConverged;
   if (!args.output.empty()) {
     try {
-      const std::string text = api::writeResultJson(job, problem, step, summary, solution);
-      std::ofstream out(args.output, std::ios::binary);
-      out << text;
-      out.close();
-      if (!out) throw std::runtime_error("cannot write " + args.output);
+      writeFileAtomically(args.output, outcome.result_json);
       std::printf("\nresult written to %s\n", args.output.c_str());
     } catch (const std::exception& e) {
       std::fprintf(stderr, "gaitopt: result not written: %s\n", e.what());
@@ -267,12 +262,9 @@ int solve(const SolveArgs& args) {
   }
   if (!args.plots.empty()) {
     try {
-      char title[160];
-      std::snprintf(title, sizeof(title), "%s, S = %g m, T = %g s, %s", problem.model->name.c_str(),
-                    job.stride, job.period, api::costTypeName(job.solver.cost.type));
-      const auto files =
-          clients::writeStepFigures(args.plots, problem, step, job.model.mirror, title);
-      std::printf("%zu figures written to %s\n", files.size(), args.plots.c_str());
+      for (const api::StepFigure& f : outcome.figures)
+        writeFileAtomically((std::filesystem::path(args.plots) / f.file).string(), f.svg);
+      std::printf("%zu figures written to %s\n", outcome.figures.size(), args.plots.c_str());
     } catch (const std::exception& e) {
       std::fprintf(stderr, "gaitopt: figures not written: %s\n", e.what());
       status = kNotConverged;

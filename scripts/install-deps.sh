@@ -11,6 +11,8 @@ packages=(
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libsundials-dev
   # api and clients: JSON, command lines
   nlohmann-json3-dev libcli11-dev
+  # server: HTTP, the job store
+  libcpp-httplib-dev libsqlite3-dev
   # tests and benchmarks; MuJoCo is the independent peer for cross-checks (its CMake
   # config names libqhull's include directory without depending on the package)
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev libqhull-dev

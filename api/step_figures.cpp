@@ -1,18 +1,16 @@
-#include "clients/step_figures.hpp"
+#include "api/step_figures.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <functional>
 #include <stdexcept>
 
-#include "clients/svg_plot.hpp"
+#include "api/svg_plot.hpp"
 #include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/workspace.hpp"
 
-namespace gaitopt::clients {
+namespace gaitopt::api {
 namespace {
 
 const char* kRightColor = "#c0392b";  // right leg: solid, as in the reference
@@ -344,19 +342,4 @@ std::vector<StepFigure> stepFigures(const GaitProblem& problem, const StepResult
   return out;
 }
 
-std::vector<std::string> writeStepFigures(
-    const std::string& dir, const GaitProblem& problem, const StepResult& step,
-    const std::vector<std::pair<std::string, std::string>>& mirror, const std::string& title) {
-  std::filesystem::create_directories(dir);
-  std::vector<std::string> paths;
-  for (const StepFigure& f : stepFigures(problem, step, mirror, title)) {
-    const std::string path = (std::filesystem::path(dir) / f.file).string();
-    std::ofstream out(path, std::ios::binary);
-    out << f.svg;
-    if (!out) throw std::runtime_error("cannot write " + path);
-    paths.push_back(path);
-  }
-  return paths;
-}
-
-}  // namespace gaitopt::clients
+}  // namespace gaitopt::api

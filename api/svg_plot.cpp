@@ -1,4 +1,4 @@
-#include "clients/svg_plot.hpp"
+#include "api/svg_plot.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-namespace gaitopt::clients {
+namespace gaitopt::api {
 namespace {
 
 std::string num(double v) {
@@ -243,4 +243,4 @@ std::string Canvas::svg() const {
   return out.str();
 }
 
-}  // namespace gaitopt::clients
+}  // namespace gaitopt::api

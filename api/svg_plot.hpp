@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace gaitopt::clients {
+namespace gaitopt::api {
 
 struct Series {
   std::string label;
@@ -71,4 +71,4 @@ class Canvas {
 // Escapes &, <, > and quotes for SVG text.
 std::string escapeXml(const std::string& s);
 
-}  // namespace gaitopt::clients
+}  // namespace gaitopt::api

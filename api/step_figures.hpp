@@ -11,7 +11,7 @@
 #include "core/problem/gait_problem.hpp"
 #include "core/result/step_result.hpp"
 
-namespace gaitopt::clients {
+namespace gaitopt::api {
 
 struct StepFigure {
   std::string file;  // e.g. "joint_angles.svg"
@@ -24,13 +24,7 @@ std::vector<StepFigure> stepFigures(const GaitProblem& problem, const StepResult
                                     const std::vector<std::pair<std::string, std::string>>& mirror,
                                     const std::string& title);
 
-// Writes them into `dir` (created if missing) and returns the paths written; throws
-// std::runtime_error naming the file when one cannot be written.
-std::vector<std::string> writeStepFigures(
-    const std::string& dir, const GaitProblem& problem, const StepResult& step,
-    const std::vector<std::pair<std::string, std::string>>& mirror, const std::string& title);
-
 // "hip" for ("left_hip", "right_hip"): the joint name without its side, or "a / b".
 std::string pairName(const std::string& left, const std::string& right);
 
-}  // namespace gaitopt::clients
+}  // namespace gaitopt::api

@@ -1,16 +1,14 @@
-#include "clients/step_figures.hpp"
+#include "api/step_figures.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "api/gait_job.hpp"
-#include "clients/svg_plot.hpp"
+#include "api/svg_plot.hpp"
 
-namespace gaitopt::clients {
+namespace gaitopt::api {
 namespace {
 
 TEST(SvgPlot, NiceTicksCoverTheRangeInRoundSteps) {
@@ -91,14 +89,8 @@ TEST(StepFigures, EveryFigureIsAWellFormedSvgWithOnePanelPerJointPair) {
   EXPECT_EQ(figures[6].file, "snapshots.svg");
   EXPECT_GE(count(snapshots, "<line"), 2 * 9 * 5);
   EXPECT_NE(snapshots.find("t = 0.250 s"), std::string::npos);
-
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "figures_test";
-  std::filesystem::remove_all(dir);
-  const auto paths = writeStepFigures(dir.string(), problem, step, job.model.mirror, "test");
-  EXPECT_EQ(paths.size(), 7u);
-  for (const std::string& p : paths) EXPECT_GT(std::filesystem::file_size(p), 1000u) << p;
-  std::filesystem::remove_all(dir);
+  for (const StepFigure& f : figures) EXPECT_GT(f.svg.size(), 1000u) << f.file;
 }
 
 }  // namespace
-}  // namespace gaitopt::clients
+}  // namespace gaitopt::api

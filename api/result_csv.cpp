@@ -1,0 +1,56 @@
+#include "api/result_csv.hpp"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+namespace gaitopt::api {
+namespace {
+
+void appendNumber(std::string& out, double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  out += buf;
+}
+
+void appendRow(std::string& out, const nlohmann::json& values) {
+  for (const auto& v : values) {
+    out += ',';
+    appendNumber(out, v.get<double>());
+  }
+}
+
+}  // namespace
+
+std::string resultCsv(const std::string& result_json) {
+  try {
+    const nlohmann::json r = nlohmann::json::parse(result_json);
+    const auto& coordinates = r.at("model").at("coordinates");
+    const auto& actuated = r.at("model").at("actuated");
+    const auto& tr = r.at("trajectory");
+    std::string out = "t,phase";
+    auto columns = [&out](const char* prefix, const nlohmann::json& names) {
+      for (const auto& name : names) out.append(",").append(prefix).append(name.get<std::string>());
+    };
+    for (const char* prefix : {"q.", "qd.", "qdd."}) columns(prefix, coordinates);
+    for (const char* prefix : {"tau.", "power."}) columns(prefix, actuated);
+    out += ",grf.x,grf.z\n";
+    const std::size_t n = tr.at("t").size();
+    for (std::size_t i = 0; i < n; ++i) {
+      appendNumber(out, tr.at("t").at(i).get<double>());
+      out.append(",").append(tr.at("phase").at(i).get<std::string>());
+      for (const char* key : {"q", "qd", "qdd", "tau", "power"}) appendRow(out, tr.at(key).at(i));
+      const auto& grf = tr.at("grf").at(i);
+      if (grf.is_null()) {
+        out += ",,";
+      } else {
+        appendRow(out, grf);
+      }
+      out += '\n';
+    }
+    return out;
+  } catch (const nlohmann::json::exception& e) {
+    throw ApiError("invalid_result", "", std::string("not a gaitopt result: ") + e.what());
+  }
+}
+
+}  // namespace gaitopt::api

@@ -1,0 +1,23 @@
+# server: gaitoptd, the HTTP/JSON job service. Depends on api (and through it on core) only.
+find_package(PkgConfig REQUIRED)
+# Debian's cpp-httplib is a compiled library: its pkg-config flags must match how it was built
+# (OpenSSL, zlib, brotli), or class layouts differ.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(SQLite3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(gaitopt_server job_record.cpp sqlite_job_store.cpp job_queue.cpp
+            server_metrics.cpp job_executor.cpp solver_pool.cpp http_api.cpp gaitopt_server.cpp)
+target_include_directories(gaitopt_server PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gaitopt_server PUBLIC gaitopt_api PkgConfig::HTTPLIB SQLite::SQLite3
+                      Threads::Threads)
+
+add_executable(gaitoptd gaitoptd.cpp)
+target_link_libraries(gaitoptd PRIVATE gaitopt_server CLI11::CLI11)
+
+if(GAITOPT_BUILD_TESTS)
+  gaitopt_add_test(job_queue_test SOURCES job_queue_test.cpp LIBS gaitopt_server)
+  gaitopt_add_test(sqlite_job_store_test SOURCES sqlite_job_store_test.cpp LIBS gaitopt_server)
+  gaitopt_add_test(http_api_test SOURCES http_api_test.cpp LIBS gaitopt_server)
+endif()

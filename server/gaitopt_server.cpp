@@ -1,0 +1,74 @@
+#include "server/gaitopt_server.hpp"
+
+// Last: it includes <resolv.h>, whose _res macro breaks Eigen headers included after it.
+#include <httplib.h>
+#include <sys/socket.h>
+
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+
+namespace gaitopt::server {
+
+GaitoptServer::GaitoptServer(ServerConfig config, JobExecutor executor)
+    : config_(std::move(config)) {
+  if (config_.workers <= 0)
+    config_.workers = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  catalog_ = std::make_shared<const api::ModelCatalog>(api::ModelCatalog::load(
+      config_.models_dir.empty() ? api::defaultModelsDir() : config_.models_dir));
+  if (!executor) executor = makeSolverExecutor(catalog_, config_.caps);
+  store_ = std::make_unique<SqliteJobStore>(config_.db);
+  queue_ = std::make_unique<JobQueue>(config_.queue_size);
+  pool_ = std::make_unique<SolverPool>(*store_, *queue_, metrics_, std::move(executor),
+                                       config_.workers);
+  api_ = std::make_unique<HttpApi>(*store_, *queue_, *pool_, metrics_, *catalog_, config_.http);
+  http_ = std::make_unique<httplib::Server>();
+  const int threads = config_.http_threads;
+  http_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  // httplib listens with a backlog of 5; a deeper one keeps bursts of connections from
+  // stalling about a second (../shared/ENVIRONMENT.md).
+  http_->set_socket_options([this](socket_t fd) {
+    int yes = 1;
+    ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+    listen_fd_ = fd;
+  });
+  api_->mount(*http_);
+}
+
+GaitoptServer::~GaitoptServer() { stop(); }
+
+int GaitoptServer::start() {
+  const std::vector<std::string> queued = store_->recover(unixNow());
+  for (const std::string& id : queued) queue_->push(id, /*force=*/true);
+  if (!queued.empty())
+    std::fprintf(stderr, "gaitoptd: %zu job(s) from the store queued again\n", queued.size());
+  pool_->start();
+
+  int port = 0;
+  if (config_.port == 0) {
+    port = http_->bind_to_any_port(config_.host);
+  } else {
+    port = http_->bind_to_port(config_.host, config_.port) ? config_.port : -1;
+  }
+  if (port < 0) {
+    pool_->shutdown(false, 0.0);
+    throw std::runtime_error("cannot listen on " + config_.host + ":" +
+                             std::to_string(config_.port) +
+                             " (in use, or not this host's address)");
+  }
+  if (listen_fd_ >= 0) ::listen(listen_fd_, 128);
+  listener_ = std::thread([this] { http_->listen_after_bind(); });
+  while (!http_->is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return port;
+}
+
+void GaitoptServer::stop() {
+  if (stopped_) return;
+  stopped_ = true;
+  if (http_) http_->stop();
+  if (listener_.joinable()) listener_.join();
+  if (pool_) pool_->shutdown(config_.finish_on_shutdown, config_.shutdown_grace_seconds);
+  store_.reset();  // closes the database (a WAL checkpoint)
+}
+
+}  // namespace gaitopt::server

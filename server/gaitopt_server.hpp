@@ -1,0 +1,67 @@
+// gaitoptd assembled: the store (recovered on start), the queue, the solver threads and the
+// HTTP server, with an orderly stop. gaitoptd.cpp adds the command line and signals; tests run
+// it in-process, with a stand-in executor where the real solver would take too long.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "api/model_catalog.hpp"
+#include "server/http_api.hpp"
+#include "server/job_executor.hpp"
+#include "server/job_queue.hpp"
+#include "server/server_metrics.hpp"
+#include "server/solver_pool.hpp"
+#include "server/sqlite_job_store.hpp"
+
+namespace httplib {
+class Server;
+}
+
+namespace gaitopt::server {
+
+struct ServerConfig {
+  std::string host = "127.0.0.1";  // loopback only unless asked
+  int port = 8080;                 // 0: any free port
+  std::string db = "gaitopt.db";   // SQLite file, created if missing
+  int workers = 0;                 // solver threads; 0: one per core
+  int http_threads = 8;
+  std::size_t queue_size = 64;
+  HttpOptions http;
+  JobCaps caps;
+  bool finish_on_shutdown = true;  // false: interrupt running jobs (re-queued) at once
+  double shutdown_grace_seconds = 30.0;
+  std::string models_dir;  // empty: api::defaultModelsDir()
+};
+
+class GaitoptServer {
+ public:
+  // Opens the store and the catalog; throws (StoreError, ApiError, std::runtime_error) on a
+  // bad configuration. `executor` empty: the real solver.
+  explicit GaitoptServer(ServerConfig config, JobExecutor executor = {});
+  ~GaitoptServer();
+
+  // Re-queues what a previous run left, starts the solver threads, binds and serves in a
+  // thread; returns the bound port once requests are answered. Throws when it cannot bind.
+  int start();
+  // Stops accepting requests, then stops the solver threads as configured and closes the store.
+  void stop();
+
+  const ServerConfig& config() const { return config_; }
+
+ private:
+  ServerConfig config_;
+  std::shared_ptr<const api::ModelCatalog> catalog_;
+  std::unique_ptr<SqliteJobStore> store_;
+  std::unique_ptr<JobQueue> queue_;
+  ServerMetrics metrics_;
+  std::unique_ptr<SolverPool> pool_;
+  std::unique_ptr<HttpApi> api_;
+  std::unique_ptr<httplib::Server> http_;
+  std::thread listener_;
+  int listen_fd_ = -1;
+  bool stopped_ = false;
+};
+
+}  // namespace gaitopt::server

@@ -1,0 +1,124 @@
+// gaitoptd: the gait optimisation job service. See server/http_api.hpp for the routes and
+// `gaitoptd --help` for the flags; each flag has a GAITOPT_* environment variable.
+// Prints "gaitoptd listening on http://HOST:PORT" on stdout once it answers requests.
+// SIGTERM / SIGINT: stop accepting, finish (or interrupt and re-queue) the running jobs, close
+// the store, exit 0.
+#include <pthread.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <string>
+
+#include "api/api_error.hpp"
+#include "api/model_catalog.hpp"
+#include "server/gaitopt_server.hpp"
+
+namespace {
+
+std::string readToken(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("--auth-token-file " + path + ": cannot read it");
+  std::string token;
+  std::getline(in, token);
+  while (!token.empty() && (token.back() == '\r' || token.back() == ' ')) token.pop_back();
+  if (token.empty()) throw std::runtime_error("--auth-token-file " + path + ": the file is empty");
+  return token;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using gaitopt::server::ServerConfig;
+  ServerConfig config;
+  std::string token_file, shutdown = "finish";
+  config.models_dir = gaitopt::api::defaultModelsDir();
+
+  CLI::App app{"gaitoptd: minimum-energy gait optimisation jobs over HTTP/JSON (see README)"};
+  app.add_option("--host", config.host, "address to listen on")
+      ->envname("GAITOPT_HOST")
+      ->capture_default_str();
+  app.add_option("--port", config.port, "TCP port; 0 picks a free one")
+      ->envname("GAITOPT_PORT")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  app.add_option("--db", config.db, "SQLite database of jobs and results (created if missing)")
+      ->envname("GAITOPT_DB")
+      ->capture_default_str();
+  app.add_option("--workers", config.workers, "solver threads; 0: one per core")
+      ->envname("GAITOPT_WORKERS")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
+  app.add_option("--http-threads", config.http_threads, "HTTP request threads")
+      ->envname("GAITOPT_HTTP_THREADS")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--queue-size", config.queue_size, "queued jobs before submissions get 503")
+      ->envname("GAITOPT_QUEUE_SIZE")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--max-body", config.http.max_body_bytes,
+                 "largest request body [bytes]; larger ones get 413")
+      ->envname("GAITOPT_MAX_BODY")
+      ->check(CLI::Range(1024, 1 << 30))
+      ->capture_default_str();
+  app.add_option("--max-iterations", config.caps.max_iterations,
+                 "cap on a job's solver.max_iterations")
+      ->envname("GAITOPT_MAX_ITERATIONS")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  app.add_option("--max-time", config.caps.max_time_seconds,
+                 "cap on a job's solver.max_time_seconds [s]")
+      ->envname("GAITOPT_MAX_TIME")
+      ->check(CLI::Range(1.0, 1e6))
+      ->capture_default_str();
+  app.add_option("--auth-token-file", token_file,
+                 "file whose first line is the bearer token every route but /healthz requires")
+      ->envname("GAITOPT_AUTH_TOKEN_FILE");
+  app.add_option("--shutdown", shutdown,
+                 "on SIGTERM/SIGINT: 'finish' the running jobs (up to --shutdown-grace), or "
+                 "'cancel' them at once; interrupted jobs are re-queued for the next start")
+      ->envname("GAITOPT_SHUTDOWN")
+      ->check(CLI::IsMember({"finish", "cancel"}))
+      ->capture_default_str();
+  app.add_option("--shutdown-grace", config.shutdown_grace_seconds,
+                 "longest wait for running jobs at shutdown [s]")
+      ->envname("GAITOPT_SHUTDOWN_GRACE")
+      ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
+  app.add_option("--models-dir", config.models_dir, "folder of catalog.json and the URDFs")
+      ->envname("GAITOPT_MODELS_DIR")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  config.finish_on_shutdown = shutdown == "finish";
+
+  // The signals are taken by sigwait below, not by handlers: every thread started from here on
+  // inherits the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  try {
+    if (!token_file.empty()) config.http.auth_token = readToken(token_file);
+    gaitopt::server::GaitoptServer server(config);
+    const int port = server.start();
+    std::printf("gaitoptd listening on http://%s:%d\n", config.host.c_str(), port);
+    std::fflush(stdout);
+    int signal = 0;
+    sigwait(&signals, &signal);
+    std::fprintf(stderr, "gaitoptd: %s: stopping (%s running jobs)\n",
+                 signal == SIGTERM ? "SIGTERM" : "SIGINT",
+                 config.finish_on_shutdown ? "finishing" : "re-queueing");
+    server.stop();
+    std::fprintf(stderr, "gaitoptd: stopped\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gaitoptd: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,56 @@
+// gaitoptd's HTTP/JSON API, versioned under /v1 (api/openapi.yaml describes every route and is
+// served at /v1/openapi.yaml):
+//   POST   /v1/jobs                       submit a job (202 + Location; Idempotency-Key)
+//   GET    /v1/jobs                       newest first: ?status=&limit=&cursor=
+//   GET    /v1/jobs/{id}                  status, timestamps, live progress, history
+//   DELETE /v1/jobs/{id}                  cancel: queued at once, running within about 1 s
+//   GET    /v1/jobs/{id}/result           the result JSON, ?format=csv for the trajectory
+//   GET    /v1/jobs/{id}/plots/{name}.svg the figures of `gaitopt solve --plots`
+//   GET    /v1/models, /v1/models/{name}  the bundled models
+//   GET    /healthz, /metrics             liveness, Prometheus text
+// Every error is {"error": {"code", "message", "field"}}.
+#pragma once
+
+#include <cstddef>
+#include <mutex>
+#include <random>
+#include <string>
+
+#include "api/model_catalog.hpp"
+#include "server/job_queue.hpp"
+#include "server/job_store.hpp"
+#include "server/server_metrics.hpp"
+#include "server/solver_pool.hpp"
+
+namespace httplib {
+class Server;
+}
+
+namespace gaitopt::server {
+
+struct HttpOptions {
+  std::size_t max_body_bytes = 8u << 20;  // larger bodies get 413
+  std::string auth_token;                 // when set, every route but /healthz needs it
+};
+
+class HttpApi {
+ public:
+  HttpApi(JobStore& store, JobQueue& queue, SolverPool& pool, ServerMetrics& metrics,
+          const api::ModelCatalog& catalog, HttpOptions options);
+  // Installs the routes, the error shapes, authentication and request counting.
+  void mount(httplib::Server& server);
+
+ private:
+  std::string newJobId();
+
+  JobStore& store_;
+  JobQueue& queue_;
+  SolverPool& pool_;
+  ServerMetrics& metrics_;
+  const api::ModelCatalog& catalog_;
+  HttpOptions options_;
+  std::mutex submit_mutex_;  // one submission at a time: the queue check and the insert agree
+  std::mt19937_64 random_;
+};
+
+}  // namespace gaitopt::server

@@ -1,0 +1,29 @@
+#include "server/job_record.hpp"
+
+namespace gaitopt::server {
+
+const char* toString(JobStatus status) {
+  switch (status) {
+    case JobStatus::kQueued:
+      return "queued";
+    case JobStatus::kRunning:
+      return "running";
+    case JobStatus::kSucceeded:
+      return "succeeded";
+    case JobStatus::kFailed:
+      return "failed";
+    case JobStatus::kCancelled:
+      return "cancelled";
+  }
+  return "unknown";
+}
+
+std::optional<JobStatus> parseJobStatus(std::string_view name) {
+  for (JobStatus s : {JobStatus::kQueued, JobStatus::kRunning, JobStatus::kSucceeded,
+                      JobStatus::kFailed, JobStatus::kCancelled}) {
+    if (name == toString(s)) return s;
+  }
+  return std::nullopt;
+}
+
+}  // namespace gaitopt::server

@@ -1,0 +1,69 @@
+#include "server/server_metrics.hpp"
+
+#include <cstdio>
+
+namespace gaitopt::server {
+
+void ServerMetrics::countRequest(int status_code) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++requests_[status_code];
+}
+
+void ServerMetrics::countFinished(JobStatus status, double solve_seconds) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++finished_[toString(status)];
+  ++solve_count_;
+  solve_sum_ += solve_seconds;
+  for (std::size_t i = 0; i < kSolveBuckets.size(); ++i) {
+    if (solve_seconds <= kSolveBuckets[i]) {
+      ++solve_buckets_[i];
+      break;
+    }
+  }
+}
+
+std::string ServerMetrics::render(std::size_t queue_depth, std::size_t queue_capacity, int running,
+                                  int workers) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string out;
+  char line[256];
+  auto add = [&](const char* fmt, auto... args) {
+    std::snprintf(line, sizeof(line), fmt, args...);
+    out += line;
+  };
+  add("# HELP gaitopt_queue_depth Jobs waiting for a solver thread.\n");
+  add("# TYPE gaitopt_queue_depth gauge\ngaitopt_queue_depth %zu\n", queue_depth);
+  add("# HELP gaitopt_queue_capacity Jobs the queue holds before submissions get 503.\n");
+  add("# TYPE gaitopt_queue_capacity gauge\ngaitopt_queue_capacity %zu\n", queue_capacity);
+  add("# HELP gaitopt_jobs_running Jobs being solved now.\n");
+  add("# TYPE gaitopt_jobs_running gauge\ngaitopt_jobs_running %d\n", running);
+  add("# HELP gaitopt_workers Solver threads.\n");
+  add("# TYPE gaitopt_workers gauge\ngaitopt_workers %d\n", workers);
+  add("# HELP gaitopt_jobs_finished_total Jobs finished since start, by final status.\n");
+  add("# TYPE gaitopt_jobs_finished_total counter\n");
+  for (JobStatus s : {JobStatus::kSucceeded, JobStatus::kFailed, JobStatus::kCancelled}) {
+    const auto it = finished_.find(toString(s));
+    add("gaitopt_jobs_finished_total{status=\"%s\"} %llu\n", toString(s),
+        static_cast<unsigned long long>(it == finished_.end() ? 0 : it->second));
+  }
+  add("# HELP gaitopt_solve_seconds Wall time of finished solves.\n");
+  add("# TYPE gaitopt_solve_seconds histogram\n");
+  std::uint64_t cumulative = 0;
+  for (std::size_t i = 0; i < kSolveBuckets.size(); ++i) {
+    cumulative += solve_buckets_[i];
+    add("gaitopt_solve_seconds_bucket{le=\"%g\"} %llu\n", kSolveBuckets[i],
+        static_cast<unsigned long long>(cumulative));
+  }
+  add("gaitopt_solve_seconds_bucket{le=\"+Inf\"} %llu\n",
+      static_cast<unsigned long long>(solve_count_));
+  add("gaitopt_solve_seconds_sum %.6f\n", solve_sum_);
+  add("gaitopt_solve_seconds_count %llu\n", static_cast<unsigned long long>(solve_count_));
+  add("# HELP gaitopt_http_requests_total HTTP requests answered, by status code.\n");
+  add("# TYPE gaitopt_http_requests_total counter\n");
+  for (const auto& [code, n] : requests_)
+    add("gaitopt_http_requests_total{code=\"%d\"} %llu\n", code,
+        static_cast<unsigned long long>(n));
+  return out;
+}
+
+}  // namespace gaitopt::server

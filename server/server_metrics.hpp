@@ -1,0 +1,37 @@
+// gaitoptd's counters, served at /metrics in the Prometheus text format (version 0.0.4).
+// Counters count since the process started; the gauges are read when scraped.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+
+#include "server/job_record.hpp"
+
+namespace gaitopt::server {
+
+class ServerMetrics {
+ public:
+  // Upper bounds [s] of the solve-time histogram's buckets (+Inf is added).
+  static constexpr std::array<double, 10> kSolveBuckets = {1,  2,   5,   10,  30,
+                                                           60, 120, 300, 600, 1800};
+
+  void countRequest(int status_code);
+  void countFinished(JobStatus status, double solve_seconds);
+
+  // The exposition text; queue depth, running and capacity are the gauges' current values.
+  std::string render(std::size_t queue_depth, std::size_t queue_capacity, int running,
+                     int workers) const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<int, std::uint64_t> requests_;
+  std::map<std::string, std::uint64_t> finished_;
+  std::array<std::uint64_t, kSolveBuckets.size()> solve_buckets_{};  // non-cumulative
+  std::uint64_t solve_count_ = 0;
+  double solve_sum_ = 0.0;
+};
+
+}  // namespace gaitopt::server

@@ -1,0 +1,144 @@
+#include "server/solver_pool.hpp"
+
+#include <chrono>
+#include <cstdio>
+
+namespace gaitopt::server {
+
+double unixNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+SolverPool::SolverPool(JobStore& store, JobQueue& queue, ServerMetrics& metrics,
+                       JobExecutor executor, int workers)
+    : store_(store),
+      queue_(queue),
+      metrics_(metrics),
+      executor_(std::move(executor)),
+      workers_(workers) {}
+
+SolverPool::~SolverPool() {
+  if (!threads_.empty()) shutdown(false, 0.0);
+}
+
+void SolverPool::start() {
+  for (int i = 0; i < workers_; ++i) threads_.emplace_back([this] { work(); });
+}
+
+void SolverPool::work() {
+  while (const auto id = queue_.pop()) {
+    try {
+      runOne(*id);
+    } catch (const std::exception& e) {
+      // A store failure: the job stays as the store has it (queued or running, so it runs
+      // again after a restart); the thread goes on with the next.
+      std::fprintf(stderr, "gaitoptd: job %s: %s\n", id->c_str(), e.what());
+    }
+  }
+}
+
+void SolverPool::runOne(const std::string& id) {
+  // Registered before it is marked running, so a cancel always finds a running job here;
+  // unregistered on every way out.
+  auto run = std::make_shared<RunningJob>();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_) return;  // stays queued for the next start
+    running_[id] = run;
+  }
+  struct Unregister {
+    SolverPool& pool;
+    const std::string& id;
+    ~Unregister() {
+      std::lock_guard<std::mutex> lock(pool.mutex_);
+      pool.running_.erase(id);
+    }
+  } unregister{*this, id};
+
+  const double started = unixNow();
+  if (!store_.markRunning(id, started)) return;  // cancelled while it waited
+  const std::optional<JobRecord> job = store_.find(id);
+  if (!job) return;
+  std::fprintf(stderr, "gaitoptd: job %s running (attempt %d)\n", id.c_str(), job->attempts);
+
+  JobFinish finish;
+  try {
+    finish =
+        executor_(*job, run->cancel, [&](const JobProgress& p) { store_.saveProgress(id, p); });
+  } catch (const std::exception& e) {
+    finish = JobFinish{};
+    finish.status = JobStatus::kFailed;
+    finish.error_code = "internal_error";
+    finish.error_message = e.what();
+  }
+  bool by_user = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    by_user = run->by_user;
+  }
+  const double ended = unixNow();
+  if (run->cancel && !by_user) {
+    store_.requeue(id, ended, "re-queued: the server shut down while it ran");
+    std::fprintf(stderr, "gaitoptd: job %s interrupted by the shutdown, re-queued\n", id.c_str());
+    return;
+  }
+  if (by_user && finish.status != JobStatus::kCancelled) {
+    // The cancel came as the solve ended: the user asked for it, so it is honoured.
+    finish.status = JobStatus::kCancelled;
+    finish.error_code = "cancelled";
+    finish.error_message = "cancelled by DELETE while running";
+    finish.documents.reset();
+  }
+  store_.finish(id, finish, ended);
+  metrics_.countFinished(finish.status, ended - started);
+  std::fprintf(stderr, "gaitoptd: job %s %s after %.1f s%s%s\n", id.c_str(),
+               toString(finish.status), ended - started, finish.error_code.empty() ? "" : ": ",
+               finish.error_message.c_str());
+}
+
+SolverPool::CancelResult SolverPool::cancel(const std::string& id) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = running_.find(id);
+    if (it != running_.end()) {
+      it->second->by_user = true;
+      it->second->cancel = true;
+      store_.requestCancel(id);
+      return CancelResult::kStopping;
+    }
+  }
+  if (store_.cancelQueued(id, unixNow())) {
+    queue_.remove(id);
+    return CancelResult::kCancelled;
+  }
+  const std::optional<JobRecord> job = store_.find(id);
+  if (!job) return CancelResult::kNotFound;
+  return isFinished(job->status) ? CancelResult::kFinished : CancelResult::kStopping;
+}
+
+int SolverPool::running() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return static_cast<int>(running_.size());
+}
+
+void SolverPool::shutdown(bool finish_running, double grace_seconds) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  queue_.close();
+  if (finish_running) {
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_seconds);
+    while (running() > 0 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [id, run] : running_) run->cancel = true;
+  }
+  for (std::thread& t : threads_) t.join();
+  threads_.clear();
+}
+
+}  // namespace gaitopt::server
