@@ -20,9 +20,9 @@ test: build
 bench: build
 	./scripts/run-benchmarks.sh $(BUILD_DIR)
 
-# Until gaitoptd exists (the service issue), `run` prints the bundled models the core loads.
+# gaitoptd on its defaults (127.0.0.1:8080, ./gaitopt.db); prints how to submit a job with curl.
 run: build
-	$(BUILD_DIR)/clients/gaitopt-models
+	./scripts/run-server.sh $(BUILD_DIR)
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.hpp')

@@ -1,7 +1,8 @@
-# gaitopt's JSON types. The HTTP paths come with the service issue (gaitoptd); for now this
-# file describes the job (api/gait_job.hpp, parsed by parseJob) and the result
-# (api/result_json.hpp, written by writeResultJson) that `gaitopt solve` reads and writes.
-# SI units and radians throughout; world x forward, z up, y to the left.
+# gaitopt's HTTP API (gaitoptd, server/http_api.hpp) and its JSON types: the job
+# (api/gait_job.hpp, parsed by parseJob), the result (api/result_json.hpp, written by
+# writeResultJson) that `gaitopt solve` also reads and writes, and the service's resources.
+# SI units and radians throughout; world x forward, z up, y to the left. Served by gaitoptd at
+# /v1/openapi.yaml; tests/service checks real responses against it.
 openapi: 3.1.0
 info:
   title: gaitopt
@@ -9,12 +10,351 @@ info:
   description: >
     Minimum-energy periodic running gaits for planar bipeds, by the method of Fujimoto (2007),
     Minimum Energy Trajectory Planning for Biped Robots.
-paths: {}
+servers:
+  - url: http://127.0.0.1:8080
+    description: gaitoptd on its defaults (`make run`)
+security:
+  - {}
+  - bearer: []
+paths:
+  /healthz:
+    get:
+      summary: Liveness; never needs the token
+      security: [{}]
+      responses:
+        '200':
+          description: The server answers.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [status]
+                properties:
+                  status: {const: ok}
+  /metrics:
+    get:
+      summary: Prometheus text format (version 0.0.4)
+      description: >
+        gaitopt_queue_depth, gaitopt_queue_capacity, gaitopt_jobs_running, gaitopt_workers
+        (gauges); gaitopt_jobs_finished_total{status}, gaitopt_http_requests_total{code}
+        (counters since start); gaitopt_solve_seconds (histogram of solve wall times).
+      responses:
+        '200':
+          description: The metrics.
+          content:
+            text/plain:
+              schema: {type: string}
+        '401': {$ref: '#/components/responses/Error'}
+  /v1/openapi.yaml:
+    get:
+      summary: This document, as the server was built with it
+      responses:
+        '200':
+          description: OpenAPI 3.1 YAML.
+          content:
+            application/yaml:
+              schema: {type: string}
+  /v1/jobs:
+    post:
+      summary: Submit a job
+      description: >
+        The body is validated completely (as `gaitopt check` does) before anything is stored;
+        a 202 means the job is durably stored and queued. The job's solver.max_iterations and
+        solver.max_time_seconds are capped by the server's --max-iterations and --max-time.
+      parameters:
+        - name: Idempotency-Key
+          in: header
+          required: false
+          description: >
+            At most 200 characters. A retried submission with the same key and the same JSON
+            value as body returns the same job (202, header Idempotent-Replayed: true); the
+            same key with a different body is a 409.
+          schema: {type: string, maxLength: 200}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/Job'}
+      responses:
+        '202':
+          description: Accepted and queued; Location names the job.
+          headers:
+            Location:
+              schema: {type: string}
+              description: /v1/jobs/{id}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/JobResource'}
+        '400': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Error'}
+        '409': {$ref: '#/components/responses/Error'}
+        '413': {$ref: '#/components/responses/Error'}
+        '415': {$ref: '#/components/responses/Error'}
+        '503': {$ref: '#/components/responses/Error'}
+    get:
+      summary: List jobs, newest first
+      parameters:
+        - {name: status, in: query, schema: {$ref: '#/components/schemas/JobStatus'}}
+        - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 100, default: 20}}
+        - name: cursor
+          in: query
+          description: The next_cursor of the previous page.
+          schema: {type: string}
+      responses:
+        '200':
+          description: One page.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/JobList'}
+        '400': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Error'}
+  /v1/jobs/{id}:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string}}
+    get:
+      summary: A job, its history and (while running) its live progress
+      responses:
+        '200':
+          description: The job.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/JobDetail'}
+        '401': {$ref: '#/components/responses/Error'}
+        '404': {$ref: '#/components/responses/Error'}
+    delete:
+      summary: Cancel a job
+      description: >
+        A queued job is cancelled at once (200). A running job's solver is told to stop and
+        stops within about a second (202; the job then becomes cancelled). A finished job
+        cannot be cancelled (409).
+      responses:
+        '200':
+          description: It was queued and is cancelled.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/JobResource'}
+        '202':
+          description: It is running and stops within about a second.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/JobResource'}
+        '401': {$ref: '#/components/responses/Error'}
+        '404': {$ref: '#/components/responses/Error'}
+        '409': {$ref: '#/components/responses/Error'}
+  /v1/jobs/{id}/result:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string}}
+      - {name: format, in: query, schema: {enum: [json, csv], default: json}}
+    get:
+      summary: The result of a finished job
+      description: >
+        Succeeded jobs have one; failed jobs have the last iterate's when the solver stopped at
+        a limit with a step that can be sampled (its convergence.converged is false). 409 while
+        queued or running; 404 (no_result) for a finished job without one.
+        ?format=csv gives the trajectory table (api/result_csv.hpp).
+      responses:
+        '200':
+          description: The result.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Result'}
+            text/csv:
+              schema: {type: string}
+        '400': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Error'}
+        '404': {$ref: '#/components/responses/Error'}
+        '409': {$ref: '#/components/responses/Error'}
+  /v1/jobs/{id}/plots/{name}.svg:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string}}
+      - name: name
+        in: path
+        required: true
+        schema:
+          enum: [joint_angles, joint_velocities, joint_torques, joint_powers, ground_force,
+                 base_motion, snapshots]
+    get:
+      summary: A figure of the result, as `gaitopt solve --plots` draws it
+      responses:
+        '200':
+          description: SVG.
+          content:
+            image/svg+xml:
+              schema: {type: string}
+        '401': {$ref: '#/components/responses/Error'}
+        '404': {$ref: '#/components/responses/Error'}
+  /v1/models:
+    get:
+      summary: The bundled models
+      responses:
+        '200':
+          description: Their names.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [models]
+                properties:
+                  models:
+                    type: array
+                    items:
+                      type: object
+                      required: [name, description, links]
+                      properties:
+                        name: {type: string}
+                        description: {type: string}
+                        links:
+                          type: object
+                          required: [self]
+                          properties:
+                            self: {type: string}
+        '401': {$ref: '#/components/responses/Error'}
+  /v1/models/{name}:
+    parameters:
+      - {name: name, in: path, required: true, schema: {type: string}}
+    get:
+      summary: A bundled model's coordinates, contacts and mirror map
+      responses:
+        '200':
+          description: The model.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ModelDescription'}
+        '401': {$ref: '#/components/responses/Error'}
+        '404': {$ref: '#/components/responses/Error'}
 components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: Required on every route but /healthz when gaitoptd runs with --auth-token-file.
+  responses:
+    Error:
+      description: An error, in the one shape of every error.
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
   schemas:
+    JobStatus:
+      enum: [queued, running, succeeded, failed, cancelled]
+    Timestamp:
+      description: RFC 3339, UTC, milliseconds; null while it has not happened.
+      oneOf:
+        - {type: string, pattern: '^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z$'}
+        - {type: 'null'}
+    JobResource:
+      type: object
+      required: [id, status, created_at, started_at, finished_at, attempts, cancel_requested,
+                 progress, termination, error, links]
+      properties:
+        id: {type: string, pattern: '^j[0-9a-f]{16}$'}
+        status: {$ref: '#/components/schemas/JobStatus'}
+        created_at: {$ref: '#/components/schemas/Timestamp'}
+        started_at:
+          description: Start of the current (or last) run.
+          $ref: '#/components/schemas/Timestamp'
+        finished_at: {$ref: '#/components/schemas/Timestamp'}
+        attempts:
+          description: Runs started; a job that was running when the server died runs again.
+          type: integer
+          minimum: 0
+        cancel_requested: {type: boolean}
+        progress:
+          description: >
+            While running: the solver's last iteration (iteration is null while the initial
+            guess is being made periodic) and the wall time since the run started [s].
+          oneOf:
+            - type: 'null'
+            - type: object
+              required: [elapsed_seconds, iteration]
+              properties:
+                elapsed_seconds: {type: number, minimum: 0}
+                iteration: {type: [integer, 'null']}
+                energy_J: {type: number}
+                objective: {type: number}
+                gradient_norm: {type: number, minimum: 0}
+                continuity_residual: {type: number, minimum: 0}
+        termination:
+          description: The solver's termination of the finished run.
+          oneOf:
+            - type: 'null'
+            - enum: [converged, iteration_limit, time_limit, cancelled, diverged, stalled]
+        error:
+          description: Why a job failed or was cancelled.
+          oneOf:
+            - type: 'null'
+            - type: object
+              required: [code, message]
+              properties:
+                code: {type: string}
+                message: {type: string}
+        links:
+          type: object
+          required: [self]
+          properties:
+            self: {type: string}
+            result: {type: string}
+            plots:
+              type: array
+              items: {type: string}
+    JobDetail:
+      allOf:
+        - $ref: '#/components/schemas/JobResource'
+        - type: object
+          required: [spec, history]
+          properties:
+            spec: {$ref: '#/components/schemas/Job'}
+            history:
+              type: array
+              items:
+                type: object
+                required: [status, at, reason]
+                properties:
+                  status: {$ref: '#/components/schemas/JobStatus'}
+                  at: {$ref: '#/components/schemas/Timestamp'}
+                  reason: {type: string}
+    JobList:
+      type: object
+      required: [jobs, next_cursor]
+      properties:
+        jobs:
+          type: array
+          items: {$ref: '#/components/schemas/JobResource'}
+        next_cursor: {type: [string, 'null']}
+    ModelDescription:
+      type: object
+      required: [name, description, base, base_link, mass_kg, coordinates, actuated, contacts,
+                 mirror, gravity]
+      properties:
+        name: {type: string}
+        description: {type: string}
+        base: {const: planar}
+        base_link: {type: string}
+        mass_kg: {type: number, exclusiveMinimum: 0}
+        coordinates:
+          description: Names of q, actuated joints first, then base_pitch, base_x, base_z.
+          type: array
+          items: {type: string}
+        actuated:
+          type: array
+          items: {type: string}
+        contacts:
+          type: object
+          required: [left, right]
+          properties:
+            left: {$ref: '#/components/schemas/Contact'}
+            right: {$ref: '#/components/schemas/Contact'}
+        mirror:
+          type: array
+          items:
+            type: array
+            items: {type: string}
+            minItems: 2
+            maxItems: 2
+        gravity: {$ref: '#/components/schemas/Vector3'}
     Error:
       description: >
-        A rejected job. `field` is the JSON path of the offending value ("gait.stride",
+        Every error of the API. For a rejected job, `field` is the JSON path of the offending value ("gait.stride",
         "model.contacts.left.link", "model.mirror[1][0]", "solver.nodes"; "model" for a model
         without a floating base; empty for a body that is not JSON), and `message` starts with
         it ("gait.stride: must be > 0 [m]").
@@ -27,7 +367,17 @@ components:
           properties:
             code:
               type: string
-              enum: [invalid_json, invalid_job, invalid_model, unknown_model]
+              description: >
+                invalid_json, invalid_job, invalid_model, unknown_model (400, a rejected job);
+                invalid_query, invalid_header, bad_request (400); unauthorized (401);
+                not_found, no_result (404); method_not_allowed (405); idempotency_key_reused,
+                not_finished, already_finished (409); body_too_large (413);
+                unsupported_media_type (415); internal_error (500); queue_full (503).
+              enum: [invalid_json, invalid_job, invalid_model, unknown_model, invalid_query,
+                     invalid_header, bad_request, unauthorized, not_found, no_result,
+                     method_not_allowed, idempotency_key_reused, not_finished,
+                     already_finished, body_too_large, unsupported_media_type,
+                     internal_error, queue_full, http_error]
             message: {type: string}
             field: {type: string}
 

@@ -4,8 +4,11 @@ find_package(Threads REQUIRED)
 add_executable(gaitopt-models gaitopt_models.cpp)
 target_link_libraries(gaitopt-models PRIVATE gaitopt_api CLI11::CLI11)
 
-add_executable(gaitopt gaitopt.cpp)
-target_link_libraries(gaitopt PRIVATE gaitopt_api CLI11::CLI11 Threads::Threads)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # see server/CMakeLists.txt
+add_executable(gaitopt gaitopt.cpp remote_commands.cpp)
+target_link_libraries(gaitopt PRIVATE gaitopt_api CLI11::CLI11 Threads::Threads
+                      PkgConfig::HTTPLIB)
 
 if(GAITOPT_BUILD_TESTS)
   # The CLI on bad input: exit 2 and the job's field on stderr (no solve runs).

@@ -2,9 +2,11 @@
 //
 //   gaitopt solve JOB.json [-o RESULT.json] [--plots DIR]   solve a job in this process
 //   gaitopt check JOB.json                                  validate a job, print its problem
+//   gaitopt submit | status | wait | result | cancel | list  talk to gaitoptd
+//                                                           (clients/remote_commands.hpp)
 //
-// Exit codes: 0 converged (check: valid), 1 not converged (the outputs are written all the
-// same), 2 bad input (the message names the job's field), 130 a second Ctrl-C.
+// Exit codes of solve and check: 0 converged (check: valid), 1 not converged (the outputs are
+// written all the same), 2 bad input (the message names the job's field), 130 a second Ctrl-C.
 // Ctrl-C during a solve raises the solver's cancel flag: the solve stops within about a
 // second and the last iterate is reported and written.
 #include <unistd.h>
@@ -29,6 +31,7 @@
 #include "api/job_run.hpp"
 #include "api/model_catalog.hpp"
 #include "api/step_figures.hpp"
+#include "clients/remote_commands.hpp"
 
 namespace {
 
@@ -326,6 +329,45 @@ int main(int argc, char** argv) {
   std::string check_file;
   check_cmd->add_option("job", check_file, "the job, JSON")->required();
 
+  clients::ServerAccess server;
+  std::string token_file;
+  app.add_option("--server", server.url, "gaitoptd's URL (submit, status, wait, ...)")
+      ->envname("GAITOPT_SERVER")
+      ->capture_default_str();
+  app.add_option("--token-file", token_file, "file whose first line is gaitoptd's bearer token")
+      ->envname("GAITOPT_TOKEN_FILE");
+
+  std::string job_id, idempotency_key, output, status_filter;
+  bool raw_json = false, csv = false;
+  double timeout = 0.0;
+  int limit = 20;
+  CLI::App* submit_cmd = app.add_subcommand("submit", "Submit a job to gaitoptd; prints its id");
+  submit_cmd->add_option("job", args.job_file, "the job, JSON")->required();
+  submit_cmd->add_option("--idempotency-key", idempotency_key,
+                         "a retried submission with the same key returns the same job");
+  CLI::App* status_cmd = app.add_subcommand("status", "A job's status and live progress");
+  status_cmd->add_option("id", job_id, "job id")->required();
+  status_cmd->add_flag("--json", raw_json, "print the job resource as JSON");
+  CLI::App* wait_cmd = app.add_subcommand(
+      "wait",
+      "Wait for a job with a progress bar. Exit 0 succeeded, 1 failed or cancelled, "
+      "3 timed out");
+  wait_cmd->add_option("id", job_id, "job id")->required();
+  wait_cmd->add_option("--timeout", timeout, "give up after this long [s]; 0: never")
+      ->check(CLI::NonNegativeNumber);
+  wait_cmd->add_flag("-q,--quiet", args.quiet, "no progress bar");
+  CLI::App* result_cmd = app.add_subcommand("result", "A finished job's result JSON");
+  result_cmd->add_option("id", job_id, "job id")->required();
+  result_cmd->add_option("-o,--output", output, "write it here (default: stdout)");
+  result_cmd->add_flag("--csv", csv, "the trajectory as CSV instead");
+  CLI::App* cancel_cmd = app.add_subcommand(
+      "cancel", "Cancel a job: a queued one at once, a running one within about a second");
+  cancel_cmd->add_option("id", job_id, "job id")->required();
+  CLI::App* list_cmd = app.add_subcommand("list", "Jobs, newest first");
+  list_cmd->add_option("--status", status_filter, "only jobs with this status")
+      ->check(CLI::IsMember({"queued", "running", "succeeded", "failed", "cancelled"}));
+  list_cmd->add_option("--limit", limit, "at most this many")->check(CLI::Range(1, 100));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -333,5 +375,17 @@ int main(int argc, char** argv) {
   }
   if (*solve_cmd) return solve(args);
   if (*check_cmd) return check(check_file, args.models_dir);
+  try {
+    if (!token_file.empty()) server.token = clients::readTokenFile(token_file);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gaitopt: %s\n", e.what());
+    return kBadInput;
+  }
+  if (*submit_cmd) return clients::submitJob(server, args.job_file, idempotency_key);
+  if (*status_cmd) return clients::showStatus(server, job_id, raw_json);
+  if (*wait_cmd) return clients::waitForJob(server, job_id, timeout, args.quiet);
+  if (*result_cmd) return clients::fetchResult(server, job_id, output, csv);
+  if (*cancel_cmd) return clients::cancelJob(server, job_id);
+  if (*list_cmd) return clients::listJobs(server, status_filter, limit);
   return kBadInput;
 }

@@ -13,6 +13,8 @@ packages=(
   nlohmann-json3-dev libcli11-dev
   # server: HTTP, the job store
   libcpp-httplib-dev libsqlite3-dev
+  # the service tests: responses checked against api/openapi.yaml
+  python3 python3-jsonschema python3-yaml
   # tests and benchmarks; MuJoCo is the independent peer for cross-checks (its CMake
   # config names libqhull's include directory without depending on the package)
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev libqhull-dev

@@ -87,6 +87,7 @@ json jobJson(const JobRecord& job, double now) {
 // A job's JSON with its history and figure links (GET /v1/jobs/{id}).
 json jobDetailJson(JobStore& store, const JobRecord& job, double now) {
   json out = jobJson(job, now);
+  out["spec"] = json::parse(job.spec, nullptr, false);  // validated when it was submitted
   json history = json::array();
   for (const StatusChange& c : store.history(job.id))
     history.push_back(

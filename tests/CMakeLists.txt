@@ -54,3 +54,15 @@ if(GAITOPT_BUILD_TESTS)
   target_compile_definitions(physical_example_test
                              PRIVATE GAITOPT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 endif()
+
+# gaitoptd end to end: the real server and solver in child processes, the store across kill -9
+# and SIGTERM, every response against api/openapi.yaml, the gaitopt client commands. Debian's
+# python3 with python3-jsonschema and python3-yaml (scripts/install-deps.sh), not whatever
+# python3 comes first on PATH.
+if(GAITOPT_BUILD_TESTS)
+  find_program(GAITOPT_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+  add_test(NAME gaitoptd_service
+           COMMAND ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/service/gaitoptd_service_test.py)
+  set_tests_properties(gaitoptd_service PROPERTIES TIMEOUT 900 ENVIRONMENT
+      "GAITOPTD=$<TARGET_FILE:gaitoptd>;GAITOPT=$<TARGET_FILE:gaitopt>;OPENAPI=${PROJECT_SOURCE_DIR}/api/openapi.yaml;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
+endif()

@@ -1,0 +1,104 @@
+"""Runs the real gaitoptd in a child process for the service tests: on a free loopback port,
+on a database in a temporary folder, and talks to it with the standard library's HTTP client.
+"""
+import json
+import os
+import signal
+import subprocess
+import time
+import urllib.error
+import urllib.request
+
+
+class Server:
+    """One gaitoptd process. start() waits for its ready line, never a fixed sleep."""
+
+    def __init__(self, binary, db, *extra):
+        self.binary = binary
+        self.db = db
+        self.extra = list(extra)
+        self.proc = None
+        self.url = None
+
+    def start(self, timeout=30.0):
+        self.proc = subprocess.Popen(
+            [self.binary, "--port", "0", "--db", self.db, *self.extra],
+            stdout=subprocess.PIPE, stderr=None, text=True)
+        deadline = time.monotonic() + timeout
+        line = self.proc.stdout.readline()
+        if not line.startswith("gaitoptd listening on http://") or time.monotonic() > deadline:
+            self.proc.kill()
+            raise RuntimeError(f"gaitoptd did not start: {line!r}")
+        self.url = line.split()[-1]
+        return self
+
+    def kill9(self):
+        self.proc.send_signal(signal.SIGKILL)
+        self.proc.wait()
+        self.proc.stdout.close()
+
+    def terminate(self, timeout=30.0):
+        """SIGTERM; returns (exit code, seconds it took to exit)."""
+        t0 = time.monotonic()
+        self.proc.send_signal(signal.SIGTERM)
+        code = self.proc.wait(timeout=timeout)
+        self.proc.stdout.close()
+        return code, time.monotonic() - t0
+
+    def stop(self):
+        if self.proc and self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        if self.proc and not self.proc.stdout.closed:
+            self.proc.stdout.close()
+
+    def request(self, method, path, body=None, headers=None, content_type="application/json"):
+        """(status, headers, body bytes) for any answer, errors included."""
+        data = body.encode() if isinstance(body, str) else body
+        req = urllib.request.Request(self.url + path, data=data, method=method)
+        if data is not None and content_type:
+            req.add_header("Content-Type", content_type)
+        for k, v in (headers or {}).items():
+            req.add_header(k, v)
+        try:
+            with urllib.request.urlopen(req, timeout=60) as r:
+                return r.status, r.headers, r.read()
+        except urllib.error.HTTPError as e:
+            return e.code, e.headers, e.read()
+
+    def json(self, method, path, body=None, headers=None):
+        status, _, data = self.request(method, path, body, headers)
+        return status, json.loads(data)
+
+    def wait_status(self, job_id, statuses, timeout=300.0):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            status, job = self.json("GET", f"/v1/jobs/{job_id}")
+            if status == 200 and job["status"] in statuses:
+                return job
+            time.sleep(0.05)
+        raise AssertionError(f"job {job_id} never reached {statuses}: {job}")
+
+
+def quick_job(models_warm_start=None):
+    """The five-link job with a loose convergence test and few samples: a real solve of some
+    seconds (or less from a warm start)."""
+    job = {
+        "model": {"bundled": "five_link_runner"},
+        "gait": {"stride": 0.5, "period": 0.5},
+        "solver": {"gradient_tolerance": 0.5, "max_iterations": 50},
+        "samples": 200,
+    }
+    if models_warm_start is not None:
+        job["initial_guess"] = models_warm_start
+    return json.dumps(job)
+
+
+def db_files(db):
+    return [db + s for s in ("", "-wal", "-shm")]
+
+
+def remove_db(db):
+    for f in db_files(db):
+        if os.path.exists(f):
+            os.remove(f)
