@@ -36,6 +36,7 @@ class Connection {
  public:
   explicit Connection(const ServerAccess& server) : url_(server.url), client_(server.url) {
     client_.set_connection_timeout(std::chrono::seconds(5));
+    client_.set_tcp_nodelay(true);  // small requests: no 40 ms Nagle / delayed-ACK stalls
     client_.set_read_timeout(std::chrono::seconds(60));
     if (!server.token.empty()) client_.set_bearer_token_auth(server.token);
   }

@@ -18,6 +18,8 @@ packages=(
   # tests and benchmarks; MuJoCo is the independent peer for cross-checks (its CMake
   # config names libqhull's include directory without depending on the package)
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev libqhull-dev
+  # HTTP load for the service benchmark (scripts/bench-http.sh)
+  wrk curl
 )
 
 missing=()

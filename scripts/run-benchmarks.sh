@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every benchmark program under BUILD_DIR/bench and prints its figures (ns per call of the
-# dynamics core; seconds and counters of one whole solve per minimiser for solver_bench).
+# dynamics core; seconds and counters of one whole solve per minimiser for solver_bench), then
+# gaitoptd under HTTP load with its solvers busy (scripts/bench-http.sh, wrk on loopback).
 # Usage: scripts/run-benchmarks.sh BUILD_DIR [extra Google Benchmark flags...]
 # A short --benchmark_min_time keeps dynamics_bench under ~2 minutes; solver_bench runs each
 # solve exactly once whatever the flags (about a minute each). Exits non-zero if any program
@@ -32,4 +33,9 @@ for p in "${programs[@]}"; do
     status=1
   fi
 done
+echo "== scripts/bench-http.sh"
+if ! "$(dirname "$0")/bench-http.sh" "$build_dir" "${GAITOPT_BENCH_HTTP_SECONDS:-10}"; then
+  echo "run-benchmarks: bench-http.sh failed" >&2
+  status=1
+fi
 exit $status

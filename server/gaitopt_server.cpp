@@ -2,6 +2,8 @@
 
 // Last: it includes <resolv.h>, whose _res macro breaks Eigen headers included after it.
 #include <httplib.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/socket.h>
 
 #include <chrono>
@@ -27,9 +29,12 @@ GaitoptServer::GaitoptServer(ServerConfig config, JobExecutor executor)
   http_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   // httplib listens with a backlog of 5; a deeper one keeps bursts of connections from
   // stalling about a second (../shared/ENVIRONMENT.md).
+  // TCP_NODELAY (inherited by accepted sockets): httplib writes headers and body separately,
+  // and Nagle's algorithm with delayed ACKs would hold each response for 40 ms.
   http_->set_socket_options([this](socket_t fd) {
     int yes = 1;
     ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+    ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof(yes));
     listen_fd_ = fd;
   });
   api_->mount(*http_);

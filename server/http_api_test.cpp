@@ -5,6 +5,7 @@
 // process-level tests (tests/gaitoptd_*).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
@@ -349,6 +350,31 @@ TEST_F(HttpApiTest, BearerTokenGuardsEverythingButHealth) {
   client_->set_bearer_token_auth("s3cret-token");
   EXPECT_EQ(client_->Get("/v1/jobs")->status, 200);
   EXPECT_EQ(post(kJob)->status, 202);
+}
+
+// A burst of simultaneous submissions (more than httplib's default listen backlog of 5): all
+// accepted, each once, none lost.
+TEST_F(HttpApiTest, ABurstOfSimultaneousSubmissionsIsAcceptedWhole) {
+  start(/*workers=*/1, /*queue_size=*/64);
+  constexpr int kClients = 32;
+  std::vector<std::string> ids(kClients);
+  std::vector<int> codes(kClients, 0);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kClients; ++i) {
+    threads.emplace_back([&, i] {
+      httplib::Client c("127.0.0.1", port_);
+      c.set_read_timeout(std::chrono::seconds(30));
+      const auto r = c.Post("/v1/jobs", kJob, "application/json");
+      if (!r) return;
+      codes[i] = r->status;
+      ids[i] = json::parse(r->body).value("id", "");
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (int i = 0; i < kClients; ++i) EXPECT_EQ(codes[i], 202) << i;
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(std::unique(ids.begin(), ids.end()), ids.end());
+  EXPECT_EQ(body(client_->Get("/v1/jobs?limit=100"))["jobs"].size(), std::size_t{kClients});
 }
 
 }  // namespace

@@ -1,9 +1,19 @@
 #include "server/solver_pool.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
 namespace gaitopt::server {
+namespace {
+
+constexpr int kSolverNice = 10;  // added to the process's nice value for solver threads
+
+}  // namespace
 
 double unixNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -26,6 +36,10 @@ void SolverPool::start() {
 }
 
 void SolverPool::work() {
+  // Solver threads yield to the HTTP threads: a status request is served at once even when
+  // every core is solving (Linux: nice is per thread).
+  const int tid = static_cast<int>(::syscall(SYS_gettid));
+  ::setpriority(PRIO_PROCESS, tid, std::min(19, ::getpriority(PRIO_PROCESS, tid) + kSolverNice));
   while (const auto id = queue_.pop()) {
     try {
       runOne(*id);
