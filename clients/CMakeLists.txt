@@ -27,3 +27,16 @@ if(GAITOPT_BUILD_TESTS)
                      -DEXPECTED=${expected} -P ${CMAKE_CURRENT_SOURCE_DIR}/test_bad_job.cmake)
   endforeach()
 endif()
+
+# DDS clients: gaitopt-listen and the controller-side example gaitopt-play.
+add_library(gaitopt_dds_clients STATIC trajectory_subscription.cpp trajectory_player.cpp)
+target_include_directories(gaitopt_dds_clients PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gaitopt_dds_clients PUBLIC gaitopt_dds)
+add_executable(gaitopt-listen gaitopt_listen.cpp)
+target_link_libraries(gaitopt-listen PRIVATE gaitopt_dds_clients CLI11::CLI11)
+add_executable(gaitopt-play gaitopt_play.cpp)
+target_link_libraries(gaitopt-play PRIVATE gaitopt_dds_clients CLI11::CLI11 Threads::Threads)
+if(GAITOPT_BUILD_TESTS)
+  gaitopt_add_test(trajectory_player_test SOURCES trajectory_player_test.cpp
+                   LIBS gaitopt_dds_clients)
+endif()

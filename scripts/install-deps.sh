@@ -13,6 +13,9 @@ packages=(
   nlohmann-json3-dev libcli11-dev
   # server: HTTP, the job store
   libcpp-httplib-dev libsqlite3-dev
+  # DDS: Fast DDS, its CDR library, the IDL code generator (Java) and tools; ip netns for the
+  # two-namespace test
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools iproute2
   # the service tests: responses checked against api/openapi.yaml
   python3 python3-jsonschema python3-yaml
   # tests and benchmarks; MuJoCo is the independent peer for cross-checks (its CMake

@@ -21,9 +21,11 @@ GaitoptServer::GaitoptServer(ServerConfig config, JobExecutor executor)
   if (!executor) executor = makeSolverExecutor(catalog_, config_.caps);
   store_ = std::make_unique<SqliteJobStore>(config_.db);
   queue_ = std::make_unique<JobQueue>(config_.queue_size);
+  if (config_.dds) publisher_ = std::make_unique<DdsPublisher>(config_.dds_settings, metrics_);
   pool_ = std::make_unique<SolverPool>(*store_, *queue_, metrics_, std::move(executor),
-                                       config_.workers);
-  api_ = std::make_unique<HttpApi>(*store_, *queue_, *pool_, metrics_, *catalog_, config_.http);
+                                       config_.workers, publisher_.get());
+  api_ = std::make_unique<HttpApi>(*store_, *queue_, *pool_, metrics_, *catalog_, config_.http,
+                                   publisher_.get());
   http_ = std::make_unique<httplib::Server>();
   const int threads = config_.http_threads;
   http_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
@@ -73,7 +75,8 @@ void GaitoptServer::stop() {
   if (http_) http_->stop();
   if (listener_.joinable()) listener_.join();
   if (pool_) pool_->shutdown(config_.finish_on_shutdown, config_.shutdown_grace_seconds);
-  store_.reset();  // closes the database (a WAL checkpoint)
+  publisher_.reset();  // publishes what is queued, then leaves DDS
+  store_.reset();      // closes the database (a WAL checkpoint)
 }
 
 }  // namespace gaitopt::server

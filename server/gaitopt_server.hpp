@@ -7,7 +7,9 @@
 #include <string>
 #include <thread>
 
+#include "api/dds/dds_settings.hpp"
 #include "api/model_catalog.hpp"
+#include "server/dds_publisher.hpp"
 #include "server/http_api.hpp"
 #include "server/job_executor.hpp"
 #include "server/job_queue.hpp"
@@ -33,6 +35,8 @@ struct ServerConfig {
   bool finish_on_shutdown = true;  // false: interrupt running jobs (re-queued) at once
   double shutdown_grace_seconds = 30.0;
   std::string models_dir;  // empty: api::defaultModelsDir()
+  bool dds = true;         // publish trajectories and job events (server/dds_publisher)
+  api::DdsSettings dds_settings;
 };
 
 class GaitoptServer {
@@ -56,6 +60,7 @@ class GaitoptServer {
   std::unique_ptr<SqliteJobStore> store_;
   std::unique_ptr<JobQueue> queue_;
   ServerMetrics metrics_;
+  std::unique_ptr<DdsPublisher> publisher_;
   std::unique_ptr<SolverPool> pool_;
   std::unique_ptr<HttpApi> api_;
   std::unique_ptr<httplib::Server> http_;

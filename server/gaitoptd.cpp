@@ -1,6 +1,8 @@
 // gaitoptd: the gait optimisation job service. See server/http_api.hpp for the routes and
 // `gaitoptd --help` for the flags; each flag has a GAITOPT_* environment variable.
 // Prints "gaitoptd listening on http://HOST:PORT" on stdout once it answers requests.
+// DDS: loopback only unless FASTRTPS_DEFAULT_PROFILES_FILE names a Fast DDS profiles file
+// (api/dds/dds_settings.hpp).
 // SIGTERM / SIGINT: stop accepting, finish (or interrupt and re-queue) the running jobs, close
 // the store, exit 0.
 #include <pthread.h>
@@ -91,7 +93,23 @@ int main(int argc, char** argv) {
   app.add_option("--models-dir", config.models_dir, "folder of catalog.json and the URDFs")
       ->envname("GAITOPT_MODELS_DIR")
       ->capture_default_str();
+  bool no_dds = false;
+  app.add_flag("--no-dds", no_dds, "do not publish on DDS")->envname("GAITOPT_NO_DDS");
+  app.add_option("--dds-domain", config.dds_settings.domain_id, "DDS domain id")
+      ->envname("GAITOPT_DDS_DOMAIN")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  app.add_option("--dds-topic-prefix", config.dds_settings.topic_prefix,
+                 "topics PREFIX/trajectory, PREFIX/job_events and rt/PREFIX/joint_trajectory")
+      ->envname("GAITOPT_DDS_TOPIC_PREFIX")
+      ->capture_default_str();
+  app.add_option("--dds-depth", config.dds_settings.depth,
+                 "trajectories kept for late-joining subscribers (KEEP_LAST depth)")
+      ->envname("GAITOPT_DDS_DEPTH")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  config.dds = !no_dds;
   config.finish_on_shutdown = shutdown == "finish";
 
   // The signals are taken by sigwait below, not by handlers: every thread started from here on

@@ -127,13 +127,14 @@ bool sameToken(const std::string& given, const std::string& token) {
 }  // namespace
 
 HttpApi::HttpApi(JobStore& store, JobQueue& queue, SolverPool& pool, ServerMetrics& metrics,
-                 const api::ModelCatalog& catalog, HttpOptions options)
+                 const api::ModelCatalog& catalog, HttpOptions options, JobObserver* observer)
     : store_(store),
       queue_(queue),
       pool_(pool),
       metrics_(metrics),
       catalog_(catalog),
       options_(std::move(options)),
+      observer_(observer),
       random_(std::random_device{}()) {}
 
 std::string HttpApi::newJobId() {
@@ -242,7 +243,11 @@ void HttpApi::mount(httplib::Server& server) {
       }
       bool inserted = false;
       stored = store_.insert(job, inserted);
-      if (inserted) queue_.push(stored->id);
+      if (inserted) {
+        if (observer_)
+          observer_->statusChanged(stored->id, JobStatus::kQueued, stored->created_at, "");
+        queue_.push(stored->id);
+      }
     }
     if (stored->id != job.id) {
       if (json::parse(stored->spec, nullptr, false) != json::parse(req.body, nullptr, false)) {

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "api/model_catalog.hpp"
+#include "server/job_observer.hpp"
 #include "server/job_queue.hpp"
 #include "server/job_store.hpp"
 #include "server/server_metrics.hpp"
@@ -36,7 +37,7 @@ struct HttpOptions {
 class HttpApi {
  public:
   HttpApi(JobStore& store, JobQueue& queue, SolverPool& pool, ServerMetrics& metrics,
-          const api::ModelCatalog& catalog, HttpOptions options);
+          const api::ModelCatalog& catalog, HttpOptions options, JobObserver* observer = nullptr);
   // Installs the routes, the error shapes, authentication and request counting.
   void mount(httplib::Server& server);
 
@@ -49,6 +50,7 @@ class HttpApi {
   ServerMetrics& metrics_;
   const api::ModelCatalog& catalog_;
   HttpOptions options_;
+  JobObserver* observer_;
   std::mutex submit_mutex_;  // one submission at a time: the queue check and the insert agree
   std::mt19937_64 random_;
 };

@@ -103,6 +103,7 @@ class HttpApiTest : public ::testing::Test {
     config.http.auth_token = token;
     config.finish_on_shutdown = false;
     config.models_dir = GAITOPT_MODELS_DIR;
+    config.dds = false;  // DDS has its own tests (tests/dds)
     server_ = std::make_unique<GaitoptServer>(
         config, [this](const JobRecord&, const std::atomic<bool>& cancel,
                        const ProgressSink& progress) { return solver_.run(cancel, progress); });

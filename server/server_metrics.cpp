@@ -22,6 +22,11 @@ void ServerMetrics::countFinished(JobStatus status, double solve_seconds) {
   }
 }
 
+void ServerMetrics::countDdsFailure() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++dds_failures_;
+}
+
 std::string ServerMetrics::render(std::size_t queue_depth, std::size_t queue_capacity, int running,
                                   int workers) const {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -63,6 +68,9 @@ std::string ServerMetrics::render(std::size_t queue_depth, std::size_t queue_cap
   for (const auto& [code, n] : requests_)
     add("gaitopt_http_requests_total{code=\"%d\"} %llu\n", code,
         static_cast<unsigned long long>(n));
+  add("# HELP gaitopt_dds_publish_failures_total Trajectories and job events not published.\n");
+  add("# TYPE gaitopt_dds_publish_failures_total counter\n");
+  add("gaitopt_dds_publish_failures_total %llu\n", static_cast<unsigned long long>(dds_failures_));
   return out;
 }
 

@@ -20,6 +20,7 @@ class ServerMetrics {
 
   void countRequest(int status_code);
   void countFinished(JobStatus status, double solve_seconds);
+  void countDdsFailure();
 
   // The exposition text; queue depth, running and capacity are the gauges' current values.
   std::string render(std::size_t queue_depth, std::size_t queue_capacity, int running,
@@ -32,6 +33,7 @@ class ServerMetrics {
   std::array<std::uint64_t, kSolveBuckets.size()> solve_buckets_{};  // non-cumulative
   std::uint64_t solve_count_ = 0;
   double solve_sum_ = 0.0;
+  std::uint64_t dds_failures_ = 0;
 };
 
 }  // namespace gaitopt::server

@@ -20,12 +20,13 @@ double unixNow() {
 }
 
 SolverPool::SolverPool(JobStore& store, JobQueue& queue, ServerMetrics& metrics,
-                       JobExecutor executor, int workers)
+                       JobExecutor executor, int workers, JobObserver* observer)
     : store_(store),
       queue_(queue),
       metrics_(metrics),
       executor_(std::move(executor)),
-      workers_(workers) {}
+      workers_(workers),
+      observer_(observer) {}
 
 SolverPool::~SolverPool() {
   if (!threads_.empty()) shutdown(false, 0.0);
@@ -73,6 +74,7 @@ void SolverPool::runOne(const std::string& id) {
   if (!store_.markRunning(id, started)) return;  // cancelled while it waited
   const std::optional<JobRecord> job = store_.find(id);
   if (!job) return;
+  if (observer_) observer_->statusChanged(id, JobStatus::kRunning, started, "");
   std::fprintf(stderr, "gaitoptd: job %s running (attempt %d)\n", id.c_str(), job->attempts);
 
   JobFinish finish;
@@ -92,7 +94,9 @@ void SolverPool::runOne(const std::string& id) {
   }
   const double ended = unixNow();
   if (run->cancel && !by_user) {
-    store_.requeue(id, ended, "re-queued: the server shut down while it ran");
+    const std::string reason = "re-queued: the server shut down while it ran";
+    store_.requeue(id, ended, reason);
+    if (observer_) observer_->statusChanged(id, JobStatus::kQueued, ended, reason);
     std::fprintf(stderr, "gaitoptd: job %s interrupted by the shutdown, re-queued\n", id.c_str());
     return;
   }
@@ -105,6 +109,13 @@ void SolverPool::runOne(const std::string& id) {
   }
   store_.finish(id, finish, ended);
   metrics_.countFinished(finish.status, ended - started);
+  if (observer_) {
+    if (finish.status == JobStatus::kSucceeded && finish.documents)
+      observer_->succeeded(id, finish.documents->result_json);
+    observer_->statusChanged(
+        id, finish.status, ended,
+        finish.error_code.empty() ? "" : finish.error_code + ": " + finish.error_message);
+  }
   std::fprintf(stderr, "gaitoptd: job %s %s after %.1f s%s%s\n", id.c_str(),
                toString(finish.status), ended - started, finish.error_code.empty() ? "" : ": ",
                finish.error_message.c_str());
@@ -121,8 +132,11 @@ SolverPool::CancelResult SolverPool::cancel(const std::string& id) {
       return CancelResult::kStopping;
     }
   }
-  if (store_.cancelQueued(id, unixNow())) {
+  const double now = unixNow();
+  if (store_.cancelQueued(id, now)) {
     queue_.remove(id);
+    if (observer_)
+      observer_->statusChanged(id, JobStatus::kCancelled, now, "cancelled while queued");
     return CancelResult::kCancelled;
   }
   const std::optional<JobRecord> job = store_.find(id);

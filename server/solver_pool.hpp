@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "server/job_executor.hpp"
+#include "server/job_observer.hpp"
 #include "server/job_queue.hpp"
 #include "server/job_store.hpp"
 #include "server/server_metrics.hpp"
@@ -25,8 +26,9 @@ double unixNow();
 
 class SolverPool {
  public:
+  // `observer` (may be null) hears of every change the pool makes.
   SolverPool(JobStore& store, JobQueue& queue, ServerMetrics& metrics, JobExecutor executor,
-             int workers);
+             int workers, JobObserver* observer = nullptr);
   ~SolverPool();  // shutdown(false, 0) if still running
   SolverPool(const SolverPool&) = delete;
   SolverPool& operator=(const SolverPool&) = delete;
@@ -64,6 +66,7 @@ class SolverPool {
   ServerMetrics& metrics_;
   JobExecutor executor_;
   const int workers_;
+  JobObserver* observer_;
   std::vector<std::thread> threads_;
   mutable std::mutex mutex_;
   std::map<std::string, std::shared_ptr<RunningJob>> running_;

@@ -13,17 +13,20 @@ import urllib.request
 class Server:
     """One gaitoptd process. start() waits for its ready line, never a fixed sleep."""
 
-    def __init__(self, binary, db, *extra):
+    def __init__(self, binary, db, *extra, prefix=None, env=None):
         self.binary = binary
         self.db = db
         self.extra = list(extra)
+        self.prefix = list(prefix or [])  # e.g. ["ip", "netns", "exec", NAME]
+        self.env = env
         self.proc = None
         self.url = None
 
     def start(self, timeout=30.0):
+        env = dict(os.environ, **self.env) if self.env else None
         self.proc = subprocess.Popen(
-            [self.binary, "--port", "0", "--db", self.db, *self.extra],
-            stdout=subprocess.PIPE, stderr=None, text=True)
+            [*self.prefix, self.binary, "--port", "0", "--db", self.db, *self.extra],
+            stdout=subprocess.PIPE, stderr=None, text=True, env=env)
         deadline = time.monotonic() + timeout
         line = self.proc.stdout.readline()
         if not line.startswith("gaitoptd listening on http://") or time.monotonic() > deadline:

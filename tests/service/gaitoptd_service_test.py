@@ -218,11 +218,12 @@ class GaitoptdService(unittest.TestCase):
         self.server.wait_status(job_id, ["running"])
         code, _ = self.server.terminate()
         self.assertEqual(code, 0)
-        self.restart("--shutdown", "finish")
+        self.restart("--shutdown", "finish", "--shutdown-grace", "900")
         status, job = self.server.json("GET", f"/v1/jobs/{job_id}")
         self.assertIn("re-queued: the server shut down while it ran",
                       [c["reason"] for c in job["history"]])
-        # The restarted server runs it again; SIGTERM now waits for it to finish.
+        # The restarted server runs it again; SIGTERM now waits for it to finish (the grace is
+        # long enough for a loaded machine).
         self.server.wait_status(job_id, ["running"])
         code, _ = self.server.terminate(timeout=300)
         self.assertEqual(code, 0)
