@@ -41,7 +41,10 @@ if(GAITOPT_BUILD_TESTS)
   endfunction()
 endif()
 
-add_subdirectory(tests)  # first: the unit tests in core/ use its support library
+# First: the unit tests in core/ and the benchmarks use its support library.
+if(GAITOPT_BUILD_TESTS OR GAITOPT_BUILD_BENCH)
+  add_subdirectory(tests)
+endif()
 add_subdirectory(core)
 add_subdirectory(api)
 add_subdirectory(server)
@@ -52,3 +55,11 @@ endif()
 if(GAITOPT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# What an installation (the container image, a package) holds: the programs, the bundled models
+# and the example jobs. GAITOPT_MODELS_DIR points the programs at the installed models.
+include(GNUInstallDirs)
+install(TARGETS gaitoptd gaitopt gaitopt-listen gaitopt-play gaitopt-models
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gaitopt/models)
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gaitopt/examples)

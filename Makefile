@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: deps configure build test bench run format clean
+.PHONY: deps configure build test test-containers bench run format clean
 
 deps:
 	./scripts/install-deps.sh
@@ -16,6 +16,10 @@ build: configure
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The containerised end-to-end test (docker/, scripts/test-containers.sh): builds its own image.
+test-containers:
+	./scripts/test-containers.sh
 
 bench: build
 	./scripts/run-benchmarks.sh $(BUILD_DIR)

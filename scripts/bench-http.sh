@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # gaitoptd under HTTP load while every solver thread is busy: starts gaitoptd (loopback, a free
 # port, a temporary database, 2 solver threads), submits 2 five-link jobs so both solvers run,
-# then measures with wrk GET /v1/jobs/{id} (a store read), GET /healthz and POST /v1/jobs
-# (validation and a durable insert; the queue is sized so none is refused). Prints wrk's
-# figures. Usage: scripts/bench-http.sh BUILD_DIR [seconds per run, default 10]
+# then measures with wrk (a second process):
+#   1. GET /v1/jobs/{id} at a fixed rate of 1000 requests/s (10 connections, each pacing its
+#      requests with wrk's delay() hook): the latency p50 / p99 of issue 4's goal;
+#   2. GET /v1/jobs/{id}, GET /healthz and POST /v1/jobs (validation and a durable insert; the
+#      queue is sized so none is refused) as fast as they go: the throughput.
+# Prints wrk's figures. Usage: scripts/bench-http.sh BUILD_DIR [seconds per run, default 10]
 set -euo pipefail
 build_dir=$1
 seconds=${2:-10}
@@ -31,7 +34,13 @@ sleep 1
 running=$(curl -sf "$url/metrics" | sed -n 's/^gaitopt_jobs_running //p')
 echo "== gaitoptd at $url: $running of 2 solver threads busy; wrk -t2 -c16 -d${seconds}s"
 
-echo "== GET /v1/jobs/$id"
+cat >"$work/rate.lua" <<'LUA'
+-- 10 connections, each waiting 10 ms between its requests: about 1000 requests/s in all.
+function delay() return 10 end
+LUA
+echo "== GET /v1/jobs/$id at a fixed 1000 requests/s (wrk -t2 -c10, 10 ms between requests per connection)"
+wrk -t2 -c10 -d"${seconds}s" --latency -s "$work/rate.lua" "$url/v1/jobs/$id"
+echo "== GET /v1/jobs/$id as fast as it goes"
 wrk -t2 -c16 -d"${seconds}s" --latency "$url/v1/jobs/$id"
 echo "== GET /healthz"
 wrk -t2 -c16 -d"${seconds}s" --latency "$url/healthz"

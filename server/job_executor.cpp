@@ -31,9 +31,8 @@ std::string terminationCode(SolverTermination t) {
 
 void applyCaps(const JobCaps& caps, api::GaitJob& job) {
   job.solver.max_iterations = std::min(job.solver.max_iterations, caps.max_iterations);
+  // The restoration of the guess runs within the solve's time (solveGait), so this caps it too.
   job.solver.max_time_seconds = std::min(job.solver.max_time_seconds, caps.max_time_seconds);
-  job.solver.restoration.max_time_seconds =
-      std::min(job.solver.restoration.max_time_seconds, caps.max_time_seconds);
 }
 
 JobExecutor makeSolverExecutor(std::shared_ptr<const api::ModelCatalog> catalog, JobCaps caps) {

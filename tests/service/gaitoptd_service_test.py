@@ -6,6 +6,7 @@ Run by ctest (tests/CMakeLists.txt) with GAITOPTD, GAITOPT, OPENAPI and WORKDIR 
 """
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -80,40 +81,118 @@ class GaitoptdService(unittest.TestCase):
         return subprocess.run([GAITOPT, "--server", self.server.url, *args],
                               capture_output=True, text=True, timeout=600)
 
-    def test_1_a_job_running_at_kill_9_runs_again_after_the_restart(self):
+    def submit(self, body, headers=None):
+        status, _, data = self.call("/v1/jobs", "POST", "/v1/jobs", body, headers)
+        self.assertEqual(status, 202, data)
+        return json.loads(data)["id"]
+
+    def test_1_kill_9_loses_no_job_duplicates_none_and_keeps_earlier_results(self):
         self.restart()
-        status, h, data = self.call("/v1/jobs", "POST", "/v1/jobs", quick_job(),
-                                    {"Idempotency-Key": "crash-test"})
-        self.assertEqual(status, 202)
-        job_id = json.loads(data)["id"]
-        self.assertEqual(h["Location"], f"/v1/jobs/{job_id}")
-        self.server.wait_status(job_id, ["running"])
+        # An earlier result, to read back after the crash.
+        first = self.submit(quick_job(), {"Idempotency-Key": "crash-test"})
+        self.server.wait_status(first, ["succeeded"])
+        earlier = self.server.request("GET", f"/v1/jobs/{first}/result")[2]
+        warm = json.loads(earlier)["solution"]
+        # One job running (a solve of some seconds from the default guess), two waiting.
+        running = self.submit(quick_job())
+        waiting = [self.submit(quick_job(warm)) for _ in range(2)]
+        self.server.wait_status(running, ["running"])
+        for job_id in waiting:
+            self.assertEqual(self.server.json("GET", f"/v1/jobs/{job_id}")[1]["status"], "queued")
         self.server.kill9()
 
         self.restart()
-        job = self.server.wait_status(job_id, ["succeeded"])
+        for job_id in [running, *waiting]:
+            self.server.wait_status(job_id, ["succeeded"])
+        job = self.server.json("GET", f"/v1/jobs/{running}")[1]
         self.assertEqual(job["attempts"], 2)
-        reasons = [c["reason"] for c in job["history"]]
-        self.assertIn("re-queued: the server stopped while it ran", reasons)
+        self.assertIn("re-queued: the server stopped while it ran",
+                      [c["reason"] for c in job["history"]])
         self.assertEqual([c["status"] for c in job["history"]],
                          ["queued", "running", "queued", "running", "succeeded"])
+        for job_id in waiting:
+            self.assertEqual(self.server.json("GET", f"/v1/jobs/{job_id}")[1]["attempts"], 1)
+        listed = [j["id"] for j in self.server.json("GET", "/v1/jobs?limit=100")[1]["jobs"]]
+        self.assertEqual(sorted(listed), sorted([first, running, *waiting]))  # none lost or doubled
+        self.assertEqual(self.server.request("GET", f"/v1/jobs/{first}/result")[2], earlier)
         # The retried submission finds the job the dead server accepted.
         status, _, data = self.call("/v1/jobs", "POST", "/v1/jobs", quick_job(),
                                     {"Idempotency-Key": "crash-test"})
-        self.assertEqual((status, json.loads(data)["id"]), (202, job_id))
-        status, _, data = self.call("/v1/jobs/{id}/result", "GET", f"/v1/jobs/{job_id}/result")
-        self.assertEqual(status, 200)
-        result = json.loads(data)
+        self.assertEqual((status, json.loads(data)["id"]), (202, first))
+        result = json.loads(earlier)
         self.assertTrue(result["convergence"]["converged"])
         self.assertLess(result["convergence"]["residual"], 1e-6)
-        GaitoptdService.shared["job"] = job_id
-        GaitoptdService.shared["result"] = data
+        GaitoptdService.shared["job"] = first
+        GaitoptdService.shared["result"] = earlier
+
+    def test_1b_bad_requests_get_their_documented_errors_and_the_server_stays_up(self):
+        example = quick_job()
+        stride = json.loads(example)
+        stride["gait"]["stride"] = "fast"
+        no_gait = json.loads(example)
+        del no_gait["gait"]
+        unknown = json.loads(example)
+        unknown["colour"] = "red"
+        nodes = json.loads(example)
+        nodes["solver"]["nodes"] = 10**9
+        samples = json.loads(example)
+        samples["samples"] = 10**12
+        urdf = {"model": {"urdf": "<robot name='x'><link name=", "contacts": {
+                    "left": {"link": "a", "point": [0, 0, 0]},
+                    "right": {"link": "b", "point": [0, 0, 0]}}, "mirror": []},
+                "gait": {"stride": 0.5, "period": 0.5}}
+        model = json.loads(example)
+        model["model"]["bundled"] = "unicycle"
+        J = json.dumps
+        cases = [
+            # name, method, path, body, content type, status, code, field
+            ("malformed JSON", "POST", "/v1/jobs", "{not json", "application/json",
+             400, "invalid_json", ""),
+            ("truncated JSON", "POST", "/v1/jobs", example[: len(example) // 2],
+             "application/json", 400, "invalid_json", ""),
+            ("wrong type", "POST", "/v1/jobs", J(stride), "application/json",
+             400, "invalid_job", "gait.stride"),
+            ("missing field", "POST", "/v1/jobs", J(no_gait), "application/json",
+             400, "invalid_job", "gait"),
+            ("unknown field", "POST", "/v1/jobs", J(unknown), "application/json",
+             400, "invalid_job", "colour"),
+            ("absurd node count", "POST", "/v1/jobs", J(nodes), "application/json",
+             400, "invalid_job", "solver.nodes"),
+            ("absurd sample count", "POST", "/v1/jobs", J(samples), "application/json",
+             400, "invalid_job", "samples"),
+            ("bad URDF", "POST", "/v1/jobs", J(urdf), "application/json",
+             400, "invalid_model", "model.urdf"),
+            ("unknown model", "POST", "/v1/jobs", J(model), "application/json",
+             400, "unknown_model", "model.bundled"),
+            ("oversized body", "POST", "/v1/jobs", " " * (9 << 20), "application/json",
+             413, "body_too_large", ""),
+            ("wrong content type", "POST", "/v1/jobs", example, "text/plain",
+             415, "unsupported_media_type", ""),
+            ("unknown job id", "GET", "/v1/jobs/j00000000deadbeef", None, None,
+             404, "not_found", ""),
+            ("bad pagination cursor", "GET", "/v1/jobs?cursor=next-please", None, None,
+             400, "invalid_query", "cursor"),
+            ("bad page size", "GET", "/v1/jobs?limit=-3", None, None,
+             400, "invalid_query", "limit"),
+        ]
+        for name, method, path, body, ctype, status, code, field in cases:
+            with self.subTest(name):
+                got, headers, data = self.server.request(method, path, body, content_type=ctype)
+                template = path.split("?")[0]
+                template = "/v1/jobs/{id}" if template.startswith("/v1/jobs/") else template
+                check_response(self, template, method, got, headers, data)
+                error = json.loads(data)["error"]
+                self.assertEqual((got, error["code"], error["field"]), (status, code, field),
+                                 error["message"])
+                if field:
+                    self.assertIn(field, error["message"])
+                self.assertEqual(self.server.request("GET", "/healthz")[0], 200)
 
     def test_2_every_route_answers_as_the_openapi_document_says(self):
         job_id = self.shared["job"]
         status, _, data = self.call("/v1/jobs", "GET", "/v1/jobs")
         self.assertEqual(status, 200)
-        self.assertEqual(json.loads(data)["jobs"][0]["id"], job_id)
+        self.assertIn(job_id, [j["id"] for j in json.loads(data)["jobs"]])
         self.call("/v1/jobs", "GET", "/v1/jobs?status=succeeded&limit=1")
         status, _, data = self.call("/v1/jobs/{id}", "GET", f"/v1/jobs/{job_id}")
         plots = json.loads(data)["links"]["plots"]
@@ -131,7 +210,9 @@ class GaitoptdService(unittest.TestCase):
             self.assertEqual(self.call("/v1/models/{name}", "GET", m["links"]["self"])[0], 200)
         self.assertEqual(self.call("/healthz", "GET", "/healthz")[0], 200)
         status, _, text = self.call("/metrics", "GET", "/metrics")
-        self.assertIn(b'gaitopt_jobs_finished_total{status="succeeded"} 1\n', text)
+        finished = re.search(rb'^gaitopt_jobs_finished_total\{status="succeeded"\} (\d+)$', text,
+                             re.MULTILINE)
+        self.assertGreaterEqual(int(finished.group(1)), 3)  # the three run since the restart
         status, _, doc = self.call("/v1/openapi.yaml", "GET", "/v1/openapi.yaml")
         with open(OPENAPI, "rb") as f:
             self.assertEqual(doc, f.read())
@@ -190,6 +271,8 @@ class GaitoptdService(unittest.TestCase):
         # Cancel a running solve: it stops within the solver's second (plus polling).
         r = self.cli("submit", self._write("cancel_job.json", quick_job()))
         cancel_id = r.stdout.strip()
+        r = self.cli("submit", job_file)  # queued behind it (one solver thread)
+        next_id = r.stdout.strip()
         self.server.wait_status(cancel_id, ["running"])
         t0 = time.monotonic()
         r = self.cli("cancel", cancel_id)
@@ -198,6 +281,8 @@ class GaitoptdService(unittest.TestCase):
         stopped_after = time.monotonic() - t0
         self.assertEqual(job["status"], "cancelled")
         self.assertLess(stopped_after, 1.5, "the running solver did not stop within ~1 s")
+        # The freed solver thread takes the next job.
+        self.server.wait_status(next_id, ["running", "succeeded"], timeout=30)
         r = self.cli("wait", cancel_id)
         self.assertEqual(r.returncode, 1)
         r = self.cli("result", cancel_id)
@@ -234,6 +319,27 @@ class GaitoptdService(unittest.TestCase):
         # Results written before all of this are intact, byte for byte.
         status, _, data = self.server.request("GET", f"/v1/jobs/{self.shared['job']}/result")
         self.assertEqual((status, data), (200, self.shared["result"]))
+
+    def test_6_the_five_link_example_over_http_equals_gaitopt_solve(self):
+        self.restart()
+        example = os.path.join(os.path.dirname(OPENAPI), "..", "examples", "five_link_running.json")
+        local = os.path.join(WORKDIR, "solve_result.json")
+        # Both solves at once: one in gaitoptd, one in `gaitopt solve`.
+        solve = subprocess.Popen([GAITOPT, "solve", example, "-o", local, "-q"],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        with open(example) as f:
+            job_id = self.submit(f.read())
+        self.server.wait_status(job_id, ["succeeded"], timeout=900)
+        _, err = solve.communicate(timeout=900)
+        self.assertEqual(solve.returncode, 0, err)
+        served = json.loads(self.server.request("GET", f"/v1/jobs/{job_id}/result")[2])
+        with open(local) as f:
+            solved = json.load(f)
+        # Everything but the wall-clock times is the same, every double included.
+        for r in (served, solved):
+            del r["convergence"]["times"]
+        self.assertEqual(served, solved)
+        self.assertTrue(served["convergence"]["converged"])
 
     def test_5_a_token_file_guards_every_route_but_health(self):
         token = self._write("token", "t0ken-for-the-test\n")

@@ -1,0 +1,125 @@
+#!/usr/bin/env bash
+# make test-containers: gaitopt end to end in containers, with docker/compose.yaml itself.
+#   - Docker when an engine answers (docker compose); otherwise podman with the settings this
+#     machine needs (../shared/ENVIRONMENT.md: runc, ulimits), installing podman, runc,
+#     debootstrap and podman-compose when missing, and making the local Debian 12 base image
+#     localhost/debian:bookworm with debootstrap when absent (kept for later runs).
+#   - Validates the compose file with docker-compose config; builds the image; checks the
+#     runtime image (no compiler, no -dev package, non-root) and reports its size.
+#   - Starts gaitoptd and the listener, runs the e2e container (a bad request, the five-link
+#     example, the DDS copy equal to the REST one), restarts gaitoptd on its volume, runs e2e
+#     again (job and result intact). Tears everything down, also on failure.
+# Exit codes: 0 pass, 1 fail, 77 containers cannot run on this machine for a reason outside
+# the project (the reason is printed; .ci/run reports it and goes on).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+image=localhost/gaitopt:latest
+base=localhost/debian:bookworm
+project=gaitopt-e2e
+start=$(date +%s)
+
+say() { echo "test-containers: $*"; }
+cannot_run() {
+  echo "test-containers: CANNOT RUN CONTAINERS ON THIS MACHINE: $*"
+  exit 77
+}
+result() {
+  local code=$1
+  local took=$(( $(date +%s) - start ))
+  if [ "$code" -eq 0 ]; then
+    echo "test-containers: PASS (${took} s)"
+  elif [ "$code" -ne 77 ]; then
+    echo "test-containers: FAIL (exit $code after ${took} s)"
+  fi
+}
+
+apt_install() {
+  local missing=()
+  for p in "$@"; do
+    [ "$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null)" = "install ok installed" ] || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  [ "$(id -u)" -eq 0 ] || cannot_run "missing ${missing[*]} and not root to install them"
+  say "installing ${missing[*]}"
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}" \
+    >/tmp/gaitopt-test-containers-apt.log 2>&1 \
+    || { apt-get update -q >/dev/null 2>&1 && DEBIAN_FRONTEND=noninteractive \
+           apt-get install -y -q --no-install-recommends "${missing[@]}" \
+           >/tmp/gaitopt-test-containers-apt.log 2>&1; } \
+    || cannot_run "apt-get could not install ${missing[*]} (/tmp/gaitopt-test-containers-apt.log)"
+}
+
+# docker-compose (Debian's, v1) validates the file without an engine.
+apt_install docker-compose
+if docker info >/dev/null 2>&1; then
+  engine=docker
+  compose=(docker compose -p "$project" -f docker/compose.yaml)
+  base=debian:bookworm
+else
+  # netavark and aardvark-dns: container networks whose containers find each other by service
+  # name (podman's CNI backend has no DNS without a plugin)
+  apt_install podman runc debootstrap podman-compose uidmap slirp4netns netavark aardvark-dns
+  engine=podman
+  conf_dir="$root/build/containers"
+  mkdir -p "$conf_dir"
+  cat >"$conf_dir/containers.conf" <<'CONF'
+[engine]
+runtime = "runc"
+[network]
+network_backend = "netavark"
+[containers]
+default_ulimits = ["nofile=4096:4096", "nproc=4096:4096"]
+CONF
+  export CONTAINERS_CONF="$conf_dir/containers.conf"
+  compose=(podman-compose -p "$project" -f docker/compose.yaml)
+  if ! podman image exists "$base"; then
+    say "making $base with debootstrap (once; kept for later runs)"
+    rootfs=$(mktemp -d)
+    debootstrap --variant=minbase bookworm "$rootfs" >/tmp/gaitopt-debootstrap.log 2>&1 \
+      || { rm -rf "$rootfs"; cannot_run "debootstrap failed (/tmp/gaitopt-debootstrap.log)"; }
+    tar -C "$rootfs" -c . | podman import - "$base" >/dev/null 2>&1 \
+      || { rm -rf "$rootfs"; cannot_run "podman import of the base image failed"; }
+    rm -rf "$rootfs"
+  fi
+  podman run --rm "$base" true >/dev/null 2>&1 \
+    || cannot_run "podman cannot start a container from $base: $(podman run --rm "$base" true 2>&1 | tail -1)"
+fi
+say "engine: $engine; base image $base"
+trap 'code=$?; say "tearing down"; "${compose[@]}" down -v >/dev/null 2>&1 || true; result $code' EXIT
+
+export GAITOPT_IMAGE=$image
+export GAITOPT_HOST_PORT=${GAITOPT_HOST_PORT:-18080}
+docker-compose -f docker/compose.yaml config -q
+say "docker/compose.yaml passes docker-compose config"
+
+t0=$(date +%s)
+$engine build -f docker/Dockerfile --build-arg BASE_IMAGE="$base" -t "$image" . \
+  >/tmp/gaitopt-image-build.log 2>&1 \
+  || { tail -30 /tmp/gaitopt-image-build.log; say "image build failed (/tmp/gaitopt-image-build.log)"; exit 1; }
+size=$($engine image inspect --format '{{.Size}}' "$image")
+say "built $image in $(( $(date +%s) - t0 )) s: $(( size / 1000000 )) MB"
+
+# The runtime image: no compiler, no -dev package, a non-root user.
+check=$($engine run --rm --entrypoint /bin/sh "$image" -c \
+  'command -v gcc cc g++ c++ clang; dpkg-query -W -f="\${Package}\n" | grep -- "-dev$"; id -u' || true)
+[ "$check" = 10001 ] || { say "runtime image check failed: $check"; exit 1; }
+say "runtime image: no compiler, no -dev packages, runs as uid 10001"
+
+"${compose[@]}" down -v >/dev/null 2>&1 || true
+"${compose[@]}" up -d gaitoptd listener >/tmp/gaitopt-compose-up.log 2>&1 \
+  || { cat /tmp/gaitopt-compose-up.log; exit 1; }
+say "gaitoptd and listener up"
+# The e2e container's verdict is its last line ("e2e: PASS MODE"): podman-compose run does not
+# pass the container's exit status on.
+e2e() {
+  local out
+  out=$("${compose[@]}" run --rm --no-deps -T e2e "$1" 2>&1) || true
+  echo "$out" | grep '^e2e: ' || true
+  echo "$out" | grep -qx "e2e: PASS $1" || { echo "$out" | tail -20; say "e2e $1 failed"; exit 1; }
+}
+e2e submit
+say "restarting gaitoptd on its volume"
+"${compose[@]}" stop gaitoptd >/dev/null 2>&1
+"${compose[@]}" start gaitoptd >/dev/null 2>&1
+e2e verify
