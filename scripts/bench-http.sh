@@ -35,10 +35,11 @@ running=$(curl -sf "$url/metrics" | sed -n 's/^gaitopt_jobs_running //p')
 echo "== gaitoptd at $url: $running of 2 solver threads busy; wrk -t2 -c16 -d${seconds}s"
 
 cat >"$work/rate.lua" <<'LUA'
--- 10 connections, each waiting 10 ms between its requests: about 1000 requests/s in all.
-function delay() return 10 end
+-- 10 connections, each waiting 9 ms between its requests (plus its ~1 ms answer): about
+-- 1000 requests/s in all.
+function delay() return 9 end
 LUA
-echo "== GET /v1/jobs/$id at a fixed 1000 requests/s (wrk -t2 -c10, 10 ms between requests per connection)"
+echo "== GET /v1/jobs/$id at a fixed 1000 requests/s (wrk -t2 -c10, 9 ms between requests per connection)"
 wrk -t2 -c10 -d"${seconds}s" --latency -s "$work/rate.lua" "$url/v1/jobs/$id"
 echo "== GET /v1/jobs/$id as fast as it goes"
 wrk -t2 -c16 -d"${seconds}s" --latency "$url/v1/jobs/$id"
