@@ -31,7 +31,7 @@ endif()
 # DDS clients: gaitopt-listen and the controller-side example gaitopt-play.
 add_library(gaitopt_dds_clients STATIC trajectory_subscription.cpp trajectory_player.cpp)
 target_include_directories(gaitopt_dds_clients PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(gaitopt_dds_clients PUBLIC gaitopt_dds)
+target_link_libraries(gaitopt_dds_clients PUBLIC gaitopt_dds CLI11::CLI11)
 add_executable(gaitopt-listen gaitopt_listen.cpp)
 target_link_libraries(gaitopt-listen PRIVATE gaitopt_dds_clients CLI11::CLI11)
 add_executable(gaitopt-play gaitopt_play.cpp)

@@ -31,6 +31,7 @@
 #include "api/job_run.hpp"
 #include "api/model_catalog.hpp"
 #include "api/step_figures.hpp"
+#include "api/token_file.hpp"
 #include "clients/remote_commands.hpp"
 
 namespace {
@@ -376,7 +377,7 @@ int main(int argc, char** argv) {
   if (*solve_cmd) return solve(args);
   if (*check_cmd) return check(check_file, args.models_dir);
   try {
-    if (!token_file.empty()) server.token = clients::readTokenFile(token_file);
+    if (!token_file.empty()) server.token = api::readTokenFile(token_file);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gaitopt: %s\n", e.what());
     return kBadInput;

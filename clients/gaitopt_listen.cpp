@@ -43,13 +43,7 @@ int main(int argc, char** argv) {
   int count = 0;
   double timeout = 0.0;
   CLI::App app{"gaitopt-listen: prints the gait trajectories gaitoptd publishes on DDS"};
-  app.add_option("--domain", settings.domain_id, "DDS domain id")
-      ->envname("GAITOPT_DDS_DOMAIN")
-      ->check(CLI::Range(0, 232))
-      ->capture_default_str();
-  app.add_option("--topic-prefix", settings.topic_prefix, "as gaitoptd's --dds-topic-prefix")
-      ->envname("GAITOPT_DDS_TOPIC_PREFIX")
-      ->capture_default_str();
+  gaitopt::clients::addDdsOptions(app, settings);
   app.add_option("--depth", settings.depth, "history kept (KEEP_LAST), as the publisher's")
       ->envname("GAITOPT_DDS_DEPTH")
       ->check(CLI::Range(1, 1000))

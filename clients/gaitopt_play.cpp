@@ -22,13 +22,7 @@ int main(int argc, char** argv) {
   std::string out;
   bool no_pacing = false;
   CLI::App app{"gaitopt-play: streams joint set-points from the latest published gait"};
-  app.add_option("--domain", settings.domain_id, "DDS domain id")
-      ->envname("GAITOPT_DDS_DOMAIN")
-      ->check(CLI::Range(0, 232))
-      ->capture_default_str();
-  app.add_option("--topic-prefix", settings.topic_prefix, "as gaitoptd's --dds-topic-prefix")
-      ->envname("GAITOPT_DDS_TOPIC_PREFIX")
-      ->capture_default_str();
+  gaitopt::clients::addDdsOptions(app, settings);
   app.add_option("--rate", rate, "set-points per second [Hz]")
       ->check(CLI::Range(1.0, 100000.0))
       ->capture_default_str();

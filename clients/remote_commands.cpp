@@ -116,16 +116,6 @@ double convergenceFraction(double first, double now, double tolerance) {
 
 }  // namespace
 
-std::string readTokenFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("--token-file " + path + ": cannot read it");
-  std::string token;
-  std::getline(in, token);
-  while (!token.empty() && (token.back() == '\r' || token.back() == ' ')) token.pop_back();
-  if (token.empty()) throw std::runtime_error("--token-file " + path + ": the file is empty");
-  return token;
-}
-
 int submitJob(const ServerAccess& server, const std::string& job_file,
               const std::string& idempotency_key) {
   std::string body;

@@ -28,7 +28,4 @@ int fetchResult(const ServerAccess& server, const std::string& id, const std::st
 int cancelJob(const ServerAccess& server, const std::string& id);
 int listJobs(const ServerAccess& server, const std::string& status, int limit);
 
-// The first line of a token file, trailing blanks removed; throws std::runtime_error.
-std::string readTokenFile(const std::string& path);
-
 }  // namespace gaitopt::clients

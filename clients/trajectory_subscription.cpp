@@ -77,6 +77,16 @@ std::optional<gaitopt::JobEvent> TrajectorySubscription::nextEvent() {
   return std::nullopt;
 }
 
+void addDdsOptions(CLI::App& app, api::DdsSettings& settings) {
+  app.add_option("--domain", settings.domain_id, "DDS domain id")
+      ->envname("GAITOPT_DDS_DOMAIN")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  app.add_option("--topic-prefix", settings.topic_prefix, "as gaitoptd's --dds-topic-prefix")
+      ->envname("GAITOPT_DDS_TOPIC_PREFIX")
+      ->capture_default_str();
+}
+
 const char* statusName(gaitopt::JobStatus status) {
   switch (status) {
     case gaitopt::QUEUED:

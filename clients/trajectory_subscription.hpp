@@ -3,6 +3,7 @@
 // poll for the next trajectory or job event.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <memory>
 #include <optional>
 #include <string>
@@ -32,6 +33,10 @@ class TrajectorySubscription {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The options every DDS client takes, each with the variable gaitoptd's flag has:
+// --domain (GAITOPT_DDS_DOMAIN), --topic-prefix (GAITOPT_DDS_TOPIC_PREFIX).
+void addDdsOptions(CLI::App& app, api::DdsSettings& settings);
 
 // "queued", ... for a JobEvent's status.
 const char* statusName(gaitopt::JobStatus status);

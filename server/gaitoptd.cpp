@@ -11,26 +11,12 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
-#include <fstream>
 #include <string>
 
 #include "api/api_error.hpp"
 #include "api/model_catalog.hpp"
+#include "api/token_file.hpp"
 #include "server/gaitopt_server.hpp"
-
-namespace {
-
-std::string readToken(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("--auth-token-file " + path + ": cannot read it");
-  std::string token;
-  std::getline(in, token);
-  while (!token.empty() && (token.back() == '\r' || token.back() == ' ')) token.pop_back();
-  if (token.empty()) throw std::runtime_error("--auth-token-file " + path + ": the file is empty");
-  return token;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   using gaitopt::server::ServerConfig;
@@ -122,7 +108,7 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
 
   try {
-    if (!token_file.empty()) config.http.auth_token = readToken(token_file);
+    if (!token_file.empty()) config.http.auth_token = gaitopt::api::readTokenFile(token_file);
     gaitopt::server::GaitoptServer server(config);
     const int port = server.start();
     std::printf("gaitoptd listening on http://%s:%d\n", config.host.c_str(), port);

@@ -330,7 +330,13 @@ TEST_F(HttpApiTest, ModelsHealthMetricsAndTheOpenApiDocument) {
 
   solver_.release();
   waitForStatus(submit(), "succeeded");
-  const std::string text = client_->Get("/metrics")->body;
+  // The counters follow the store's commit: wait for them rather than race them.
+  std::string text;
+  for (int i = 0; i < 1000; ++i) {
+    text = client_->Get("/metrics")->body;
+    if (text.find("gaitopt_solve_seconds_count 1\n") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   EXPECT_NE(text.find("gaitopt_jobs_finished_total{status=\"succeeded\"} 1\n"), std::string::npos)
       << text;
   EXPECT_NE(text.find("gaitopt_solve_seconds_count 1\n"), std::string::npos);

@@ -6,29 +6,6 @@
 #include "api/job_run.hpp"
 
 namespace gaitopt::server {
-namespace {
-
-// "iteration_limit" for kIterationLimit: the termination as an error code.
-std::string terminationCode(SolverTermination t) {
-  switch (t) {
-    case SolverTermination::kConverged:
-      return "converged";
-    case SolverTermination::kIterationLimit:
-      return "iteration_limit";
-    case SolverTermination::kTimeLimit:
-      return "time_limit";
-    case SolverTermination::kCancelled:
-      return "cancelled";
-    case SolverTermination::kDiverged:
-      return "diverged";
-    case SolverTermination::kStalled:
-      return "stalled";
-  }
-  return "unknown";
-}
-
-}  // namespace
-
 void applyCaps(const JobCaps& caps, api::GaitJob& job) {
   job.solver.max_iterations = std::min(job.solver.max_iterations, caps.max_iterations);
   // The restoration of the guess runs within the solve's time (solveGait), so this caps it too.
@@ -51,7 +28,7 @@ JobExecutor makeSolverExecutor(std::shared_ptr<const api::ModelCatalog> catalog,
           };
           api::JobOutcome outcome = api::runJob(job, run);
           const GaitSolverSummary& s = outcome.summary;
-          finish.termination = terminationCode(s.termination);
+          finish.termination = toString(s.termination);  // "iteration_limit", ...
           if (s.converged()) {
             finish.status = JobStatus::kSucceeded;
           } else if (s.termination == SolverTermination::kCancelled) {

@@ -12,7 +12,7 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
+import time
 import unittest
 
 sys.path.insert(0, os.environ["SERVICE_TESTS"])
@@ -198,11 +198,18 @@ class GaitoptDds(unittest.TestCase):
             status, _, data = server.request("GET", f"/v1/jobs/{job['id']}/result")
             self.assertEqual(status, 200)
             self.assertTrue(json.loads(data)["convergence"]["converged"])
-            _, _, metrics = server.request("GET", "/metrics")
-            failures = [line for line in metrics.decode().splitlines()
-                        if line.startswith("gaitopt_dds_publish_failures_total ")]
-            # queued, running, the trajectory, succeeded: each one counted
-            self.assertGreaterEqual(int(failures[0].split()[1]), 4)
+            # queued, running, the trajectory, succeeded: each one counted, by the publisher's
+            # own thread, so wait for the count rather than race it.
+            deadline = time.monotonic() + 30
+            while True:
+                _, _, metrics = server.request("GET", "/metrics")
+                failures = [line for line in metrics.decode().splitlines()
+                            if line.startswith("gaitopt_dds_publish_failures_total ")]
+                count = int(failures[0].split()[1])
+                if count >= 4 or time.monotonic() > deadline:
+                    break
+                time.sleep(0.05)
+            self.assertGreaterEqual(count, 4)
         finally:
             server.stop()
             remove_db(db)
