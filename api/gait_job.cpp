@@ -1,6 +1,7 @@
 #include "api/gait_job.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -269,21 +270,28 @@ void parseGait(const json& value, GaitJob& job) {
   }
 }
 
+// The enum value whose JSON name (`name`, the same function the result writer uses) is the
+// string at `path`; fails listing the names ("must be \"a\", \"b\" or \"c\", got \"x\"").
+template <typename E, std::size_t N>
+E named(const json& value, const std::string& path, const std::array<E, N>& values,
+        const char* (*name)(E)) {
+  const std::string given = string(value, path);
+  std::string names;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (given == name(values[i])) return values[i];
+    names.append(i == 0 ? "" : i + 1 == N ? " or " : ", ").append("\"").append(name(values[i]));
+    names.append("\"");
+  }
+  fail(path, "must be " + names + ", got \"" + given + "\"");
+}
+
+constexpr std::array kCostTypes = {CostType::kNetWork, CostType::kPositiveWork,
+                                   CostType::kTorqueSquared};
+constexpr std::array kMinimizers = {MinimizerType::kLbfgs, MinimizerType::kConjugateGradient};
+
 void parseCost(const json& value, CostOptions& cost) {
   const Object c(value, "cost", {"type", "smoothing_W"});
-  if (c.has("type")) {
-    const std::string type = string(c.at("type"), c.pathOf("type"));
-    if (type == "net_work") {
-      cost.type = CostType::kNetWork;
-    } else if (type == "positive_work") {
-      cost.type = CostType::kPositiveWork;
-    } else if (type == "torque_squared") {
-      cost.type = CostType::kTorqueSquared;
-    } else {
-      fail(c.pathOf("type"),
-           "must be \"net_work\", \"positive_work\" or \"torque_squared\", got \"" + type + "\"");
-    }
-  }
+  if (c.has("type")) cost.type = named(c.at("type"), c.pathOf("type"), kCostTypes, costTypeName);
   if (c.has("smoothing_W")) {
     if (cost.type != CostType::kPositiveWork)
       fail(c.pathOf("smoothing_W"), "applies to the \"positive_work\" cost only");
@@ -304,16 +312,8 @@ void parseSolver(const json& value, GaitSolverOptions& o) {
     if (s.has(key)) out = integer(s.at(key), s.pathOf(key));
   };
   integ("nodes", o.nodes);
-  if (s.has("minimizer")) {
-    const std::string m = string(s.at("minimizer"), s.pathOf("minimizer"));
-    if (m == "lbfgs") {
-      o.minimizer = MinimizerType::kLbfgs;
-    } else if (m == "cg") {
-      o.minimizer = MinimizerType::kConjugateGradient;
-    } else {
-      fail(s.pathOf("minimizer"), "must be \"lbfgs\" or \"cg\", got \"" + m + "\"");
-    }
-  }
+  if (s.has("minimizer"))
+    o.minimizer = named(s.at("minimizer"), s.pathOf("minimizer"), kMinimizers, minimizerName);
   num("torque_weight", o.torque_weight);
   num("control_scale_Nm", o.control_scale_Nm);
   num("continuity_tolerance", o.continuity_tolerance);

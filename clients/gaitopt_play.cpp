@@ -67,10 +67,11 @@ int main(int argc, char** argv) {
     const long long n = static_cast<long long>(std::llround(steps * player.period() * rate));
     const auto start = std::chrono::steady_clock::now();
     char buf[32];
+    gaitopt::clients::SetPoint sp;
     for (long long k = 0; k <= n; ++k) {
       const double t = static_cast<double>(k) / rate;
       if (!no_pacing) std::this_thread::sleep_until(start + std::chrono::duration<double>(t));
-      const gaitopt::clients::SetPoint sp = player.at(t);
+      player.at(t, sp);
       std::snprintf(buf, sizeof(buf), "%.6f", t);
       os << buf << ',' << sp.step << ',' << sp.stance;
       for (double v : sp.position) {

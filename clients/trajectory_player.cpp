@@ -33,13 +33,12 @@ TrajectoryPlayer::TrajectoryPlayer(const gaitopt::GaitTrajectory& g)
   }
 }
 
-SetPoint TrajectoryPlayer::at(double time) const {
-  SetPoint sp;
+void TrajectoryPlayer::at(double time, SetPoint& sp) const {
   sp.time = time;
   sp.step = static_cast<int>(std::floor(time / period_));
   const double tau = std::clamp(time - sp.step * period_, t_.front(), t_.back());
   const bool swapped = sp.step % 2 == 1;
-  sp.stance = swapped ? (stance_ == "left" ? "right" : "left") : stance_;
+  sp.stance = (stance_ == "left") != swapped ? "left" : "right";
 
   // The sample interval [t_i, t_i+1] holding tau; zero-length intervals (take-off, sampled
   // twice) are skipped, so the flight sample wins at take-off.
@@ -64,7 +63,6 @@ SetPoint TrajectoryPlayer::at(double time) const {
     sp.position[j] = h00 * p0 + h10 * h * v0 + h01 * p1 + h11 * h * v1;
     sp.velocity[j] = h > 0.0 ? (d00 * p0 + d10 * h * v0 + d01 * p1 + d11 * h * v1) / h : v0;
   }
-  return sp;
 }
 
 }  // namespace gaitopt::clients

@@ -19,7 +19,7 @@ namespace gaitopt::clients {
 struct SetPoint {
   double time = 0.0;  // [s] since the start of step 0
   int step = 0;
-  std::string stance;            // this step's support foot: "left" | "right"
+  const char* stance = "";       // this step's support foot: "left" | "right"
   std::vector<double> position;  // actuated joints, in actuated_joint_names order [rad]
   std::vector<double> velocity;  // [rad/s]
 };
@@ -30,8 +30,9 @@ class TrajectoryPlayer {
   // mirror pair naming a joint that is not actuated.
   explicit TrajectoryPlayer(const gaitopt::GaitTrajectory& trajectory);
 
-  // The set-point at `time` >= 0 [s].
-  SetPoint at(double time) const;
+  // The set-point at `time` >= 0 [s], into `sp`: its vectors are sized on the first call and
+  // reused after, so a controller's loop at 1 kHz allocates nothing.
+  void at(double time, SetPoint& sp) const;
   double period() const { return period_; }
   const std::vector<std::string>& joints() const { return joints_; }
 

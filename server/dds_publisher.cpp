@@ -10,7 +10,6 @@
 #include "api/dds/trajectory_samples.hpp"
 #include "gaitoptPubSubTypes.h"
 #include "ros2_joint_trajectoryPubSubTypes.h"
-#include "server/solver_pool.hpp"
 
 namespace gaitopt::server {
 
@@ -130,11 +129,10 @@ void DdsPublisher::publish(const Item& item) {
   try {
     if (!impl_) throw api::DdsError(error_);
     if (item.trajectory) {
-      gaitopt::GaitTrajectory sample = api::gaitTrajectory(item.id, item.text);
-      if (!impl_->trajectory->write(&sample))
+      api::TrajectorySamples samples = api::trajectorySamples(item.id, item.text, item.at);
+      if (!impl_->trajectory->write(&samples.gait))
         throw api::DdsError("the trajectory writer refused the sample");
-      auto ros = api::jointTrajectory(item.text, item.at);
-      if (!impl_->joint_trajectory->write(&ros))
+      if (!impl_->joint_trajectory->write(&samples.joint))
         throw api::DdsError("the joint_trajectory writer refused the sample");
     } else {
       gaitopt::JobEvent event;

@@ -1,6 +1,12 @@
 #include "server/job_record.hpp"
 
+#include <chrono>
+
 namespace gaitopt::server {
+
+double unixNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 const char* toString(JobStatus status) {
   switch (status) {

@@ -13,6 +13,9 @@ namespace gaitopt::server {
 
 enum class JobStatus { kQueued, kRunning, kSucceeded, kFailed, kCancelled };
 
+// Unix time now [s], the clock of every time here.
+double unixNow();
+
 const char* toString(JobStatus status);  // "queued", "running", ...
 std::optional<JobStatus> parseJobStatus(std::string_view name);
 inline bool isFinished(JobStatus s) { return s != JobStatus::kQueued && s != JobStatus::kRunning; }

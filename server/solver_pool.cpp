@@ -15,10 +15,6 @@ constexpr int kSolverNice = 10;  // added to the process's nice value for solver
 
 }  // namespace
 
-double unixNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
 SolverPool::SolverPool(JobStore& store, JobQueue& queue, ServerMetrics& metrics,
                        JobExecutor executor, int workers, JobObserver* observer)
     : store_(store),

@@ -21,9 +21,6 @@
 
 namespace gaitopt::server {
 
-// Unix time now [s].
-double unixNow();
-
 class SolverPool {
  public:
   // `observer` (may be null) hears of every change the pool makes.

@@ -64,30 +64,35 @@ void deleteParticipant(dds::DomainParticipant* participant) {
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
 }
 
-dds::DataWriterQos writerQos(int depth) {
-  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+namespace {
+
+// What writers and readers of gaitopt's topics share, so that they match.
+template <typename Qos>
+void setCommon(Qos& q, int depth) {
   q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = depth;
+  q.endpoint().history_memory_policy =
+      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+}
+
+}  // namespace
+
+dds::DataWriterQos writerQos(int depth) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  setCommon(q, depth);
   // A late joiner gets the history within about a heartbeat.
   q.reliable_writer_qos().times.heartbeatPeriod = {0, 200000000};
   // Large samples are fragmented and sent by Fast DDS's own thread: write() never waits on
   // the network.
   q.publish_mode().kind = dds::ASYNCHRONOUS_PUBLISH_MODE;
-  q.endpoint().history_memory_policy =
-      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   return q;
 }
 
 dds::DataReaderQos readerQos(int depth) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = depth;
-  q.endpoint().history_memory_policy =
-      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  setCommon(q, depth);
   return q;
 }
 

@@ -39,11 +39,9 @@ auto readResult(F&& f) {
   }
 }
 
-}  // namespace
-
-gaitopt::GaitTrajectory gaitTrajectory(const std::string& job_id, const std::string& result_json) {
+gaitopt::GaitTrajectory gaitTrajectory(const std::string& job_id, const std::string& result_json,
+                                       const json& r) {
   return readResult([&] {
-    const json r = parseResult(result_json);
     gaitopt::GaitTrajectory g;
     g.job_id(job_id);
     const json& model = r.at("model");
@@ -106,10 +104,9 @@ gaitopt::GaitTrajectory gaitTrajectory(const std::string& job_id, const std::str
   });
 }
 
-trajectory_msgs::msg::dds_::JointTrajectory_ jointTrajectory(const std::string& result_json,
+trajectory_msgs::msg::dds_::JointTrajectory_ jointTrajectory(const json& r,
                                                              double stamp_unix_seconds) {
   return readResult([&] {
-    const json r = parseResult(result_json);
     trajectory_msgs::msg::dds_::JointTrajectory_ jt;
     setSeconds(jt.header().stamp(), stamp_unix_seconds);
     jt.header().frame_id(r.at("model").at("base_link").get<std::string>());
@@ -136,6 +133,14 @@ trajectory_msgs::msg::dds_::JointTrajectory_ jointTrajectory(const std::string& 
     }
     return jt;
   });
+}
+
+}  // namespace
+
+TrajectorySamples trajectorySamples(const std::string& job_id, const std::string& result_json,
+                                    double stamp_unix_seconds) {
+  const json r = parseResult(result_json);
+  return {gaitTrajectory(job_id, result_json, r), jointTrajectory(r, stamp_unix_seconds)};
 }
 
 }  // namespace gaitopt::api

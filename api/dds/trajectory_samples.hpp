@@ -24,9 +24,15 @@
 
 namespace gaitopt::api {
 
-// Throws ApiError("invalid_result", PATH, ...) when the text is not a result.
-gaitopt::GaitTrajectory gaitTrajectory(const std::string& job_id, const std::string& result_json);
-trajectory_msgs::msg::dds_::JointTrajectory_ jointTrajectory(const std::string& result_json,
-                                                             double stamp_unix_seconds);
+// Both samples of one published result, from one parse of its JSON (a large trajectory's
+// result is tens of MB).
+struct TrajectorySamples {
+  gaitopt::GaitTrajectory gait;
+  trajectory_msgs::msg::dds_::JointTrajectory_ joint;  // header.stamp = stamp_unix_seconds
+};
+
+// Throws ApiError("invalid_result", "", ...) when the text is not a result.
+TrajectorySamples trajectorySamples(const std::string& job_id, const std::string& result_json,
+                                    double stamp_unix_seconds);
 
 }  // namespace gaitopt::api

@@ -32,7 +32,7 @@ const std::string& resultJson() {
 
 TEST(TrajectorySamples, GaitTrajectoryHoldsTheResultsDoublesExactly) {
   const json r = json::parse(resultJson());
-  const gaitopt::GaitTrajectory g = gaitTrajectory("j0123456789abcdef", resultJson());
+  const gaitopt::GaitTrajectory g = trajectorySamples("j0123456789abcdef", resultJson(), 0.0).gait;
   EXPECT_EQ(g.job_id(), "j0123456789abcdef");
   EXPECT_EQ(g.model_name(), r["model"]["name"]);
   EXPECT_EQ(g.coordinate_names(), r["model"]["coordinates"].get<std::vector<std::string>>());
@@ -63,7 +63,7 @@ TEST(TrajectorySamples, GaitTrajectoryHoldsTheResultsDoublesExactly) {
 
 TEST(TrajectorySamples, JointTrajectoryIsTheActuatedJointsWithStrictlyIncreasingTime) {
   const json r = json::parse(resultJson());
-  const auto jt = jointTrajectory(resultJson(), 1765751234.25);
+  const auto jt = trajectorySamples("j", resultJson(), 1765751234.25).joint;
   EXPECT_EQ(jt.header().stamp().sec(), 1765751234);
   EXPECT_EQ(jt.header().stamp().nanosec(), 250000000u);
   EXPECT_EQ(jt.header().frame_id(), r["model"]["base_link"]);
@@ -86,8 +86,9 @@ TEST(TrajectorySamples, JointTrajectoryIsTheActuatedJointsWithStrictlyIncreasing
     EXPECT_EQ(jt.points()[0].accelerations()[j], tr["qdd"][0][j].get<double>());
     EXPECT_EQ(jt.points()[0].effort()[j], tr["tau"][0][j].get<double>());
   }
-  EXPECT_THROW(jointTrajectory("{}", 0.0), ApiError);
-  EXPECT_THROW(gaitTrajectory("j", "[1, 2]"), ApiError);
+  EXPECT_THROW(trajectorySamples("j", "{}", 0.0), ApiError);
+  EXPECT_THROW(trajectorySamples("j", "[1, 2]", 0.0), ApiError);
+  EXPECT_THROW(trajectorySamples("j", R"({"model": {}, "trajectory": {}})", 0.0), ApiError);
 }
 
 }  // namespace

@@ -22,14 +22,14 @@ class Server:
         self.proc = None
         self.url = None
 
-    def start(self, timeout=30.0):
+    def start(self):
+        """Its first stdout line is the ready line; a server that dies first gives ''."""
         env = dict(os.environ, **self.env) if self.env else None
         self.proc = subprocess.Popen(
             [*self.prefix, self.binary, "--port", "0", "--db", self.db, *self.extra],
             stdout=subprocess.PIPE, stderr=None, text=True, env=env)
-        deadline = time.monotonic() + timeout
         line = self.proc.stdout.readline()
-        if not line.startswith("gaitoptd listening on http://") or time.monotonic() > deadline:
+        if not line.startswith("gaitoptd listening on http://"):
             self.proc.kill()
             raise RuntimeError(f"gaitoptd did not start: {line!r}")
         self.url = line.split()[-1]
