@@ -5,6 +5,7 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
 #include <chrono>
@@ -50,6 +51,7 @@ struct AdjointGradient::Impl {
         M(nodes),
         nz(p.nz),
         nv(p.nv()),
+        nc(2 * p.nq),
         V(Eigen::MatrixXd::Zero(nodes, p.nv())),
         v(Eigen::VectorXd::Zero(p.nv())),
         gv(Eigen::VectorXd::Zero(p.nv())),
@@ -65,9 +67,11 @@ struct AdjointGradient::Impl {
         z1(Eigen::VectorXd::Zero(p.nz)),
         D(Eigen::MatrixXd::Zero(p.nz, p.nz0())),
         c(Eigen::VectorXd::Zero(2 * p.nq)),
-        terminal(Eigen::VectorXd::Zero(2 * p.nq)),
         dc(Eigen::MatrixXd::Zero(2 * p.nq, p.nz)),
-        mass(Eigen::MatrixXd::Zero(nodes, nodes)) {
+        terminal_columns(Eigen::MatrixXd::Zero(p.nz, 1 + 2 * p.nq)),
+        node_moments(Eigen::MatrixXd::Zero(2 * p.nv() * (1 + 2 * p.nq), nodes)),
+        mass(Eigen::MatrixXd::Zero(nodes, nodes)),
+        scratch_V(Eigen::MatrixXd::Zero(nodes, p.nv())) {
     // Mass matrix of the hat functions on the uniform grid (for the torque-squared term).
     const double h = 1.0 / (M - 1);
     for (int k = 0; k + 1 < M; ++k) {
@@ -84,30 +88,27 @@ struct AdjointGradient::Impl {
     // (running cost, net work[, physical penalty]): the third only when a condition is on, so
     // that the error test, an RMS over the quadratures, is unchanged without it.
     q = N_VNew_Serial(physical.active() ? 3 : 2, ctx);
-    yB = N_VNew_Serial(nz, ctx);
-    qB = N_VNew_Serial(static_cast<sunindextype>(M) * nv, ctx);
+    yB = N_VNew_Serial(static_cast<sunindextype>(nz) * kColumns(nc), ctx);
+    qB = N_VNew_Serial(static_cast<sunindextype>(2) * nv * kColumns(nc), ctx);
     J = SUNDenseMatrix(nz, nz, ctx);
-    JB = SUNDenseMatrix(nz, nz, ctx);
-    if (y == nullptr || q == nullptr || yB == nullptr || qB == nullptr || J == nullptr ||
-        JB == nullptr)
+    if (y == nullptr || q == nullptr || yB == nullptr || qB == nullptr || J == nullptr)
       throw std::runtime_error("AdjointGradient: SUNDIALS allocation failed");
     view(y).setZero();
     view(q).setZero();
     view(yB).setZero();
     view(qB).setZero();
     ls = SUNLinSol_Dense(y, J, ctx);
-    lsB = SUNLinSol_Dense(yB, JB, ctx);
+    nlsB = SUNNonlinSol_FixedPoint(yB, 0, ctx);
     mem = CVodeCreate(CV_BDF, ctx);
-    if (ls == nullptr || lsB == nullptr || mem == nullptr)
+    if (ls == nullptr || nlsB == nullptr || mem == nullptr)
       throw std::runtime_error("AdjointGradient: SUNDIALS allocation failed");
   }
 
   ~Impl() {
     if (mem != nullptr) CVodeFree(&mem);  // also frees the adjoint and backward memory
     if (ls != nullptr) SUNLinSolFree(ls);
-    if (lsB != nullptr) SUNLinSolFree(lsB);
+    if (nlsB != nullptr) SUNNonlinSolFree(nlsB);
     if (J != nullptr) SUNMatDestroy(J);
-    if (JB != nullptr) SUNMatDestroy(JB);
     for (N_Vector vec : {y, q, yB, qB})
       if (vec != nullptr) N_VDestroy(vec);
     if (ctx != nullptr) SUNContext_Free(&ctx);
@@ -223,46 +224,47 @@ struct AdjointGradient::Impl {
     return 0;
   }
 
-  // lambda' = -A^T lambda - (df0/dz)^T (running cost and physical penalty).
+  // Lambda' = -A^T Lambda, minus (df0/dz)^T (running cost and physical penalty) in the
+  // gradient's column 0. Only the active columns are computed: the others stay zero.
   static int rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldot, void* data) {
     auto* self = static_cast<Impl*>(data);
     if (self->cancelRequested()) return -1;
     const Eigen::Map<Eigen::VectorXd> z = view(yv);
-    const Eigen::Map<Eigen::VectorXd> lambda = view(lv);
-    Eigen::Map<Eigen::VectorXd> out = view(ldot);
+    const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(lv), self->nz,
+                                                   kColumns(self->nc));
+    Eigen::Map<Eigen::MatrixXd> out(N_VGetArrayPointer(ldot), self->nz, kColumns(self->nc));
     int k = 0;
     double w = 0.0;
     if (!self->linearise(t, z, k, w)) return 1;
-    out.noalias() = -self->A.transpose() * lambda;
-    if (self->include_cost) out -= self->df0dz;
+    const int first = self->first_column, count = self->column_count;
+    out.setZero();
+    out.middleCols(first, count).noalias() = -self->A.transpose() * lambda.middleCols(first, count);
+    if (first == 0) out.col(0) -= self->df0dz;
     return 0;
   }
 
-  // The gradient quadratures: CVODES integrates qB' = -(integrand) backward from qB(1) = 0.
+  // The quadratures of eq. 34 per column j, as two smooth moments of g_j = B^T lambda_j
+  // (+ df0/dv in the gradient's column): qB = (int_tau^1 g dtau, int_tau^1 g tau dtau), 2 nv
+  // values per column (CVODES integrates qB' = -(integrand) backward from qB(1) = 0). Their
+  // values at the nodes give each hat function's integral exactly; integrating g h_k itself
+  // would put a kink at every node into the error test and its step count would grow with M.
   static int quadratureB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector qdot, void* data) {
     auto* self = static_cast<Impl*>(data);
     const Eigen::Map<Eigen::VectorXd> z = view(yv);
-    const Eigen::Map<Eigen::VectorXd> lambda = view(lv);
+    const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(lv), self->nz,
+                                                   kColumns(self->nc));
     int k = 0;
     double w = 0.0;
     if (!self->linearise(t, z, k, w)) return 1;
-    self->gv.noalias() = self->B.transpose() * lambda;
-    if (self->include_cost) self->gv += self->df0dv;
-    Eigen::Map<Eigen::MatrixXd> G(N_VGetArrayPointer(qdot), self->M, self->nv);
-    G.setZero();
-    G.row(k) = -(1.0 - w) * self->gv.transpose();
-    G.row(k + 1) = -w * self->gv.transpose();
-    return 0;
-  }
-
-  static int jacobianB(sunrealtype t, N_Vector yv, N_Vector /*yB*/, N_Vector /*fyB*/, SUNMatrix Jm,
-                       void* data, N_Vector /*tmp1*/, N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
-    auto* self = static_cast<Impl*>(data);
-    const Eigen::Map<Eigen::VectorXd> z = view(yv);
-    int k = 0;
-    double w = 0.0;
-    if (!self->linearise(t, z, k, w)) return 1;
-    Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(Jm), self->nz, self->nz) = -self->A.transpose();
+    const int nv = self->nv;
+    Eigen::Map<Eigen::MatrixXd> Q(N_VGetArrayPointer(qdot), 2 * nv, kColumns(self->nc));
+    Q.setZero();
+    for (int j = self->first_column; j < self->first_column + self->column_count; ++j) {
+      self->gv.noalias() = self->B.transpose() * lambda.col(j);
+      if (j == 0) self->gv += self->df0dv;
+      Q.col(j).head(nv) = -self->gv;
+      Q.col(j).tail(nv) = -t * self->gv;
+    }
     return 0;
   }
 
@@ -287,19 +289,27 @@ struct AdjointGradient::Impl {
   AdjointStatus forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                         const Eigen::Ref<const Eigen::MatrixXd>& controlsV, ObjectiveValue& value,
                         bool gradient);
-  // The costate from lambda(1) = dc_dz1^T `terminal`; with include_cost the running cost and
-  // the regularisation join in (the gradient of J), without it the result is terminal^T dc/dy.
-  AdjointStatus backward(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
-                         const Eigen::VectorXd& terminal_weights, bool with_cost, double tolerance,
-                         Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
-  double backward_tolerance = 0.0;  // rtol = atol the backward problem is set to
+  // The costates of the columns [first, first + count) after a forward solve with its
+  // derivatives: column 0 is the gradient of J (lambda(1) = dphi/dz1, the running cost and the
+  // regularisation included), column 1 + i the take-off residual's row i (lambda(1) =
+  // dc_i/dz1, nothing else). Their value at tau = 0 lands in yB, the quadratures in qB.
+  AdjointStatus backward(int first, int count, double tolerance);
+  // Column j's integrals of g_j h_k for every node k (eq. 34) into `node_integrals` (M x nv),
+  // from the moments at the nodes.
+  void hatIntegrals(int column, Eigen::Ref<Eigen::MatrixXd> node_integrals) const;
+  double backward_tolerance = 0.0;  // rtol the backward problem is set to
 
   GaitProblem p;
   ProblemWorkspace ws;
   AdjointOptions opt;
   PhysicalPenalty physical;  // the penalty of AdjointOptions::physical
-  int M, nz, nv;
+  int M, nz, nv, nc;
   AdjointStats stats;
+  // The backward problem's columns: the gradient's costate and one per row of c, so that one
+  // backward solve gives the gradient, the take-off Jacobian or both, each linearisation A, B
+  // of the dynamics shared by all of them.
+  static constexpr int kColumns(int rows_of_c) { return 1 + rows_of_c; }
+  int first_column = 0, column_count = 1;
 
   Eigen::MatrixXd V;  // the controls of the current solve (M x nv)
   Eigen::VectorXd v, gv;
@@ -313,11 +323,13 @@ struct AdjointGradient::Impl {
   Eigen::VectorXd z0, z1;
   Eigen::MatrixXd D;  // dz0/dz0'
   Eigen::VectorXd c;
-  Eigen::VectorXd terminal;  // dphi/dc (2 nq)
   Eigen::MatrixXd dc;
+  Eigen::MatrixXd terminal_columns;  // Lambda(1), nz x kColumns
+  Eigen::MatrixXd node_moments;      // qB at node k in column k (2 nv kColumns x M)
   Eigen::MatrixXd mass;
+  Eigen::MatrixXd scratch_V;  // M x nv
 
-  bool include_cost = true;  // the costate of J, or of the take-off residual alone
+  bool include_cost = true;  // the physical penalty joins df0 (the costate of J)
   bool cancelled = false;
   bool dynamics_failed = false;
   std::string dynamics_message, cvodes_message;
@@ -325,8 +337,9 @@ struct AdjointGradient::Impl {
   SUNContext ctx = nullptr;
   void* mem = nullptr;
   N_Vector y = nullptr, q = nullptr, yB = nullptr, qB = nullptr;
-  SUNMatrix J = nullptr, JB = nullptr;
-  SUNLinearSolver ls = nullptr, lsB = nullptr;
+  SUNMatrix J = nullptr;
+  SUNLinearSolver ls = nullptr;
+  SUNNonlinearSolver nlsB = nullptr;
   int which = -1;
   bool forward_ready = false, backward_ready = false;
 };
@@ -410,56 +423,80 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   return {};
 }
 
-AdjointStatus AdjointGradient::Impl::backward(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
-                                              const Eigen::VectorXd& terminal_weights,
-                                              bool with_cost, double tolerance,
-                                              Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V) {
+AdjointStatus AdjointGradient::Impl::backward(int first, int count, double tolerance) {
   const auto start = std::chrono::steady_clock::now();
-  include_cost = with_cost;
-  view(yB).noalias() = dc.transpose() * terminal_weights;  // lambda(1) = dphi/dz1
+  first_column = first;
+  column_count = count;
+  include_cost = first == 0;
+  // Lambda(1): dphi/dz1 for the gradient (the penalty of eq. 20), dc_i/dz1 for row i of c.
+  terminal_columns.col(0).noalias() = dc.transpose() * (2.0 * opt.penalty_weight * c);
+  terminal_columns.rightCols(nc) = dc.transpose();
+  Eigen::Map<Eigen::MatrixXd> lambda1(N_VGetArrayPointer(yB), nz, kColumns(nc));
+  lambda1.setZero();
+  lambda1.middleCols(first, count) = terminal_columns.middleCols(first, count);
   view(qB).setZero();
   if (!backward_ready) {
-    GAITOPT_CV(CVodeCreateB(mem, CV_BDF, &which));
+    // Adams with fixed-point iteration: the costate equation is linear and no stiffer than the
+    // state's, and it needs no Newton matrix of the (nz x 15)-long stacked costate.
+    GAITOPT_CV(CVodeCreateB(mem, CV_ADAMS, &which));
     GAITOPT_CV(CVodeInitB(mem, which, &Impl::rhsB, 1.0, yB));
     GAITOPT_CV(CVodeSetUserDataB(mem, which, this));
     GAITOPT_CV(CVodeSetErrHandlerFn(CVodeGetAdjCVodeBmem(mem, which), &Impl::errorHandler, this));
-    GAITOPT_CV(CVodeSStolerancesB(mem, which, opt.rtol_adjoint, opt.atol_adjoint));
     GAITOPT_CV(CVodeSetMaxNumStepsB(mem, which, opt.max_steps));
-    GAITOPT_CV(CVodeSetLinearSolverB(mem, which, lsB, JB));
-    GAITOPT_CV(CVodeSetJacFnB(mem, which, &Impl::jacobianB));
+    GAITOPT_CV(CVodeSetNonlinearSolverB(mem, which, nlsB));
     GAITOPT_CV(CVodeQuadInitB(mem, which, &Impl::quadratureB, qB));
-    GAITOPT_CV(CVodeQuadSStolerancesB(mem, which, opt.rtol_adjoint, opt.atol_adjoint));
     GAITOPT_CV(CVodeSetQuadErrConB(mem, which, SUNTRUE));
     backward_ready = true;
   } else {
     GAITOPT_CV(CVodeReInitB(mem, which, 1.0, yB));
     GAITOPT_CV(CVodeQuadReInitB(mem, which, qB));
   }
-  if (tolerance != backward_tolerance) {  // rtol = tolerance, atol in the options' ratio
-    const double atol = tolerance * opt.atol_adjoint / opt.rtol_adjoint;
-    GAITOPT_CV(CVodeSStolerancesB(mem, which, tolerance, atol));
-    GAITOPT_CV(CVodeQuadSStolerancesB(mem, which, tolerance, atol));
-    backward_tolerance = tolerance;
+  // The inactive columns stay exactly zero but count in CVODES's RMS norms: scaling the
+  // tolerances by sqrt(count / columns) makes the error test on the active ones exactly that
+  // of a solve of those alone at `tolerance` (atol in the options' ratio to rtol).
+  const double rtol = tolerance * std::sqrt(static_cast<double>(count) / kColumns(nc));
+  if (rtol != backward_tolerance) {
+    const double atol = rtol * opt.atol_adjoint / opt.rtol_adjoint;
+    GAITOPT_CV(CVodeSStolerancesB(mem, which, rtol, atol));
+    GAITOPT_CV(CVodeQuadSStolerancesB(mem, which, rtol, atol));
+    backward_tolerance = rtol;
   }
   cache_valid = false;
-  const int flag = CVodeB(mem, 0.0, CV_NORMAL);
-  if (flag < 0) return failure("backward (costate) solve failed", flag);
+  // Through the nodes from the last to the first, the moments read at each by CVODES's
+  // interpolation (CV_NORMAL: the step sequence is that of one call to tau = 0).
+  node_moments.col(M - 1).setZero();
   sunrealtype t = 0.0;
+  for (int k = M - 2; k >= 0; --k) {
+    const int flag = CVodeB(mem, static_cast<double>(k) / (M - 1), CV_NORMAL);
+    if (flag < 0) return failure("backward (costate) solve failed", flag);
+    GAITOPT_CV(CVodeGetQuadB(mem, which, &t, qB));
+    node_moments.col(k) = view(qB);
+  }
   GAITOPT_CV(CVodeGetB(mem, which, &t, yB));
-  GAITOPT_CV(CVodeGetQuadB(mem, which, &t, qB));
   void* memB = CVodeGetAdjCVodeBmem(mem, which);
   CVodeGetNumSteps(memB, &stats.backward_steps);
   CVodeGetNumRhsEvals(memB, &stats.backward_rhs_evals);
   stats.backward_seconds = secondsSince(start);
-
-  grad_z0p.resize(p.nz0());
-  grad_V.resize(M, nv);
-  grad_z0p.noalias() = D.transpose() * view(yB);                              // eq. 33
-  grad_V = Eigen::Map<const Eigen::MatrixXd>(N_VGetArrayPointer(qB), M, nv);  // eq. 34
-  if (with_cost && opt.torque_weight != 0.0)
-    grad_V.noalias() += 2.0 * opt.torque_weight * mass * controlsV;
-  if (!grad_z0p.allFinite() || !grad_V.allFinite()) return failure("non-finite gradient", 0);
   return {};
+}
+
+void AdjointGradient::Impl::hatIntegrals(int column,
+                                         Eigen::Ref<Eigen::MatrixXd> node_integrals) const {
+  // On [tau_k, tau_k+1] with w = (tau - tau_k) / h: int g w = (I1 - tau_k I0) / h goes to node
+  // k + 1, int g (1 - w) = I0 - int g w to node k (I0 = int g, I1 = int g tau there).
+  const double h = 1.0 / (M - 1);
+  const int row = 2 * nv * column;
+  node_integrals.setZero();
+  for (int k = 0; k + 1 < M; ++k) {
+    const double tau_k = k * h;
+    for (int j = 0; j < nv; ++j) {
+      const double I0 = node_moments(row + j, k) - node_moments(row + j, k + 1);
+      const double I1 = node_moments(row + nv + j, k) - node_moments(row + nv + j, k + 1);
+      const double upper = (I1 - tau_k * I0) / h;
+      node_integrals(k, j) += I0 - upper;
+      node_integrals(k + 1, j) += upper;
+    }
+  }
 }
 
 #undef GAITOPT_CV
@@ -502,11 +539,20 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
                                         const Eigen::Ref<const Eigen::MatrixXd>& V,
                                         ObjectiveValue& value, Eigen::VectorXd& grad_z0p,
                                         Eigen::MatrixXd& grad_V) {
-  AdjointStatus status = impl_->forward(z0p, V, value, true);
-  if (!status.ok) return status;
   Impl& m = *impl_;
-  m.terminal = 2.0 * m.opt.penalty_weight * m.c;
-  return m.backward(V, m.terminal, true, m.opt.rtol_adjoint, grad_z0p, grad_V);
+  AdjointStatus status = m.forward(z0p, V, value, true);
+  if (!status.ok) return status;
+  status = m.backward(0, 1, m.opt.rtol_adjoint);
+  if (!status.ok) return status;
+  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(m.yB), m.nz,
+                                                  Impl::kColumns(m.nc));
+  grad_z0p.resize(m.p.nz0());
+  grad_V.resize(m.M, m.nv);
+  grad_z0p.noalias() = m.D.transpose() * lambda0.col(0);  // eq. 33
+  m.hatIntegrals(0, grad_V);                              // eq. 34
+  if (m.opt.torque_weight != 0.0) grad_V.noalias() += 2.0 * m.opt.torque_weight * m.mass * V;
+  if (!grad_z0p.allFinite() || !grad_V.allFinite()) return m.failure("non-finite gradient", 0);
+  return {};
 }
 
 AdjointStatus AdjointGradient::takeoffJacobian(const Eigen::Ref<const Eigen::VectorXd>& z0p,
@@ -516,25 +562,17 @@ AdjointStatus AdjointGradient::takeoffJacobian(const Eigen::Ref<const Eigen::Vec
   Impl& m = *impl_;
   AdjointStatus status = m.forward(z0p, V, value, true);
   if (!status.ok) return status;
-  const int nc = 2 * m.p.nq;
-  dc_dz0p.resize(nc, m.p.nz0());
-  dc_dV.resize(nc, m.M * m.nv);
-  Eigen::VectorXd unit = Eigen::VectorXd::Zero(nc);
-  Eigen::VectorXd row_z0p;
-  Eigen::MatrixXd row_V;
-  AdjointStats total = m.stats;
-  for (int i = 0; i < nc; ++i) {
-    unit.setZero();
-    unit(i) = 1.0;
-    status = m.backward(V, unit, false, m.opt.jacobian_tolerance, row_z0p, row_V);
-    if (!status.ok) return status;
-    dc_dz0p.row(i) = row_z0p.transpose();
-    dc_dV.row(i) = Eigen::Map<const Eigen::VectorXd>(row_V.data(), row_V.size()).transpose();
-    total.backward_steps += m.stats.backward_steps;
-    total.backward_rhs_evals += m.stats.backward_rhs_evals;
-    total.backward_seconds += m.stats.backward_seconds;
+  status = m.backward(1, m.nc, m.opt.jacobian_tolerance);
+  if (!status.ok) return status;
+  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(m.yB), m.nz,
+                                                  Impl::kColumns(m.nc));
+  dc_dz0p.noalias() = lambda0.rightCols(m.nc).transpose() * m.D;  // eq. 33 per row of c
+  dc_dV.resize(m.nc, m.M * m.nv);
+  for (int i = 0; i < m.nc; ++i) {  // eq. 34 per row of c, V's entries column-major
+    m.hatIntegrals(1 + i, m.scratch_V);
+    dc_dV.row(i) = m.scratch_V.reshaped().transpose();
   }
-  m.stats = total;
+  if (!dc_dz0p.allFinite() || !dc_dV.allFinite()) return m.failure("non-finite Jacobian", 0);
   return {};
 }
 

@@ -113,8 +113,9 @@ class AdjointGradient {
                          Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
 
   // The take-off residual c (2 nq) at (z0', V) and its Jacobian: dc_dz0p (2 nq x nz0) and
-  // dc_dV (2 nq x M 2N, V's entries column-major), one costate solve per row of c (eq. 30-34
-  // with the running cost left out and lambda(1) = dc_i/dz1). `value` as from evaluate().
+  // dc_dV (2 nq x M 2N, V's entries column-major), one costate per row of c (eq. 30-34 with
+  // the running cost left out and lambda(1) = dc_i/dz1), all of them in one backward solve as
+  // the columns of one matrix costate. `value` as from evaluate().
   AdjointStatus takeoffJacobian(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                                 const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value,
                                 Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);

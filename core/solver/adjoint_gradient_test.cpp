@@ -45,12 +45,15 @@ struct GradientCase {
   double takeoff_weight = AdjointOptions{}.penalty_weight;  // W
   double control_amplitude = 5.0;                           // of testControls [N m]
   double fd_step = 1e-5;  // relative FD step (truncation error O(h^2) far below 1e-5)
+  int nodes = 10;         // M
+  // Control directions: white noise over the nodes, or smooth (three sine modes in tau).
+  bool smooth_directions = false;
   GaitProblem problem = testing::fiveLinkRunningProblem();
 };
 
 void checkGradient(const GradientCase& test) {
   const GaitProblem& p = test.problem;
-  const int M = 10;
+  const int M = test.nodes;
   AdjointOptions options;
   options.torque_weight = test.torque_weight;
   options.cost.type = test.cost;
@@ -99,9 +102,18 @@ void checkGradient(const GradientCase& test) {
   std::mt19937 rng(7);
   std::normal_distribution<double> normal;
   for (int d = 0; d < 10; ++d) {
-    Eigen::MatrixXd dir(M, p.nv());
-    for (int k = 0; k < M; ++k)
-      for (int j = 0; j < p.nv(); ++j) dir(k, j) = normal(rng);
+    Eigen::MatrixXd dir = Eigen::MatrixXd::Zero(M, p.nv());
+    for (int j = 0; j < p.nv(); ++j) {
+      if (!test.smooth_directions) {
+        for (int k = 0; k < M; ++k) dir(k, j) = normal(rng);
+        continue;
+      }
+      for (int mode = 1; mode <= 3; ++mode) {
+        const double amplitude = normal(rng), phase = normal(rng);
+        for (int k = 0; k < M; ++k)
+          dir(k, j) += amplitude * std::sin(mode * M_PI * k / (M - 1.0) + phase);
+      }
+    }
     const double h = hrel * std::max(1.0, V.cwiseAbs().maxCoeff()) / dir.cwiseAbs().maxCoeff();
     const double fd =
         (objective(fd_solver, z0p, V + h * dir) - objective(fd_solver, z0p, V - h * dir)) /
@@ -116,6 +128,18 @@ void checkGradient(const GradientCase& test) {
 }
 
 TEST(AdjointGradient, MatchesFiniteDifferencesOfTheObjective) { checkGradient({}); }
+
+// The hat integrals of eq. 34 come from differences of two moments read at the nodes; a fine
+// mesh makes the intervals short and any cancellation in those differences visible. Smooth
+// directions: white noise on 100 nodes puts a kink of random size at every node, and the
+// central differences of the adaptive integration through them are off by up to 3e-5 (the
+// per-node quadratures this replaced gave the same adjoint values to 1e-9 there).
+TEST(AdjointGradient, MatchesFiniteDifferencesOnAFineMesh) {
+  GradientCase test;
+  test.nodes = 100;
+  test.smooth_directions = true;
+  checkGradient(test);
+}
 
 TEST(AdjointGradient, MatchesFiniteDifferencesWithTorqueRegularisation) {
   checkGradient({.torque_weight = 1e-2});
