@@ -258,7 +258,7 @@ JobModel parseModel(const json& value, const ModelCatalog& catalog) {
 }
 
 void parseGait(const json& value, GaitJob& job) {
-  const Object g(value, "gait", {"stride", "period", "stance"});
+  const Object g(value, "gait", {"stride", "period", "stance", "support_ratio"});
   job.stride = number(g.at("stride"), g.pathOf("stride"));
   if (!(job.stride > 0.0)) fail(g.pathOf("stride"), "must be > 0 [m]");
   job.period = number(g.at("period"), g.pathOf("period"));
@@ -267,6 +267,12 @@ void parseGait(const json& value, GaitJob& job) {
     job.stance = string(g.at("stance"), g.pathOf("stance"));
     if (job.stance != "left" && job.stance != "right")
       fail(g.pathOf("stance"), "must be \"left\" or \"right\"");
+  }
+  if (g.has("support_ratio")) {
+    const double alpha = number(g.at("support_ratio"), g.pathOf("support_ratio"));
+    if (!(alpha > 0.0 && alpha < 1.0))
+      fail(g.pathOf("support_ratio"), "must lie strictly inside (0, 1)");
+    job.solver.fixed_support_ratio = alpha;
   }
 }
 
@@ -489,7 +495,9 @@ GaitProblem makeProblem(const GaitJob& job) {
 
 GaitSolution initialGuess(const GaitJob& job, const GaitProblem& problem) {
   if (!job.initial_guess) {
-    return defaultInitialGuess(problem, job.solver.nodes, job.initial_support_ratio);
+    const double alpha = job.solver.fixed_support_ratio > 0.0 ? job.solver.fixed_support_ratio
+                                                              : job.initial_support_ratio;
+    return defaultInitialGuess(problem, job.solver.nodes, alpha);
   }
   GaitSolution s = *job.initial_guess;
   if (s.V.rows() != job.solver.nodes) s.V = resampleControls(s.V, job.solver.nodes);

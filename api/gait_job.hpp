@@ -18,7 +18,8 @@
 //                  "mirror": [[LEFT_JOINT, RIGHT_JOINT], ...],
 //                  "name", "coordinates", "actuated": (optional checks against the URDF)}
 //                 A result's `model` object is a valid inline model, so a result can be rerun.
-//   gait:         {"stride": S > 0 [m], "period": T > 0 [s], "stance": "left" | "right"}
+//   gait:         {"stride": S > 0 [m], "period": T > 0 [s], "stance": "left" | "right",
+//                  "support_ratio": alpha in (0, 1), optional: held there instead of optimised}
 //   cost:         {"type": "net_work" | "positive_work" | "torque_squared",
 //                  "smoothing_W": s > 0 [W] (positive work only)}
 //   solver:       {"nodes", "minimizer": "lbfgs" | "cg", "torque_weight", "control_scale_Nm",

@@ -226,6 +226,20 @@ TEST(GaitJob, NonPositiveStrideOrPeriodIsRejected) {
   expectError(j, "gait", "invalid_job", "missing");
 }
 
+TEST(GaitJob, HeldSupportRatioIsReadCheckedAndStartsTheGuess) {
+  json j = bundledJob();
+  EXPECT_EQ(parseJob(j.dump(), catalog()).solver.fixed_support_ratio, 0.0);  // optimised
+  j["gait"]["support_ratio"] = 0.55;
+  const GaitJob job = parseJob(j.dump(), catalog());
+  EXPECT_EQ(job.solver.fixed_support_ratio, 0.55);
+  const GaitProblem problem = makeProblem(job);
+  EXPECT_EQ(initialGuess(job, problem).z0p(problem.nz0() - 1), 0.55);
+  for (double bad : {0.0, 1.0, -0.2, 1.3}) {
+    j["gait"]["support_ratio"] = bad;
+    expectError(j, "gait.support_ratio", "invalid_job", "(0, 1)");
+  }
+}
+
 TEST(GaitJob, UnknownContactLinkIsNamed) {
   json j = inlineJob();
   j["model"]["contacts"]["left"]["link"] = "foo";

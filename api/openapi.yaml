@@ -401,6 +401,14 @@ components:
             stride: {type: number, exclusiveMinimum: 0, description: 'S [m]: the landing foot touches down at (S, 0)'}
             period: {type: number, exclusiveMinimum: 0, description: 'T [s]: one step, landing to landing'}
             stance: {type: string, enum: [left, right], default: left, description: the support foot of the step}
+            support_ratio:
+              type: number
+              exclusiveMinimum: 0
+              exclusiveMaximum: 1
+              description: >
+                alpha, take-off at t = alpha T: when given, held at this value (a prescribed duty
+                factor) instead of optimised; the default initial guess and any warm start
+                start there.
         cost:
           type: object
           additionalProperties: false
@@ -628,6 +636,7 @@ components:
             stride: {type: number, description: 'S [m]'}
             period: {type: number, description: 'T [s]'}
             support_ratio: {type: number, description: 'alpha: take-off at t = alpha T'}
+            support_ratio_held: {type: boolean, description: 'true: the job held alpha (gait.support_ratio), false: optimised'}
             stance: {type: string, enum: [left, right]}
         trajectory:
           description: >

@@ -276,6 +276,7 @@ std::string writeResultJson(const GaitJob& job, const GaitProblem& problem, cons
   doc["gait"] = {{"stride", number(step.stride, "gait.stride")},
                  {"period", number(step.period, "gait.period")},
                  {"support_ratio", number(step.support_ratio, "gait.support_ratio")},
+                 {"support_ratio_held", job.solver.fixed_support_ratio > 0.0},
                  {"stance", job.stance}};
   doc["trajectory"] = trajectoryJson(step, model);
 

@@ -47,6 +47,12 @@ if(GAITOPT_BUILD_TESTS)
                    LIBS gaitopt_test_support)
 endif()
 
+# Mesh refinement of the faithful problem: M = 25, 50, 100 (minutes).
+if(GAITOPT_BUILD_TESTS)
+  gaitopt_add_test(mesh_independence_test SOURCES mesh_independence_test.cpp
+                   LIBS gaitopt_test_support)
+endif()
+
 # The physical example job end to end (parsed by api/, solved, sampled; several minutes).
 if(GAITOPT_BUILD_TESTS)
   gaitopt_add_test(physical_example_test SOURCES physical_example_test.cpp

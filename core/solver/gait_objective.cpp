@@ -10,11 +10,13 @@ namespace {
 constexpr double kMaxLogit = 30.0;
 }  // namespace
 
-GaitObjective::GaitObjective(AdjointGradient& gradient, double control_scale_Nm)
+GaitObjective::GaitObjective(AdjointGradient& gradient, double control_scale_Nm,
+                             bool hold_support_ratio)
     : adjoint_(gradient),
       p_(gradient.problem()),
       M_(gradient.nodes()),
       control_scale_(control_scale_Nm),
+      hold_support_ratio_(hold_support_ratio),
       z0p_(Eigen::VectorXd::Zero(p_.nz0())),
       grad_z0p_(Eigen::VectorXd::Zero(p_.nz0())),
       V_(Eigen::MatrixXd::Zero(M_, p_.nv())),
@@ -47,6 +49,14 @@ Eigen::VectorXd GaitObjective::metric() const {
   return w;
 }
 
+double GaitObjective::supportRatioDerivative(double logit, double alpha) const {
+  // Zero where alpha does not move: held, or clamped at the logit's bound. With that entry of
+  // every gradient and Jacobian zero, the minimisers' steps and the restoration's corrections
+  // leave the logit where it is.
+  if (hold_support_ratio_ || std::abs(logit) > kMaxLogit) return 0.0;
+  return alpha * (1.0 - alpha);  // d alpha / d a
+}
+
 AdjointStatus GaitObjective::takeoffJacobian(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy) {
   unpack(y, z0p_, V_);
   ObjectiveValue value;
@@ -55,8 +65,7 @@ AdjointStatus GaitObjective::takeoffJacobian(const Eigen::VectorXd& y, Eigen::Ma
   dc_dy.resize(dc_dz0p_.rows(), y.size());
   dc_dy.leftCols(p_.nz0()) = dc_dz0p_;
   const double alpha = z0p_(p_.nz0() - 1);
-  const bool clamped = std::abs(y(p_.nz0() - 1)) > kMaxLogit;
-  dc_dy.col(p_.nz0() - 1) *= clamped ? 0.0 : alpha * (1.0 - alpha);  // d alpha / d a
+  dc_dy.col(p_.nz0() - 1) *= supportRatioDerivative(y(p_.nz0() - 1), alpha);
   dc_dy.rightCols(dc_dV_.cols()) = dc_dV_;
   return status;
 }
@@ -73,8 +82,7 @@ bool GaitObjective::evaluate(const Eigen::VectorXd& y, double* f, Eigen::VectorX
     gradient->resize(y.size());
     gradient->head(p_.nz0()) = grad_z0p_;
     const double alpha = z0p_(p_.nz0() - 1);
-    const bool clamped = std::abs(y(p_.nz0() - 1)) > kMaxLogit;
-    (*gradient)(p_.nz0() - 1) *= clamped ? 0.0 : alpha * (1.0 - alpha);  // d alpha / d a
+    (*gradient)(p_.nz0() - 1) *= supportRatioDerivative(y(p_.nz0() - 1), alpha);
     gradient->tail(M_ * p_.nv()) =
         Eigen::Map<const Eigen::VectorXd>(grad_V_.data(), grad_V_.size());
   }

@@ -20,8 +20,10 @@ namespace gaitopt {
 
 class GaitObjective : public Objective {
  public:
-  // control_scale_Nm > 0: the torque scale of the metric.
-  GaitObjective(AdjointGradient& gradient, double control_scale_Nm);
+  // control_scale_Nm > 0: the torque scale of the metric. hold_support_ratio: alpha stays at
+  // its value in the starting point (its derivatives are reported as zero).
+  GaitObjective(AdjointGradient& gradient, double control_scale_Nm,
+                bool hold_support_ratio = false);
 
   // y from z0' (nz0, alpha in (0, 1)) and V (M x 2N), and back.
   Eigen::VectorXd pack(const Eigen::VectorXd& z0p, const Eigen::MatrixXd& V) const;
@@ -40,10 +42,14 @@ class GaitObjective : public Objective {
   const AdjointStatus& lastStatus() const { return status_; }
 
  private:
+  // d alpha / d logit, or 0 where alpha is held or clamped.
+  double supportRatioDerivative(double logit, double alpha) const;
+
   AdjointGradient& adjoint_;
   const GaitProblem& p_;
   int M_;
   double control_scale_;
+  bool hold_support_ratio_;
   Eigen::VectorXd z0p_, grad_z0p_;
   Eigen::MatrixXd V_, grad_V_, dc_dz0p_, dc_dV_;
   ObjectiveValue value_;

@@ -68,5 +68,34 @@ TEST(GaitObjective, GradientMatchesFiniteDifferences) {
   EXPECT_NEAR(g(a), g_fd(0, a), 1e-4 * std::abs(g_fd(0, a)) + 1e-6 * g_fd.cwiseAbs().maxCoeff());
 }
 
+// A held support ratio: the logit's entry of the gradient and of the take-off Jacobian is
+// exactly zero (so no step moves alpha), every other entry is the free objective's.
+TEST(GaitObjective, HeldSupportRatioHasNoDerivatives) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  const int M = 6;
+  AdjointGradient adjoint(p, M);
+  GaitObjective free_objective(adjoint, 50.0);
+  GaitObjective held_objective(adjoint, 50.0, true);
+  const Eigen::MatrixXd V = Eigen::MatrixXd::Constant(M, p.nv(), 3.0);
+  const Eigen::VectorXd y = free_objective.pack(testing::runningTestPoint(p), V);
+  const int a = p.nz0() - 1;
+  double f_free, f_held;
+  Eigen::VectorXd g_free, g_held;
+  ASSERT_TRUE(free_objective.evaluate(y, &f_free, &g_free));
+  ASSERT_TRUE(held_objective.evaluate(y, &f_held, &g_held));
+  EXPECT_EQ(f_held, f_free);
+  EXPECT_NE(g_free(a), 0.0);
+  EXPECT_EQ(g_held(a), 0.0);
+  g_free(a) = 0.0;
+  EXPECT_EQ(g_held, g_free);
+  Eigen::MatrixXd J_free, J_held;
+  ASSERT_TRUE(free_objective.takeoffJacobian(y, J_free).ok);
+  ASSERT_TRUE(held_objective.takeoffJacobian(y, J_held).ok);
+  EXPECT_GT(J_free.col(a).norm(), 0.0);
+  EXPECT_EQ(J_held.col(a).norm(), 0.0);
+  J_free.col(a).setZero();
+  EXPECT_EQ(J_held, J_free);
+}
+
 }  // namespace
 }  // namespace gaitopt

@@ -102,6 +102,8 @@ std::string GaitSolverOptions::validate() const {
   if (nodes < 2 || nodes > kMaxNodes) return fieldError("nodes", "must be in [2, 400]");
   if (!(control_scale_Nm >= 0.0) || !std::isfinite(control_scale_Nm))
     return fieldError("control_scale_Nm", "must be finite and >= 0 (0: automatic)");
+  if (!(fixed_support_ratio == 0.0 || (fixed_support_ratio > 0.0 && fixed_support_ratio < 1.0)))
+    return fieldError("fixed_support_ratio", "must be 0 (optimised) or inside (0, 1)");
   if (!(torque_weight >= 0.0) || !std::isfinite(torque_weight))
     return fieldError("torque_weight", "must be finite and >= 0");
   if (!(continuity_tolerance > 0.0)) return fieldError("continuity_tolerance", "must be > 0");
@@ -153,7 +155,7 @@ std::string GaitSolverSummary::fullReport() const {
       function_evaluations, gradient_evaluations, residual_evaluations, jacobian_evaluations);
   add("  energy E                %.6f J (net actuator work, eq. 9)\n", final_energy);
   add("  objective               %.6f (cost + torque regularisation)\n", final_objective);
-  add("  support ratio alpha     %.6f\n", support_ratio);
+  add("  support ratio alpha     %.6f%s\n", support_ratio, support_ratio_held ? " (held)" : "");
   add("  continuity |c|          %.3e (guess %.3e)\n", final_residual, initial_residual);
   add("  projected gradient      %.3e (start %.3e)\n", final_gradient_norm, initial_gradient_norm);
   add("  time                    %.3f s: forward %.3f, adjoint %.3f, take-off Jacobian %.3f, "
@@ -171,9 +173,12 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
     throw ProblemError(error.substr(0, error.find(':')), error);
   checkSolution(problem, solution, "initial_guess");
   if (solution.V.rows() != options.nodes) solution.V = resampleControls(solution.V, options.nodes);
+  const bool hold_support_ratio = options.fixed_support_ratio > 0.0;
+  if (hold_support_ratio) solution.z0p(problem.nz0() - 1) = options.fixed_support_ratio;
 
   GaitSolverSummary summary;
   summary.minimizer = options.minimizer;
+  summary.support_ratio_held = hold_support_ratio;
   summary.nodes = options.nodes;
   AdjointOptions adjoint_options;
   adjoint_options.cost = options.cost;
@@ -185,8 +190,10 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
   adjoint_options.jacobian_tolerance = options.jacobian_tolerance;
   adjoint_options.cancel = options.cancel;
   AdjointGradient adjoint(problem, options.nodes, adjoint_options);
-  GaitObjective objective(adjoint, options.control_scale_Nm > 0.0 ? options.control_scale_Nm
-                                                                  : defaultControlScale(problem));
+  GaitObjective objective(
+      adjoint,
+      options.control_scale_Nm > 0.0 ? options.control_scale_Nm : defaultControlScale(problem),
+      hold_support_ratio);
   PeriodicObjectiveOptions periodic_options;
   periodic_options.tolerance = 0.1 * options.continuity_tolerance;
   periodic_options.max_corrections = options.max_corrections;

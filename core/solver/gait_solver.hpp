@@ -56,6 +56,9 @@ struct GaitSolverOptions {
   // rho [J/(N m)^2 per unit tau]: torque-squared regularisation; it makes the singular net-work
   // problem well posed. The energy is always reported without it.
   double torque_weight = 1e-4;
+  // The support ratio alpha: 0 to optimise it (the reference's z0'), or a value in (0, 1) at
+  // which it is held (the duty factor a controller engineer may prescribe).
+  double fixed_support_ratio = 0.0;
   // Physical-validity conditions enforced as penalties (core/problem/physical_constraints).
   PhysicalConstraints physical;
   // Torque scale of the metric [N m] (GaitObjective); 0: a quarter of the robot's weight times
@@ -99,6 +102,7 @@ struct GaitSolverSummary {
   double initial_gradient_norm = 0.0;  // projected, metric norm, at the periodic start
   double final_gradient_norm = 0.0;
   double support_ratio = 0.0;
+  bool support_ratio_held = false;            // GaitSolverOptions::fixed_support_ratio was set
   std::vector<double> energy_history;         // E after every iteration [J]
   std::vector<double> gradient_norm_history;  // projected gradient after every iteration
   std::vector<double> residual_history;       // ||c|| after every iteration

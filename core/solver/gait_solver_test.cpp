@@ -46,6 +46,11 @@ TEST(GaitSolverOptions, ValidateNamesTheField) {
   o = {};
   o.max_corrections = 0;
   EXPECT_EQ(o.validate().rfind("max_corrections:", 0), 0u);
+  for (double alpha : {-0.1, 1.0, 1.5}) {
+    o = {};
+    o.fixed_support_ratio = alpha;
+    EXPECT_EQ(o.validate().rfind("fixed_support_ratio:", 0), 0u) << alpha;
+  }
 }
 
 TEST(GaitSolver, BadInputThrowsNamingTheField) {
