@@ -41,19 +41,19 @@ if(GAITOPT_BUILD_TESTS)
                    LIBS gaitopt_test_support Threads::Threads)
 endif()
 
-# The faithful example solved end to end with each minimiser (minutes, not seconds).
+# The faithful example solved end to end with each minimiser (15-30 s each).
 if(GAITOPT_BUILD_TESTS)
   gaitopt_add_test(five_link_running_test SOURCES five_link_running_test.cpp
                    LIBS gaitopt_test_support)
 endif()
 
-# Mesh refinement of the faithful problem: M = 25, 50, 100 (minutes).
+# Mesh refinement of the faithful problem: M = 25, 50, 100 (about a minute).
 if(GAITOPT_BUILD_TESTS)
   gaitopt_add_test(mesh_independence_test SOURCES mesh_independence_test.cpp
                    LIBS gaitopt_test_support)
 endif()
 
-# The physical example job end to end (parsed by api/, solved, sampled; several minutes).
+# The physical example job end to end (parsed by api/, solved, sampled; 1-2 minutes).
 if(GAITOPT_BUILD_TESTS)
   gaitopt_add_test(physical_example_test SOURCES physical_example_test.cpp
                    LIBS gaitopt_api gaitopt_test_support)

@@ -13,7 +13,7 @@
 //     (docs/results.md); holding alpha at 0.7 (GaitSolverOptions::fixed_support_ratio) gives
 //     the non-degenerate variant NOTES.md note 6 asks for.
 // Tolerances, with their scales (note 6): the minimised objective (E + rho int |tau|^2 dtau,
-// about 1.1 J here, far from 0) within 1 % relative; the energy E within 1 % of the step's
+// about 0.8 J here, far from 0) within 1 % relative; the energy E within 1 % of the step's
 // scale, the integral of |joint power| (about 150 J), since E itself is within hundredths of a
 // joule of its bound 0.
 #include <gtest/gtest.h>

@@ -297,6 +297,11 @@ struct AdjointGradient::Impl {
   // Column j's integrals of g_j h_k for every node k (eq. 34) into `node_integrals` (M x nv),
   // from the moments at the nodes.
   void hatIntegrals(int column, Eigen::Ref<Eigen::MatrixXd> node_integrals) const;
+  // After backward(): dJ/dz0' (eq. 33) and dJ/dV (eq. 34) from column 0, and dc/dz0' and dc/dV
+  // (V's entries column-major) from columns 1..nc.
+  AdjointStatus gradientFromColumn0(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
+                                    Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
+  AdjointStatus jacobianFromColumns(Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
   double backward_tolerance = 0.0;  // rtol the backward problem is set to
 
   GaitProblem p;
@@ -499,6 +504,32 @@ void AdjointGradient::Impl::hatIntegrals(int column,
   }
 }
 
+AdjointStatus AdjointGradient::Impl::gradientFromColumn0(
+    const Eigen::Ref<const Eigen::MatrixXd>& controlsV, Eigen::VectorXd& grad_z0p,
+    Eigen::MatrixXd& grad_V) {
+  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(yB), nz, kColumns(nc));
+  grad_z0p.resize(p.nz0());
+  grad_V.resize(M, nv);
+  grad_z0p.noalias() = D.transpose() * lambda0.col(0);  // eq. 33
+  hatIntegrals(0, grad_V);                              // eq. 34
+  if (opt.torque_weight != 0.0) grad_V.noalias() += 2.0 * opt.torque_weight * mass * controlsV;
+  if (!grad_z0p.allFinite() || !grad_V.allFinite()) return failure("non-finite gradient", 0);
+  return {};
+}
+
+AdjointStatus AdjointGradient::Impl::jacobianFromColumns(Eigen::MatrixXd& dc_dz0p,
+                                                         Eigen::MatrixXd& dc_dV) {
+  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(yB), nz, kColumns(nc));
+  dc_dz0p.noalias() = lambda0.rightCols(nc).transpose() * D;  // eq. 33 per row of c
+  dc_dV.resize(nc, M * nv);
+  for (int i = 0; i < nc; ++i) {  // eq. 34 per row of c
+    hatIntegrals(1 + i, scratch_V);
+    dc_dV.row(i) = scratch_V.reshaped().transpose();
+  }
+  if (!dc_dz0p.allFinite() || !dc_dV.allFinite()) return failure("non-finite Jacobian", 0);
+  return {};
+}
+
 #undef GAITOPT_CV
 
 AdjointGradient::AdjointGradient(const GaitProblem& problem, int nodes,
@@ -544,15 +575,22 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
   if (!status.ok) return status;
   status = m.backward(0, 1, m.opt.rtol_adjoint);
   if (!status.ok) return status;
-  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(m.yB), m.nz,
-                                                  Impl::kColumns(m.nc));
-  grad_z0p.resize(m.p.nz0());
-  grad_V.resize(m.M, m.nv);
-  grad_z0p.noalias() = m.D.transpose() * lambda0.col(0);  // eq. 33
-  m.hatIntegrals(0, grad_V);                              // eq. 34
-  if (m.opt.torque_weight != 0.0) grad_V.noalias() += 2.0 * m.opt.torque_weight * m.mass * V;
-  if (!grad_z0p.allFinite() || !grad_V.allFinite()) return m.failure("non-finite gradient", 0);
-  return {};
+  return m.gradientFromColumn0(V, grad_z0p, grad_V);
+}
+
+AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& V,
+                                        ObjectiveValue& value, Eigen::VectorXd& grad_z0p,
+                                        Eigen::MatrixXd& grad_V, Eigen::MatrixXd& dc_dz0p,
+                                        Eigen::MatrixXd& dc_dV) {
+  Impl& m = *impl_;
+  AdjointStatus status = m.forward(z0p, V, value, true);
+  if (!status.ok) return status;
+  status = m.backward(0, Impl::kColumns(m.nc), m.opt.rtol_adjoint);
+  if (!status.ok) return status;
+  status = m.gradientFromColumn0(V, grad_z0p, grad_V);
+  if (!status.ok) return status;
+  return m.jacobianFromColumns(dc_dz0p, dc_dV);
 }
 
 AdjointStatus AdjointGradient::takeoffJacobian(const Eigen::Ref<const Eigen::VectorXd>& z0p,
@@ -564,16 +602,7 @@ AdjointStatus AdjointGradient::takeoffJacobian(const Eigen::Ref<const Eigen::Vec
   if (!status.ok) return status;
   status = m.backward(1, m.nc, m.opt.jacobian_tolerance);
   if (!status.ok) return status;
-  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(m.yB), m.nz,
-                                                  Impl::kColumns(m.nc));
-  dc_dz0p.noalias() = lambda0.rightCols(m.nc).transpose() * m.D;  // eq. 33 per row of c
-  dc_dV.resize(m.nc, m.M * m.nv);
-  for (int i = 0; i < m.nc; ++i) {  // eq. 34 per row of c, V's entries column-major
-    m.hatIntegrals(1 + i, m.scratch_V);
-    dc_dV.row(i) = m.scratch_V.reshaped().transpose();
-  }
-  if (!dc_dz0p.allFinite() || !dc_dV.allFinite()) return m.failure("non-finite Jacobian", 0);
-  return {};
+  return m.jacobianFromColumns(dc_dz0p, dc_dV);
 }
 
 }  // namespace gaitopt

@@ -120,6 +120,13 @@ class AdjointGradient {
                                 const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value,
                                 Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
 
+  // The gradient and the take-off Jacobian at one point, from one forward and one backward
+  // solve: every costate column at the gradient's tolerance (rtol_adjoint).
+  AdjointStatus evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                         const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value,
+                         Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V,
+                         Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
+
   // The take-off residual c(z1) of the last forward solve (2 nq).
   const Eigen::VectorXd& lastTakeoffResidual() const;
 

@@ -57,16 +57,25 @@ double GaitObjective::supportRatioDerivative(double logit, double alpha) const {
   return alpha * (1.0 - alpha);  // d alpha / d a
 }
 
+void GaitObjective::jacobianInY(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy) const {
+  dc_dy.resize(dc_dz0p_.rows(), y.size());
+  dc_dy.leftCols(p_.nz0()) = dc_dz0p_;
+  dc_dy.col(p_.nz0() - 1) *= supportRatioDerivative(y(p_.nz0() - 1), z0p_(p_.nz0() - 1));
+  dc_dy.rightCols(dc_dV_.cols()) = dc_dV_;
+}
+
+void GaitObjective::gradientInY(const Eigen::VectorXd& y, Eigen::VectorXd& gradient) const {
+  gradient.resize(y.size());
+  gradient.head(p_.nz0()) = grad_z0p_;
+  gradient(p_.nz0() - 1) *= supportRatioDerivative(y(p_.nz0() - 1), z0p_(p_.nz0() - 1));
+  gradient.tail(M_ * p_.nv()) = Eigen::Map<const Eigen::VectorXd>(grad_V_.data(), grad_V_.size());
+}
+
 AdjointStatus GaitObjective::takeoffJacobian(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy) {
   unpack(y, z0p_, V_);
   ObjectiveValue value;
   const AdjointStatus status = adjoint_.takeoffJacobian(z0p_, V_, value, dc_dz0p_, dc_dV_);
-  if (!status.ok) return status;
-  dc_dy.resize(dc_dz0p_.rows(), y.size());
-  dc_dy.leftCols(p_.nz0()) = dc_dz0p_;
-  const double alpha = z0p_(p_.nz0() - 1);
-  dc_dy.col(p_.nz0() - 1) *= supportRatioDerivative(y(p_.nz0() - 1), alpha);
-  dc_dy.rightCols(dc_dV_.cols()) = dc_dV_;
+  if (status.ok) jacobianInY(y, dc_dy);
   return status;
 }
 
@@ -78,14 +87,20 @@ bool GaitObjective::evaluate(const Eigen::VectorXd& y, double* f, Eigen::VectorX
   if (!status_.ok) return false;
   value_ = value;
   *f = value.objective;
-  if (gradient != nullptr) {
-    gradient->resize(y.size());
-    gradient->head(p_.nz0()) = grad_z0p_;
-    const double alpha = z0p_(p_.nz0() - 1);
-    (*gradient)(p_.nz0() - 1) *= supportRatioDerivative(y(p_.nz0() - 1), alpha);
-    gradient->tail(M_ * p_.nv()) =
-        Eigen::Map<const Eigen::VectorXd>(grad_V_.data(), grad_V_.size());
-  }
+  if (gradient != nullptr) gradientInY(y, *gradient);
+  return true;
+}
+
+bool GaitObjective::evaluateWithJacobian(const Eigen::VectorXd& y, double* f,
+                                         Eigen::VectorXd& gradient, Eigen::MatrixXd& dc_dy) {
+  unpack(y, z0p_, V_);
+  ObjectiveValue value;
+  status_ = adjoint_.evaluate(z0p_, V_, value, grad_z0p_, grad_V_, dc_dz0p_, dc_dV_);
+  if (!status_.ok) return false;
+  value_ = value;
+  *f = value.objective;
+  gradientInY(y, gradient);
+  jacobianInY(y, dc_dy);
   return true;
 }
 

@@ -35,6 +35,10 @@ class GaitObjective : public Objective {
   // The take-off residual c (AdjointGradient::lastTakeoffResidual) and its Jacobian in y,
   // dc_dy (2 nq x size of y), the logit of alpha included.
   AdjointStatus takeoffJacobian(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy);
+  // evaluate() with the gradient and takeoffJacobian() at one point, from one forward and one
+  // backward solve (AdjointGradient's combined evaluate).
+  bool evaluateWithJacobian(const Eigen::VectorXd& y, double* f, Eigen::VectorXd& gradient,
+                            Eigen::MatrixXd& dc_dy);
 
   AdjointGradient& adjoint() { return adjoint_; }
   // The pieces of the last successful evaluation, and the status of the last one.
@@ -44,6 +48,9 @@ class GaitObjective : public Objective {
  private:
   // d alpha / d logit, or 0 where alpha is held or clamped.
   double supportRatioDerivative(double logit, double alpha) const;
+  // The y-gradient and y-Jacobian from the adjoint's z0' and V blocks (at y, z0p_ unpacked).
+  void gradientInY(const Eigen::VectorXd& y, Eigen::VectorXd& gradient) const;
+  void jacobianInY(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy) const;
 
   AdjointGradient& adjoint_;
   const GaitProblem& p_;

@@ -102,6 +102,16 @@ void PeriodicObjective::project(const Eigen::VectorXd& raw_gradient, Eigen::Vect
   gradient.noalias() += J_.transpose() * multipliers_;
 }
 
+void PeriodicObjective::projectAtTrialPoint(Eigen::VectorXd& gradient) {
+  trial_JWinv_ = last_J_ * w_inv_.asDiagonal();
+  Eigen::MatrixXd normal = trial_JWinv_ * last_J_.transpose();
+  normal.diagonal().array() += 1e-14 * normal.diagonal().maxCoeff();
+  trial_normal_.compute(normal);
+  multipliers_ = -trial_normal_.solve(trial_JWinv_ * last_raw_gradient_);
+  gradient = last_raw_gradient_;
+  gradient.noalias() += last_J_.transpose() * multipliers_;
+}
+
 void PeriodicObjective::tangent(Eigen::VectorXd& dx) {
   if (!linearised_) return;
   dx.noalias() -= JWinv_.transpose() * normal_.solve(J_ * dx);
@@ -120,7 +130,13 @@ bool PeriodicObjective::evaluate(const Eigen::VectorXd& x, double* f, Eigen::Vec
   }
   *f = last_f_;
   if (gradient == nullptr) return true;
-  const bool ok = objective_.evaluate(last_z_, &last_f_, &last_raw_gradient_);
+  // The gradient and the Jacobian at the restored point itself: its projection there is the
+  // slope of the restored objective along the line search's direction (to first order in the
+  // restoration's step), and the Jacobian is the next linearisation if the point is accepted.
+  // Projected at the linearisation point instead, the normal components left by the change
+  // of J made slopes up to 60 times the initial one where f fell steadily, and the line
+  // search spent 5-6 trial points per iteration.
+  const bool ok = objective_.evaluateWithJacobian(last_z_, &last_f_, last_raw_gradient_, last_J_);
   ++stats_.gradient_evaluations;
   stats_.forward_seconds += objective_.adjoint().stats().forward_seconds;
   stats_.adjoint_seconds += objective_.adjoint().stats().backward_seconds;
@@ -134,9 +150,9 @@ bool PeriodicObjective::evaluate(const Eigen::VectorXd& x, double* f, Eigen::Vec
   // Kept: the line search may come back to this (defined) point after undefined trials.
   kept_x_ = last_x_, kept_z_ = last_z_, kept_f_ = last_f_;
   kept_raw_gradient_ = last_raw_gradient_, kept_residual_ = last_residual_;
-  kept_value_ = last_value_;
+  kept_value_ = last_value_, kept_J_ = last_J_;
   *f = last_f_;
-  project(last_raw_gradient_, *gradient);
+  projectAtTrialPoint(*gradient);
   return true;
 }
 
@@ -146,7 +162,7 @@ bool PeriodicObjective::retract(Eigen::VectorXd& x, double* f, Eigen::VectorXd* 
     // The line search settled on an earlier trial point: take its restoration back.
     last_x_ = kept_x_, last_z_ = kept_z_, last_f_ = kept_f_;
     last_raw_gradient_ = kept_raw_gradient_, last_residual_ = kept_residual_;
-    last_value_ = kept_value_;
+    last_value_ = kept_value_, last_J_ = kept_J_;
   } else if (!is_last && !evaluate(x, f, gradient)) {
     return false;
   }
@@ -155,7 +171,7 @@ bool PeriodicObjective::retract(Eigen::VectorXd& x, double* f, Eigen::VectorXd* 
   *f = last_f_;
   accepted_value_ = last_value_;
   accepted_residual_ = last_residual_;
-  if (!linearise(x).ok) return false;
+  if (!linearise(x, &last_J_).ok) return false;
   if (gradient != nullptr) project(last_raw_gradient_, *gradient);
   return true;
 }

@@ -8,11 +8,12 @@
 //     P = I - w^-1 J^T (J w^-1 J^T)^-1 J;
 //   - a trial point x is first restored: x <- x - w^-1 B^T (B w^-1 B^T)^-1 c(x), repeated until
 //     ||c|| <= tolerance (forward solves only; B starts at J and takes Broyden's update after
-//     each correction); f is the objective there and the
-//     gradient the projected one, P^T df/dy, which is the gradient of the Lagrangian
-//     df/dy + J^T mu with the least-squares multipliers mu;
+//     each correction); f is the objective there and the gradient the projected one,
+//     P_z^T df/dy with the projection P_z of the restored point z itself (its Jacobian comes
+//     from the gradient's backward solve), which is the gradient of the Lagrangian
+//     df/dy + J_z^T mu with the least-squares multipliers mu;
 //   - an accepted point is replaced by its restored point (retract), which becomes the next
-//     linearisation point.
+//     linearisation point, with the Jacobian already computed there.
 //
 // The penalty of eq. 20 with a fixed W leaves an O(1/W) gap, and an augmented Lagrangian on
 // this problem stalled at |c| ~ 1e-3 (docs/solver.md): here the residual stays below the
@@ -75,6 +76,8 @@ class PeriodicObjective : public Objective {
  private:
   bool restore(Eigen::VectorXd& z, double* f);
   void project(const Eigen::VectorXd& raw_gradient, Eigen::VectorXd& gradient);
+  // The last trial point's raw gradient projected with its own Jacobian.
+  void projectAtTrialPoint(Eigen::VectorXd& gradient);
 
   GaitObjective& objective_;
   PeriodicObjectiveOptions options_;
@@ -86,9 +89,12 @@ class PeriodicObjective : public Objective {
   Eigen::VectorXd c_prev_;
   bool linearised_ = false;
   Eigen::VectorXd last_x_, last_z_, last_raw_gradient_, multipliers_, step_;
+  Eigen::MatrixXd last_J_, trial_JWinv_;  // dc/dy at the last restored trial point, J w^-1
+  Eigen::LDLT<Eigen::MatrixXd> trial_normal_;
   double last_f_ = 0.0, last_residual_ = 0.0;
   // The last point evaluated with its gradient (the line search's last good point).
   Eigen::VectorXd kept_x_, kept_z_, kept_raw_gradient_;
+  Eigen::MatrixXd kept_J_;
   double kept_f_ = 0.0, kept_residual_ = 0.0;
   ObjectiveValue last_value_, kept_value_, accepted_value_;
   double accepted_residual_ = 0.0;
