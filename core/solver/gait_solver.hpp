@@ -92,9 +92,9 @@ struct GaitSolverSummary {
   int iterations = 0;                  // minimiser iterations
   int restoration_iterations = 0;      // Levenberg-Marquardt steps of phase 1
   int function_evaluations = 0;        // trial points of the line searches
-  int gradient_evaluations = 0;        // costate solves for the objective's gradient
+  int gradient_evaluations = 0;        // costate solves for the gradient and its Jacobian
   int residual_evaluations = 0;        // forward solves restoring trial points (and phase 1)
-  int jacobian_evaluations = 0;        // take-off Jacobians (2 nq costate solves each)
+  int jacobian_evaluations = 0;        // separate take-off Jacobians (gradients carry theirs)
   double initial_residual = 0.0;       // ||c|| of the guess
   double final_residual = 0.0;         // ||c|| of the result
   double final_energy = 0.0;           // net actuator work of the step E [J] (eq. 9)
@@ -107,8 +107,8 @@ struct GaitSolverSummary {
   std::vector<double> gradient_norm_history;  // projected gradient after every iteration
   std::vector<double> residual_history;       // ||c|| after every iteration
   double forward_seconds = 0.0;      // state integrations (restorations and Jacobians included)
-  double adjoint_seconds = 0.0;      // costate integrations for the objective's gradient
-  double jacobian_seconds = 0.0;     // take-off Jacobians (their forward solves included)
+  double adjoint_seconds = 0.0;      // costate integrations of the gradients (Jacobians too)
+  double jacobian_seconds = 0.0;     // separate take-off Jacobians (forward solves included)
   double line_search_seconds = 0.0;  // inside line searches, their integrations included
   double restoration_seconds = 0.0;  // phase 1
   double total_seconds = 0.0;

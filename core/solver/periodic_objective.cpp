@@ -9,6 +9,26 @@ namespace {
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
+
+// J w^-1 and the factorised J w^-1 J^T of the metric projection at a point with Jacobian J.
+void factorNormal(const Eigen::MatrixXd& J, const Eigen::VectorXd& w_inv, Eigen::MatrixXd& JWinv,
+                  Eigen::LDLT<Eigen::MatrixXd>& normal) {
+  JWinv = J * w_inv.asDiagonal();
+  Eigen::MatrixXd JWJ = JWinv * J.transpose();
+  // A whisker of Tikhonov keeps the factorisation defined if two rows of c become dependent.
+  JWJ.diagonal().array() += 1e-14 * JWJ.diagonal().maxCoeff();
+  normal.compute(JWJ);
+}
+
+// The Lagrangian's gradient on the tangent space: raw + J^T mu, mu minimising the metric norm
+// of w^-1 (raw + J^T mu).
+void projectGradient(const Eigen::VectorXd& raw, const Eigen::MatrixXd& J,
+                     const Eigen::MatrixXd& JWinv, const Eigen::LDLT<Eigen::MatrixXd>& normal,
+                     Eigen::VectorXd& multipliers, Eigen::VectorXd& gradient) {
+  multipliers = -normal.solve(JWinv * raw);
+  gradient = raw;
+  gradient.noalias() += J.transpose() * multipliers;
+}
 }  // namespace
 
 PeriodicObjective::PeriodicObjective(GaitObjective& objective,
@@ -26,11 +46,7 @@ AdjointStatus PeriodicObjective::linearise(const Eigen::VectorXd& y,
     stats_.jacobian_seconds += secondsSince(start);
     if (!status_.ok) return status_;
   }
-  JWinv_ = J_ * w_inv_.asDiagonal();
-  Eigen::MatrixXd normal = JWinv_ * J_.transpose();
-  // A whisker of Tikhonov keeps the factorisation defined if two rows of c become dependent.
-  normal.diagonal().array() += 1e-14 * normal.diagonal().maxCoeff();
-  normal_.compute(normal);
+  factorNormal(J_, w_inv_, JWinv_, normal_);
   linearised_ = true;
   status_ = {};
   return status_;
@@ -95,21 +111,12 @@ bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
 }
 
 void PeriodicObjective::project(const Eigen::VectorXd& raw_gradient, Eigen::VectorXd& gradient) {
-  // mu minimises the metric norm of w^-1 (g + J^T mu): the Lagrangian's gradient on the
-  // tangent space.
-  multipliers_ = -normal_.solve(JWinv_ * raw_gradient);
-  gradient = raw_gradient;
-  gradient.noalias() += J_.transpose() * multipliers_;
+  projectGradient(raw_gradient, J_, JWinv_, normal_, multipliers_, gradient);
 }
 
 void PeriodicObjective::projectAtTrialPoint(Eigen::VectorXd& gradient) {
-  trial_JWinv_ = last_J_ * w_inv_.asDiagonal();
-  Eigen::MatrixXd normal = trial_JWinv_ * last_J_.transpose();
-  normal.diagonal().array() += 1e-14 * normal.diagonal().maxCoeff();
-  trial_normal_.compute(normal);
-  multipliers_ = -trial_normal_.solve(trial_JWinv_ * last_raw_gradient_);
-  gradient = last_raw_gradient_;
-  gradient.noalias() += last_J_.transpose() * multipliers_;
+  factorNormal(last_J_, w_inv_, trial_JWinv_, trial_normal_);
+  projectGradient(last_raw_gradient_, last_J_, trial_JWinv_, trial_normal_, multipliers_, gradient);
 }
 
 void PeriodicObjective::tangent(Eigen::VectorXd& dx) {

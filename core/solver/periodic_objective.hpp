@@ -45,13 +45,13 @@ struct PeriodicObjectiveOptions {
 // Where the time goes, accumulated over the objective's life.
 struct PeriodicObjectiveStats {
   int evaluations = 0;            // trial points
-  int gradient_evaluations = 0;   // costate solves for the objective
+  int gradient_evaluations = 0;   // costate solves for the gradient (and its point's Jacobian)
   int residual_evaluations = 0;   // forward solves for the restoration
-  int jacobian_evaluations = 0;   // take-off Jacobians (linearisations)
+  int jacobian_evaluations = 0;   // take-off Jacobians apart from the gradients'
   int failed_restorations = 0;    // trial points that could not be restored
   double forward_seconds = 0.0;   // all state integrations, Jacobians' included
-  double adjoint_seconds = 0.0;   // costate integrations for the gradient
-  double jacobian_seconds = 0.0;  // take-off Jacobians, their forward solves included
+  double adjoint_seconds = 0.0;   // costate integrations of the gradients
+  double jacobian_seconds = 0.0;  // the separate Jacobians, their forward solves included
 };
 
 class PeriodicObjective : public Objective {
