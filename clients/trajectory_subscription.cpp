@@ -21,10 +21,7 @@ struct TrajectorySubscription::Impl {
 
   dds::DataReader* reader(dds::Subscriber* subscriber, dds::TypeSupport type,
                           const std::string& topic_name, int depth) {
-    type.register_type(participant);
-    dds::Topic* topic =
-        participant->create_topic(topic_name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
-    if (topic == nullptr) throw api::DdsError("cannot create topic " + topic_name);
+    dds::Topic* topic = api::createTopic(participant, type, topic_name);
     dds::DataReader* r = subscriber->create_datareader(topic, api::readerQos(depth));
     if (r == nullptr) throw api::DdsError("cannot create a reader on " + topic_name);
     return r;

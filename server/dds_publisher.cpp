@@ -26,11 +26,7 @@ struct DdsPublisher::Impl {
 
   dds::DataWriter* writer(dds::Publisher* publisher, dds::TypeSupport type,
                           const std::string& topic_name, int depth) {
-    if (type.register_type(participant) != ReturnCode_t::RETCODE_OK)
-      throw api::DdsError("cannot register type " + type.get_type_name());
-    dds::Topic* topic =
-        participant->create_topic(topic_name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
-    if (topic == nullptr) throw api::DdsError("cannot create topic " + topic_name);
+    dds::Topic* topic = api::createTopic(participant, type, topic_name);
     dds::DataWriter* w = publisher->create_datawriter(topic, api::writerQos(depth));
     if (w == nullptr) throw api::DdsError("cannot create a writer on " + topic_name);
     return w;

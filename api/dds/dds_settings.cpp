@@ -10,6 +10,8 @@
 #include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
 #include <memory>
 
 namespace gaitopt::api {
@@ -62,6 +64,15 @@ void deleteParticipant(dds::DomainParticipant* participant) {
   if (participant == nullptr) return;
   participant->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+}
+
+dds::Topic* createTopic(dds::DomainParticipant* participant, dds::TypeSupport type,
+                        const std::string& name) {
+  if (type.register_type(participant) != ReturnCode_t::RETCODE_OK)
+    throw DdsError("cannot register type " + type.get_type_name());
+  dds::Topic* topic = participant->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw DdsError("cannot create topic " + name);
+  return topic;
 }
 
 namespace {

@@ -16,6 +16,8 @@
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
+class Topic;
+class TypeSupport;
 class DataWriterQos;
 class DataReaderQos;
 }  // namespace eprosima::fastdds::dds
@@ -45,6 +47,11 @@ std::string jointTrajectoryTopic(const DdsSettings& s);
 eprosima::fastdds::dds::DomainParticipant* createParticipant(const DdsSettings& s,
                                                              const std::string& name);
 void deleteParticipant(eprosima::fastdds::dds::DomainParticipant* participant);
+
+// `type` registered with the participant and the topic `name` of it; throws DdsError.
+eprosima::fastdds::dds::Topic* createTopic(eprosima::fastdds::dds::DomainParticipant* participant,
+                                           eprosima::fastdds::dds::TypeSupport type,
+                                           const std::string& name);
 
 eprosima::fastdds::dds::DataWriterQos writerQos(int depth);
 eprosima::fastdds::dds::DataReaderQos readerQos(int depth);
