@@ -52,6 +52,7 @@ struct AdjointGradient::Impl {
         nz(p.nz),
         nv(p.nv()),
         nc(2 * p.nq),
+        ncol(1 + nc),
         V(Eigen::MatrixXd::Zero(nodes, p.nv())),
         v(Eigen::VectorXd::Zero(p.nv())),
         gv(Eigen::VectorXd::Zero(p.nv())),
@@ -68,8 +69,7 @@ struct AdjointGradient::Impl {
         D(Eigen::MatrixXd::Zero(p.nz, p.nz0())),
         c(Eigen::VectorXd::Zero(2 * p.nq)),
         dc(Eigen::MatrixXd::Zero(2 * p.nq, p.nz)),
-        terminal_columns(Eigen::MatrixXd::Zero(p.nz, 1 + 2 * p.nq)),
-        node_moments(Eigen::MatrixXd::Zero(2 * p.nv() * (1 + 2 * p.nq), nodes)),
+        node_moments(Eigen::MatrixXd::Zero(2 * p.nv() * ncol, nodes)),
         mass(Eigen::MatrixXd::Zero(nodes, nodes)),
         scratch_V(Eigen::MatrixXd::Zero(nodes, p.nv())) {
     // Mass matrix of the hat functions on the uniform grid (for the torque-squared term).
@@ -88,8 +88,8 @@ struct AdjointGradient::Impl {
     // (running cost, net work[, physical penalty]): the third only when a condition is on, so
     // that the error test, an RMS over the quadratures, is unchanged without it.
     q = N_VNew_Serial(physical.active() ? 3 : 2, ctx);
-    yB = N_VNew_Serial(static_cast<sunindextype>(nz) * kColumns(nc), ctx);
-    qB = N_VNew_Serial(static_cast<sunindextype>(2) * nv * kColumns(nc), ctx);
+    yB = N_VNew_Serial(static_cast<sunindextype>(nz) * ncol, ctx);
+    qB = N_VNew_Serial(static_cast<sunindextype>(2) * nv * ncol, ctx);
     J = SUNDenseMatrix(nz, nz, ctx);
     if (y == nullptr || q == nullptr || yB == nullptr || qB == nullptr || J == nullptr)
       throw std::runtime_error("AdjointGradient: SUNDIALS allocation failed");
@@ -122,9 +122,9 @@ struct AdjointGradient::Impl {
     v = (1.0 - w) * V.row(k).transpose() + w * V.row(k + 1).transpose();
   }
 
-  // A = df/dz, B = df/dv, df0/dz, df0/dv at (tau, z), reused while (tau, z) is unchanged (CVODES
-  // calls the costate, its Jacobian and the quadrature at the same point). df0 is the running
-  // cost's plus, for the costate of J, the physical penalty's: it belongs with the cost.
+  // A = df/dz, B = df/dv and, when the gradient's column is integrated, df0/dz, df0/dv at
+  // (tau, z), reused while (tau, z) is unchanged (CVODES calls the costate and the quadrature
+  // at the same point). df0 is the running cost's plus the physical penalty's.
   bool linearise(double t, const Eigen::Map<Eigen::VectorXd>& z, int& k, double& w) {
     controls(t, k, w);
     if (cache_valid && t == cache_t &&
@@ -135,8 +135,9 @@ struct AdjointGradient::Impl {
       noteDynamicsFailure(t);
       return false;
     }
-    runningCost(p, opt.cost, z, v, &df0dz, &df0dv);
-    if (include_cost && physical.active()) {
+    const bool with_cost = first_column == 0;  // only the gradient's column has a source
+    if (with_cost) runningCost(p, opt.cost, z, v, &df0dz, &df0dv);
+    if (with_cost && physical.active()) {
       // bolzaDynamics above left the support dynamics and their derivatives at (z, v) in ws.
       double value = 0.0;
       if (!physical.integrand(ws, z, v, true, value, &dPdz, &dPdv)) {
@@ -146,7 +147,8 @@ struct AdjointGradient::Impl {
       df0dz += dPdz;
       df0dv += dPdv;
     }
-    if (!A.allFinite() || !B.allFinite() || !df0dz.allFinite() || !df0dv.allFinite()) {
+    if (!A.allFinite() || !B.allFinite() ||
+        (with_cost && (!df0dz.allFinite() || !df0dv.allFinite()))) {
       noteDynamicsFailure(t);
       return false;
     }
@@ -230,9 +232,8 @@ struct AdjointGradient::Impl {
     auto* self = static_cast<Impl*>(data);
     if (self->cancelRequested()) return -1;
     const Eigen::Map<Eigen::VectorXd> z = view(yv);
-    const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(lv), self->nz,
-                                                   kColumns(self->nc));
-    Eigen::Map<Eigen::MatrixXd> out(N_VGetArrayPointer(ldot), self->nz, kColumns(self->nc));
+    const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(lv), self->nz, self->ncol);
+    Eigen::Map<Eigen::MatrixXd> out(N_VGetArrayPointer(ldot), self->nz, self->ncol);
     int k = 0;
     double w = 0.0;
     if (!self->linearise(t, z, k, w)) return 1;
@@ -251,13 +252,12 @@ struct AdjointGradient::Impl {
   static int quadratureB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector qdot, void* data) {
     auto* self = static_cast<Impl*>(data);
     const Eigen::Map<Eigen::VectorXd> z = view(yv);
-    const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(lv), self->nz,
-                                                   kColumns(self->nc));
+    const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(lv), self->nz, self->ncol);
     int k = 0;
     double w = 0.0;
     if (!self->linearise(t, z, k, w)) return 1;
     const int nv = self->nv;
-    Eigen::Map<Eigen::MatrixXd> Q(N_VGetArrayPointer(qdot), 2 * nv, kColumns(self->nc));
+    Eigen::Map<Eigen::MatrixXd> Q(N_VGetArrayPointer(qdot), 2 * nv, self->ncol);
     Q.setZero();
     for (int j = self->first_column; j < self->first_column + self->column_count; ++j) {
       self->gv.noalias() = self->B.transpose() * lambda.col(j);
@@ -309,11 +309,12 @@ struct AdjointGradient::Impl {
   AdjointOptions opt;
   PhysicalPenalty physical;  // the penalty of AdjointOptions::physical
   int M, nz, nv, nc;
+  // The backward problem's ncol = 1 + nc columns: the gradient's costate and one per row of c,
+  // so that one backward solve gives the gradient, the take-off Jacobian or both, each
+  // linearisation A, B of the dynamics shared by all of them; [first_column, + column_count)
+  // are integrated, the others stay zero.
+  int ncol;
   AdjointStats stats;
-  // The backward problem's columns: the gradient's costate and one per row of c, so that one
-  // backward solve gives the gradient, the take-off Jacobian or both, each linearisation A, B
-  // of the dynamics shared by all of them.
-  static constexpr int kColumns(int rows_of_c) { return 1 + rows_of_c; }
   int first_column = 0, column_count = 1;
 
   Eigen::MatrixXd V;  // the controls of the current solve (M x nv)
@@ -329,12 +330,10 @@ struct AdjointGradient::Impl {
   Eigen::MatrixXd D;  // dz0/dz0'
   Eigen::VectorXd c;
   Eigen::MatrixXd dc;
-  Eigen::MatrixXd terminal_columns;  // Lambda(1), nz x kColumns
-  Eigen::MatrixXd node_moments;      // qB at node k in column k (2 nv kColumns x M)
+  Eigen::MatrixXd node_moments;  // qB at node k in column k (2 nv ncol x M)
   Eigen::MatrixXd mass;
   Eigen::MatrixXd scratch_V;  // M x nv
 
-  bool include_cost = true;  // the physical penalty joins df0 (the costate of J)
   bool cancelled = false;
   bool dynamics_failed = false;
   std::string dynamics_message, cvodes_message;
@@ -432,13 +431,12 @@ AdjointStatus AdjointGradient::Impl::backward(int first, int count, double toler
   const auto start = std::chrono::steady_clock::now();
   first_column = first;
   column_count = count;
-  include_cost = first == 0;
   // Lambda(1): dphi/dz1 for the gradient (the penalty of eq. 20), dc_i/dz1 for row i of c.
-  terminal_columns.col(0).noalias() = dc.transpose() * (2.0 * opt.penalty_weight * c);
-  terminal_columns.rightCols(nc) = dc.transpose();
-  Eigen::Map<Eigen::MatrixXd> lambda1(N_VGetArrayPointer(yB), nz, kColumns(nc));
+  Eigen::Map<Eigen::MatrixXd> lambda1(N_VGetArrayPointer(yB), nz, ncol);
   lambda1.setZero();
-  lambda1.middleCols(first, count) = terminal_columns.middleCols(first, count);
+  if (first == 0) lambda1.col(0).noalias() = dc.transpose() * (2.0 * opt.penalty_weight * c);
+  for (int j = std::max(first, 1); j < first + count; ++j)
+    lambda1.col(j) = dc.row(j - 1).transpose();
   view(qB).setZero();
   if (!backward_ready) {
     // Adams with fixed-point iteration: the costate equation is linear and no stiffer than the
@@ -459,7 +457,7 @@ AdjointStatus AdjointGradient::Impl::backward(int first, int count, double toler
   // The inactive columns stay exactly zero but count in CVODES's RMS norms: scaling the
   // tolerances by sqrt(count / columns) makes the error test on the active ones exactly that
   // of a solve of those alone at `tolerance` (atol in the options' ratio to rtol).
-  const double rtol = tolerance * std::sqrt(static_cast<double>(count) / kColumns(nc));
+  const double rtol = tolerance * std::sqrt(static_cast<double>(count) / ncol);
   if (rtol != backward_tolerance) {
     const double atol = rtol * opt.atol_adjoint / opt.rtol_adjoint;
     GAITOPT_CV(CVodeSStolerancesB(mem, which, rtol, atol));
@@ -507,7 +505,7 @@ void AdjointGradient::Impl::hatIntegrals(int column,
 AdjointStatus AdjointGradient::Impl::gradientFromColumn0(
     const Eigen::Ref<const Eigen::MatrixXd>& controlsV, Eigen::VectorXd& grad_z0p,
     Eigen::MatrixXd& grad_V) {
-  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(yB), nz, kColumns(nc));
+  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(yB), nz, ncol);
   grad_z0p.resize(p.nz0());
   grad_V.resize(M, nv);
   grad_z0p.noalias() = D.transpose() * lambda0.col(0);  // eq. 33
@@ -519,7 +517,7 @@ AdjointStatus AdjointGradient::Impl::gradientFromColumn0(
 
 AdjointStatus AdjointGradient::Impl::jacobianFromColumns(Eigen::MatrixXd& dc_dz0p,
                                                          Eigen::MatrixXd& dc_dV) {
-  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(yB), nz, kColumns(nc));
+  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(yB), nz, ncol);
   dc_dz0p.noalias() = lambda0.rightCols(nc).transpose() * D;  // eq. 33 per row of c
   dc_dV.resize(nc, M * nv);
   for (int i = 0; i < nc; ++i) {  // eq. 34 per row of c
@@ -586,7 +584,7 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
   Impl& m = *impl_;
   AdjointStatus status = m.forward(z0p, V, value, true);
   if (!status.ok) return status;
-  status = m.backward(0, Impl::kColumns(m.nc), m.opt.rtol_adjoint);
+  status = m.backward(0, m.ncol, m.opt.rtol_adjoint);
   if (!status.ok) return status;
   status = m.gradientFromColumn0(V, grad_z0p, grad_V);
   if (!status.ok) return status;

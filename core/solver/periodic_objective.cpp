@@ -141,7 +141,7 @@ bool PeriodicObjective::evaluate(const Eigen::VectorXd& x, double* f, Eigen::Vec
   // slope of the restored objective along the line search's direction (to first order in the
   // restoration's step), and the Jacobian is the next linearisation if the point is accepted.
   // Projected at the linearisation point instead, the normal components left by the change
-  // of J made slopes up to 60 times the initial one where f fell steadily, and the line
+  // of J made slopes more than 60 times the initial one where f fell steadily, and the line
   // search spent 5-6 trial points per iteration.
   const bool ok = objective_.evaluateWithJacobian(last_z_, &last_f_, last_raw_gradient_, last_J_);
   ++stats_.gradient_evaluations;
