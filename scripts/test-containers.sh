@@ -2,15 +2,19 @@
 # make test-containers: gaitopt end to end in containers, with docker/compose.yaml itself.
 #   - Docker when an engine answers (docker compose); otherwise podman with the settings this
 #     machine needs (../shared/ENVIRONMENT.md: runc, ulimits), installing podman, runc,
-#     debootstrap and podman-compose when missing, and making the local Debian 12 base image
-#     localhost/debian:bookworm with debootstrap when absent (kept for later runs).
+#     debootstrap, podman-compose and iptables (netavark's firewall driver) when missing, and
+#     making the local Debian 12 base image localhost/debian:bookworm with debootstrap when
+#     absent (kept for later runs).
 #   - Validates the compose file with docker-compose config; builds the image; checks the
 #     runtime image (no compiler, no -dev package, non-root) and reports its size.
 #   - Starts gaitoptd and the listener, runs the e2e container (a bad request, the five-link
 #     example, the DDS copy equal to the REST one), restarts gaitoptd on its volume, runs e2e
 #     again (job and result intact). Tears everything down, also on failure.
 # Exit codes: 0 pass, 1 fail, 77 containers cannot run on this machine for a reason outside
-# the project (the reason is printed; .ci/run reports it and goes on).
+# the project: no root (to install what is missing), no user namespaces, a kernel without
+# namespaces, cgroups or netfilter. The reason is printed; .ci/run reports it and goes on.
+# Anything the script can fix itself (a package, the base image) that still fails is a failure,
+# so a missing install step cannot hide behind 77.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -23,6 +27,10 @@ say() { echo "test-containers: $*"; }
 cannot_run() {
   echo "test-containers: CANNOT RUN CONTAINERS ON THIS MACHINE: $*"
   exit 77
+}
+fail() {
+  echo "test-containers: FAIL: $*"
+  exit 1
 }
 result() {
   local code=$1
@@ -47,7 +55,24 @@ apt_install() {
     || { apt-get update -q >/dev/null 2>&1 && DEBIAN_FRONTEND=noninteractive \
            apt-get install -y -q --no-install-recommends "${missing[@]}" \
            >/tmp/gaitopt-test-containers-apt.log 2>&1; } \
-    || cannot_run "apt-get could not install ${missing[*]} (/tmp/gaitopt-test-containers-apt.log)"
+    || fail "apt-get could not install ${missing[*]} (/tmp/gaitopt-test-containers-apt.log)"
+}
+
+# What containers need from the machine itself, which no package of this script provides.
+# Checked before podman runs, so that a podman failure after these pass is the project's.
+check_kernel() {
+  awk '$3 == "cgroup" || $3 == "cgroup2" { found = 1 } END { exit !found }' /proc/self/mounts \
+    || cannot_run "no cgroup file system is mounted"
+  local out
+  if [ "$(id -u)" -eq 0 ]; then
+    out=$(unshare --mount --uts --ipc --net --pid --fork --mount-proc true 2>&1) \
+      || cannot_run "the kernel does not give this machine namespaces (unshare: $out)"
+  else
+    out=$(unshare --user --map-root-user true 2>&1) \
+      || cannot_run "no user namespaces for $(id -un) (unshare: $out)"
+    grep -q "^$(id -un):" /etc/subuid 2>/dev/null \
+      || cannot_run "no subordinate uid range for $(id -un) in /etc/subuid (root must add one)"
+  fi
 }
 
 # docker-compose (Debian's, v1) validates the file without an engine.
@@ -57,9 +82,16 @@ if docker info >/dev/null 2>&1; then
   compose=(docker compose -p "$project" -f docker/compose.yaml)
   base=debian:bookworm
 else
+  check_kernel
   # netavark and aardvark-dns: container networks whose containers find each other by service
-  # name (podman's CNI backend has no DNS without a plugin)
-  apt_install podman runc debootstrap podman-compose uidmap slirp4netns netavark aardvark-dns
+  # name (podman's CNI backend has no DNS without a plugin); iptables: netavark's firewall
+  # driver, without which every podman run fails with "netavark: No such file or directory".
+  apt_install podman runc debootstrap podman-compose uidmap slirp4netns netavark aardvark-dns \
+    iptables
+  if [ "$(id -u)" -eq 0 ]; then
+    out=$(iptables -t nat -S 2>&1 >/dev/null) \
+      || cannot_run "the kernel has no netfilter for netavark's iptables rules (iptables: $out)"
+  fi
   engine=podman
   conf_dir="$root/build/containers"
   mkdir -p "$conf_dir"
@@ -74,16 +106,17 @@ CONF
   export CONTAINERS_CONF="$conf_dir/containers.conf"
   compose=(podman-compose -p "$project" -f docker/compose.yaml)
   if ! podman image exists "$base"; then
+    [ "$(id -u)" -eq 0 ] || cannot_run "no image $base, and debootstrap needs root to make it"
     say "making $base with debootstrap (once; kept for later runs)"
     rootfs=$(mktemp -d)
     debootstrap --variant=minbase bookworm "$rootfs" >/tmp/gaitopt-debootstrap.log 2>&1 \
-      || { rm -rf "$rootfs"; cannot_run "debootstrap failed (/tmp/gaitopt-debootstrap.log)"; }
+      || { rm -rf "$rootfs"; fail "debootstrap failed (/tmp/gaitopt-debootstrap.log)"; }
     tar -C "$rootfs" -c . | podman import - "$base" >/dev/null 2>&1 \
-      || { rm -rf "$rootfs"; cannot_run "podman import of the base image failed"; }
+      || { rm -rf "$rootfs"; fail "podman import of the base image failed"; }
     rm -rf "$rootfs"
   fi
-  podman run --rm "$base" true >/dev/null 2>&1 \
-    || cannot_run "podman cannot start a container from $base: $(podman run --rm "$base" true 2>&1 | tail -1)"
+  out=$(podman run --rm "$base" true 2>&1) \
+    || fail "podman cannot start a container from $base: $(echo "$out" | tail -1)"
 fi
 say "engine: $engine; base image $base"
 trap 'code=$?; say "tearing down"; "${compose[@]}" down -v >/dev/null 2>&1 || true; result $code' EXIT
