@@ -8,8 +8,8 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_library(gaitopt_server job_record.cpp sqlite_job_store.cpp job_queue.cpp
-            server_metrics.cpp job_executor.cpp solver_pool.cpp http_api.cpp dds_publisher.cpp
-            gaitopt_server.cpp)
+            server_metrics.cpp job_executor.cpp solver_pool.cpp http_response.cpp http_api.cpp
+            http_jobs.cpp http_models.cpp dds_publisher.cpp gaitopt_server.cpp)
 target_include_directories(gaitopt_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gaitopt_server PUBLIC gaitopt_api gaitopt_dds PkgConfig::HTTPLIB SQLite::SQLite3
                       Threads::Threads)

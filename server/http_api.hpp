@@ -8,10 +8,13 @@
 //   GET    /v1/jobs/{id}/plots/{name}.svg the figures of `gaitopt solve --plots`
 //   GET    /v1/models, /v1/models/{name}  the bundled models
 //   GET    /healthz, /metrics             liveness, Prometheus text
-// Every error is {"error": {"code", "message", "field"}}.
+// Every error is {"error": {"code", "message", "field"}}. Each handler is named after its
+// operationId in api/openapi.yaml; they live in http_api.cpp (service), http_jobs.cpp and
+// http_models.cpp.
 #pragma once
 
 #include <cstddef>
+#include <map>
 #include <mutex>
 #include <random>
 #include <string>
@@ -25,7 +28,9 @@
 
 namespace httplib {
 class Server;
-}
+struct Request;
+struct Response;
+}  // namespace httplib
 
 namespace gaitopt::server {
 
@@ -42,6 +47,27 @@ class HttpApi {
   void mount(httplib::Server& server);
 
  private:
+  using Handler = void (HttpApi::*)(const httplib::Request&, httplib::Response&);
+
+  // True when it answered (401) and routing must stop.
+  bool refuseUnauthorized(const httplib::Request& req, httplib::Response& res) const;
+
+  // service
+  void getHealth(const httplib::Request& req, httplib::Response& res);
+  void getMetrics(const httplib::Request& req, httplib::Response& res);
+  void getOpenApi(const httplib::Request& req, httplib::Response& res);
+  // jobs
+  void submitJob(const httplib::Request& req, httplib::Response& res);
+  void listJobs(const httplib::Request& req, httplib::Response& res);
+  void getJob(const httplib::Request& req, httplib::Response& res);
+  void cancelJob(const httplib::Request& req, httplib::Response& res);
+  void getJobResult(const httplib::Request& req, httplib::Response& res);
+  void getJobPlot(const httplib::Request& req, httplib::Response& res);
+  // models
+  void renderModels();
+  void listModels(const httplib::Request& req, httplib::Response& res);
+  void getModel(const httplib::Request& req, httplib::Response& res);
+
   std::string newJobId();
 
   JobStore& store_;
@@ -53,6 +79,9 @@ class HttpApi {
   JobObserver* observer_;
   std::mutex submit_mutex_;  // one submission at a time: the queue check and the insert agree
   std::mt19937_64 random_;
+  // The bundled models' JSON, rendered once: they do not change while the server runs.
+  std::string model_list_json_;
+  std::map<std::string, std::string> model_json_;
 };
 
 }  // namespace gaitopt::server
