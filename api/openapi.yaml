@@ -2,23 +2,39 @@
 # (api/gait_job.hpp, parsed by parseJob), the result (api/result_json.hpp, written by
 # writeResultJson) that `gaitopt solve` also reads and writes, and the service's resources.
 # SI units and radians throughout; world x forward, z up, y to the left. Served by gaitoptd at
-# /v1/openapi.yaml; tests/service checks real responses against it.
+# /v1/openapi.yaml; tests/service checks real responses against it. Each operationId is the
+# name of its handler in server/http_*.cpp.
 openapi: 3.1.0
 info:
   title: gaitopt
   version: 0.1.0
+  license:
+    name: MIT
+    identifier: MIT
   description: >
     Minimum-energy periodic running gaits for planar bipeds, by the method of Fujimoto (2007),
-    Minimum Energy Trajectory Planning for Biped Robots.
+    Minimum Energy Trajectory Planning for Biped Robots. Every error has the one shape of the
+    Error schema. A method that a path below does not list is answered with 405
+    (method_not_allowed) and an Allow header naming the methods it lists; a path not below
+    with 404 (not_found).
 servers:
   - url: http://127.0.0.1:8080
     description: gaitoptd on its defaults (`make run`)
 security:
   - {}
   - bearer: []
+tags:
+  - name: service
+    description: Liveness, metrics and this document
+  - name: jobs
+    description: Gait optimisation jobs, their results and figures
+  - name: models
+    description: The bundled models
 paths:
   /healthz:
     get:
+      operationId: getHealth
+      tags: [service]
       summary: Liveness; never needs the token
       security: [{}]
       responses:
@@ -33,6 +49,8 @@ paths:
                   status: {const: ok}
   /metrics:
     get:
+      operationId: getMetrics
+      tags: [service]
       summary: Prometheus text format (version 0.0.4)
       description: >
         gaitopt_queue_depth, gaitopt_queue_capacity, gaitopt_jobs_running, gaitopt_workers
@@ -44,9 +62,11 @@ paths:
           content:
             text/plain:
               schema: {type: string}
-        '401': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
   /v1/openapi.yaml:
     get:
+      operationId: getOpenApi
+      tags: [service]
       summary: This document, as the server was built with it
       responses:
         '200':
@@ -54,8 +74,11 @@ paths:
           content:
             application/yaml:
               schema: {type: string}
+        '401': {$ref: '#/components/responses/Unauthorized'}
   /v1/jobs:
     post:
+      operationId: submitJob
+      tags: [jobs]
       summary: Submit a job
       description: >
         The body is validated completely (as `gaitopt check` does) before anything is stored;
@@ -82,16 +105,32 @@ paths:
             Location:
               schema: {type: string}
               description: /v1/jobs/{id}
+            Idempotent-Replayed:
+              schema: {const: 'true'}
+              description: Present when the Idempotency-Key found the job of an earlier submission.
           content:
             application/json:
               schema: {$ref: '#/components/schemas/JobResource'}
-        '400': {$ref: '#/components/responses/Error'}
-        '401': {$ref: '#/components/responses/Error'}
-        '409': {$ref: '#/components/responses/Error'}
-        '413': {$ref: '#/components/responses/Error'}
-        '415': {$ref: '#/components/responses/Error'}
-        '503': {$ref: '#/components/responses/Error'}
+        '400':
+          $ref: '#/components/responses/Error'
+          description: >
+            A rejected job: invalid_json, invalid_job, invalid_model or unknown_model, with
+            `field` its JSON path; invalid_header for an Idempotency-Key over 200 characters;
+            bad_request for a body that cannot be read.
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '409':
+          $ref: '#/components/responses/Error'
+          description: idempotency_key_reused, the key was sent before with another body.
+        '413':
+          $ref: '#/components/responses/Error'
+          description: body_too_large, the body is over the server's --max-body.
+        '415':
+          $ref: '#/components/responses/Error'
+          description: unsupported_media_type, the Content-Type is not application/json.
+        '503': {$ref: '#/components/responses/QueueFull'}
     get:
+      operationId: listJobs
+      tags: [jobs]
       summary: List jobs, newest first
       parameters:
         - {name: status, in: query, schema: {$ref: '#/components/schemas/JobStatus'}}
@@ -106,12 +145,18 @@ paths:
           content:
             application/json:
               schema: {$ref: '#/components/schemas/JobList'}
-        '400': {$ref: '#/components/responses/Error'}
-        '401': {$ref: '#/components/responses/Error'}
+        '400':
+          $ref: '#/components/responses/Error'
+          description: >
+            invalid_query, `field` naming the parameter: a status, limit or cursor out of its
+            range, or an unknown parameter.
+        '401': {$ref: '#/components/responses/Unauthorized'}
   /v1/jobs/{id}:
     parameters:
       - {name: id, in: path, required: true, schema: {type: string}}
     get:
+      operationId: getJob
+      tags: [jobs]
       summary: A job, its history and (while running) its live progress
       responses:
         '200':
@@ -119,9 +164,13 @@ paths:
           content:
             application/json:
               schema: {$ref: '#/components/schemas/JobDetail'}
-        '401': {$ref: '#/components/responses/Error'}
-        '404': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404':
+          $ref: '#/components/responses/Error'
+          description: not_found, no such job.
     delete:
+      operationId: cancelJob
+      tags: [jobs]
       summary: Cancel a job
       description: >
         A queued job is cancelled at once (200). A running job's solver is told to stop and
@@ -138,14 +187,25 @@ paths:
           content:
             application/json:
               schema: {$ref: '#/components/schemas/JobResource'}
-        '401': {$ref: '#/components/responses/Error'}
-        '404': {$ref: '#/components/responses/Error'}
-        '409': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404':
+          $ref: '#/components/responses/Error'
+          description: not_found, no such job.
+        '409':
+          $ref: '#/components/responses/Error'
+          description: already_finished, the job has succeeded, failed or been cancelled.
+        '413':
+          $ref: '#/components/responses/Error'
+          description: >
+            body_too_large: the operation takes no body, but one over the server's --max-body
+            is still read and refused.
   /v1/jobs/{id}/result:
     parameters:
       - {name: id, in: path, required: true, schema: {type: string}}
       - {name: format, in: query, schema: {enum: [json, csv], default: json}}
     get:
+      operationId: getJobResult
+      tags: [jobs]
       summary: The result of a finished job
       description: >
         Succeeded jobs have one; failed jobs have the last iterate's when the solver stopped at
@@ -160,10 +220,16 @@ paths:
               schema: {$ref: '#/components/schemas/Result'}
             text/csv:
               schema: {type: string}
-        '400': {$ref: '#/components/responses/Error'}
-        '401': {$ref: '#/components/responses/Error'}
-        '404': {$ref: '#/components/responses/Error'}
-        '409': {$ref: '#/components/responses/Error'}
+        '400':
+          $ref: '#/components/responses/Error'
+          description: invalid_query, a format other than json or csv.
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404':
+          $ref: '#/components/responses/Error'
+          description: not_found, no such job; no_result, the job finished without a result.
+        '409':
+          $ref: '#/components/responses/Error'
+          description: not_finished, the job is queued or running.
   /v1/jobs/{id}/plots/{name}.svg:
     parameters:
       - {name: id, in: path, required: true, schema: {type: string}}
@@ -174,6 +240,8 @@ paths:
           enum: [joint_angles, joint_velocities, joint_torques, joint_powers, ground_force,
                  base_motion, snapshots]
     get:
+      operationId: getJobPlot
+      tags: [jobs]
       summary: A figure of the result, as `gaitopt solve --plots` draws it
       responses:
         '200':
@@ -181,10 +249,14 @@ paths:
           content:
             image/svg+xml:
               schema: {type: string}
-        '401': {$ref: '#/components/responses/Error'}
-        '404': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404':
+          $ref: '#/components/responses/Error'
+          description: not_found, no such job, or the job has no such figure (no result).
   /v1/models:
     get:
+      operationId: listModels
+      tags: [models]
       summary: The bundled models
       responses:
         '200':
@@ -208,11 +280,13 @@ paths:
                           required: [self]
                           properties:
                             self: {type: string}
-        '401': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
   /v1/models/{name}:
     parameters:
       - {name: name, in: path, required: true, schema: {type: string}}
     get:
+      operationId: getModel
+      tags: [models]
       summary: A bundled model's coordinates, contacts and mirror map
       responses:
         '200':
@@ -220,8 +294,10 @@ paths:
           content:
             application/json:
               schema: {$ref: '#/components/schemas/ModelDescription'}
-        '401': {$ref: '#/components/responses/Error'}
-        '404': {$ref: '#/components/responses/Error'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404':
+          $ref: '#/components/responses/Error'
+          description: not_found, no bundled model of that name.
 components:
   securitySchemes:
     bearer:
@@ -231,6 +307,26 @@ components:
   responses:
     Error:
       description: An error, in the one shape of every error.
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+    Unauthorized:
+      description: >
+        unauthorized: the server runs with --auth-token-file and the request has no valid
+        Authorization: Bearer token.
+      headers:
+        WWW-Authenticate:
+          schema: {type: string}
+          description: Bearer realm="gaitoptd"
+      content:
+        application/json:
+          schema: {$ref: '#/components/schemas/Error'}
+    QueueFull:
+      description: queue_full, the job queue is at its --queue-size; nothing was stored.
+      headers:
+        Retry-After:
+          schema: {type: integer}
+          description: Seconds to wait before submitting again.
       content:
         application/json:
           schema: {$ref: '#/components/schemas/Error'}

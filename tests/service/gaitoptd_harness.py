@@ -11,14 +11,17 @@ import urllib.request
 
 
 class Server:
-    """One gaitoptd process. start() waits for its ready line, never a fixed sleep."""
+    """One gaitoptd process. start() waits for its ready line, never a fixed sleep. With a list
+    as `exchanges`, every answer request() gets is appended to it as (method, path, status,
+    headers), for checks over all the requests a test made."""
 
-    def __init__(self, binary, db, *extra, prefix=None, env=None):
+    def __init__(self, binary, db, *extra, prefix=None, env=None, exchanges=None):
         self.binary = binary
         self.db = db
         self.extra = list(extra)
         self.prefix = list(prefix or [])  # e.g. ["ip", "netns", "exec", NAME]
         self.env = env
+        self.exchanges = exchanges
         self.proc = None
         self.url = None
 
@@ -65,9 +68,12 @@ class Server:
             req.add_header(k, v)
         try:
             with urllib.request.urlopen(req, timeout=60) as r:
-                return r.status, r.headers, r.read()
+                status, answer_headers, data = r.status, r.headers, r.read()
         except urllib.error.HTTPError as e:
-            return e.code, e.headers, e.read()
+            status, answer_headers, data = e.code, e.headers, e.read()
+        if self.exchanges is not None:
+            self.exchanges.append((method, path, status, answer_headers))
+        return status, answer_headers, data
 
     def json(self, method, path, body=None, headers=None):
         status, _, data = self.request(method, path, body, headers)

@@ -1,6 +1,7 @@
 """gaitoptd end to end, as a user meets it: the real server process with the real solver,
 its SQLite store across kill -9 and SIGTERM, every response checked against api/openapi.yaml,
-and the `gaitopt` client commands. Steps run in order and share the jobs they make.
+and the `gaitopt` client commands. Steps run in order and share the jobs they make; the last
+checks every request the others made against the document's operations.
 
 Run by ctest (tests/CMakeLists.txt) with GAITOPTD, GAITOPT, OPENAPI and WORKDIR set.
 """
@@ -24,6 +25,44 @@ WORKDIR = os.environ["WORKDIR"]
 
 with open(OPENAPI) as f:
     DOC = yaml.safe_load(f)
+
+HTTP_METHODS = ("get", "put", "post", "delete", "options", "head", "patch", "trace")
+
+# (method, path, status, headers) of every answer the steps get from gaitoptd.
+EXCHANGES = []
+
+# A value for each path parameter that the server's route patterns accept.
+PATH_EXAMPLES = {"id": "j0123456789abcdef", "name": "joint_angles"}
+
+
+def operations():
+    """(path template, method, operation) of every operation in the document."""
+    for template, item in DOC["paths"].items():
+        for method, op in item.items():
+            if method in HTTP_METHODS:
+                yield template, method, op
+
+
+def path_template(path):
+    """The document's path that a request path falls under, or None. Literal paths win over
+    templated ones, as OpenAPI says."""
+    path = path.split("?")[0]
+    if path in DOC["paths"]:
+        return path
+    for template in DOC["paths"]:
+        pattern = "".join("[^/]+" if part.startswith("{") else re.escape(part)
+                          for part in re.split(r"(\{[^}]+\})", template))
+        if re.fullmatch(pattern, path):
+            return template
+    return None
+
+
+def concrete(template):
+    return re.sub(r"\{([^}]+)\}", lambda m: PATH_EXAMPLES[m.group(1)], template)
+
+
+def documented_methods(template):
+    return {m.upper() for m in DOC["paths"][template] if m in HTTP_METHODS}
 
 
 def schema_validator(schema):
@@ -74,7 +113,8 @@ class GaitoptdService(unittest.TestCase):
     def restart(self, *extra):
         if GaitoptdService.server:
             GaitoptdService.server.stop()
-        GaitoptdService.server = Server(GAITOPTD, self.db, "--workers", "1", *extra).start()
+        GaitoptdService.server = Server(GAITOPTD, self.db, "--workers", "1", *extra,
+                                        exchanges=EXCHANGES).start()
         return GaitoptdService.server
 
     def cli(self, *args):
@@ -85,6 +125,14 @@ class GaitoptdService(unittest.TestCase):
         status, _, data = self.call("/v1/jobs", "POST", "/v1/jobs", body, headers)
         self.assertEqual(status, 202, data)
         return json.loads(data)["id"]
+
+    def test_0_every_operation_has_a_unique_camel_case_operation_id(self):
+        ids = [op.get("operationId") for _, _, op in operations()]
+        self.assertTrue(ids, "the document has no operations")
+        for (template, method, _), op_id in zip(operations(), ids):
+            self.assertIsNotNone(op_id, f"{method.upper()} {template} has no operationId")
+            self.assertRegex(op_id, r"^[a-z][a-zA-Z0-9]*$", f"{method.upper()} {template}")
+        self.assertEqual(sorted(ids), sorted(set(ids)), "an operationId is used twice")
 
     def test_1_kill_9_loses_no_job_duplicates_none_and_keeps_earlier_results(self):
         self.restart()
@@ -178,8 +226,7 @@ class GaitoptdService(unittest.TestCase):
         for name, method, path, body, ctype, status, code, field in cases:
             with self.subTest(name):
                 got, headers, data = self.server.request(method, path, body, content_type=ctype)
-                template = path.split("?")[0]
-                template = "/v1/jobs/{id}" if template.startswith("/v1/jobs/") else template
+                template = path_template(path)
                 check_response(self, template, method, got, headers, data)
                 error = json.loads(data)["error"]
                 self.assertEqual((got, error["code"], error["field"]), (status, code, field),
@@ -232,9 +279,18 @@ class GaitoptdService(unittest.TestCase):
                                    {"Idempotency-Key": "crash-test"})[0], 409)
         self.assertEqual(self.call("/v1/jobs/{id}", "GET", "/v1/jobs/j0123456789abcdef")[0], 404)
         self.assertEqual(self.call("/v1/jobs/{id}", "DELETE", f"/v1/jobs/{job_id}")[0], 409)
+        self.assertEqual(self.call("/v1/jobs/{id}", "DELETE", f"/v1/jobs/{job_id}",
+                                   " " * (9 << 20))[0], 413)
         self.assertEqual(self.call("/v1/jobs", "GET", "/v1/jobs?limit=1000")[0], 400)
         status, h, _ = self.server.request("PATCH", "/v1/jobs", "{}")
         self.assertEqual((status, h["Allow"]), (405, "GET, POST"))
+        # Every path answers a method it does not document with 405, Allow naming the ones
+        # it does.
+        for template in DOC["paths"]:
+            with self.subTest(template):
+                status, h, data = self.server.request("PUT", concrete(template), "{}")
+                self.assertEqual(status, 405, data)
+                self.assertEqual(set(h["Allow"].split(", ")), documented_methods(template))
 
     def test_3_the_gaitopt_client_submits_waits_fetches_lists_and_cancels(self):
         warm = json.loads(self.shared["result"])["solution"]
@@ -354,6 +410,38 @@ class GaitoptdService(unittest.TestCase):
         r = self.cli("--token-file", token, "list")
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn(self.shared["job"], r.stdout)
+        # Without the token, every operation the document secures answers 401.
+        for template, method, op in operations():
+            if op.get("security") == [{}]:
+                continue
+            with self.subTest(f"{method.upper()} {template}"):
+                body = "{}" if method in ("post", "put", "patch") else None
+                status, _, _ = self.call(template, method.upper(), concrete(template), body)
+                self.assertEqual(status, 401)
+
+    def test_9_every_request_made_is_a_documented_operation_and_its_4xx_are_listed(self):
+        self.assertTrue(EXCHANGES, "no requests recorded: run with the steps before this one")
+        undocumented = []
+        for method, path, status, headers in EXCHANGES:
+            template = path_template(path)
+            if template is None:
+                undocumented.append(f"{method} {path} ({status}): no such path in the document")
+                continue
+            op = DOC["paths"][template].get(method.lower())
+            if op is None:
+                # A method the path does not list is refused, naming the ones it lists.
+                allowed = set(headers.get("Allow", "").split(", "))
+                if (status, allowed) != (405, documented_methods(template)):
+                    undocumented.append(f"{method} {path} ({status}, Allow {allowed}): not an "
+                                        f"operation of {template}, yet not a 405 with Allow "
+                                        "naming the ones it documents")
+                continue
+            if not op.get("operationId"):
+                undocumented.append(f"{method} {template}: no operationId")
+            if 400 <= status < 500 and str(status) not in op["responses"]:
+                undocumented.append(f"{op.get('operationId')} ({method} {path}): {status} is "
+                                    "not among its responses")
+        self.assertEqual([], sorted(set(undocumented)))
 
 
 if __name__ == "__main__":
