@@ -33,7 +33,7 @@
 //                  "velocity_limits": booleans (default false), "friction_coefficient": mu > 0,
 //                  "weight": >= 0 (core/problem/physical_constraints.hpp)}
 //   samples:      samples of the result's trajectory over the step, default 500, in
-//                 [kMinSamples, kMaxSamples]
+//                 [StepSamplerOptions::kMinSamples, kMaxSamples]
 //   initial_guess: a previous result's `solution` ({"z0p", "V", "nodes"}; V may have any
 //                 number of rows >= 2, it is resampled to solver.nodes), or
 //                 {"support_ratio": alpha in (0, 1)} for the default guess at that ratio.
@@ -50,6 +50,7 @@
 #include "core/model/model.hpp"
 #include "core/problem/gait_problem.hpp"
 #include "core/problem/physical_constraints.hpp"
+#include "core/result/step_sampler.hpp"
 #include "core/solver/gait_solver.hpp"
 #include "core/solver/initial_guess.hpp"
 
@@ -59,52 +60,39 @@ namespace gaitopt::api {
 struct JobModel {
   std::string bundled;  // catalog name; empty for an inline URDF
   std::string urdf;     // the URDF text used (read from the catalog for a bundled model)
-  std::shared_ptr<const Model> model;  // planar floating base, contacts left then right
+  std::shared_ptr<const Model> model;  // contacts left_foot then right_foot
   ContactSpec left;   // contact of the left foot: link and point in the link's frame [m]
   ContactSpec right;  // contact of the right foot
-  // The left/right mirror map K (eq. 11) as (left joint, right joint) pairs of actuated
-  // joints, each pair once; joints in no pair map to themselves.
+  // The left/right mirror map K (eq. 11) as (left joint, right joint) pairs, each pair once,
+  // the left foot's leg joint first; joints in no pair map to themselves. Read off the
+  // problem (mirrorPairs) once it is built.
   std::vector<std::pair<std::string, std::string>> mirror;
 };
 
 struct GaitJob {
   JobModel model;
-  double stride = 0.0;          // S [m]
-  double period = 0.0;          // T [s]
   std::string stance = "left";  // the support foot of the step: "left" or "right"
+  // The step: the model, its feet, the mirror map, stride and period, checked by the core
+  // (makeGaitProblem) when the job is parsed.
+  GaitProblem problem;
   // Cost, minimiser, tolerances and the physical constraints (`physical`); `cancel` and
   // `callback` are left empty for the caller.
   GaitSolverOptions solver;
-  int samples = 500;                       // samples of the returned trajectory over [0, T]
-  static constexpr int kMinSamples = 200;  // the sampler keeps >= 100 per phase
-  static constexpr int kMaxSamples = 20000;
-  // The warm start (a previous result's solution); empty: the default guess at
-  // `initial_support_ratio`.
-  std::optional<GaitSolution> initial_guess;
-  double initial_support_ratio = 0.7;
-
-  // Contact names of the two feet in the Model.
-  const std::string& stanceContact() const {
-    return stance == "left" ? model.left.name : model.right.name;
-  }
-  const std::string& landingContact() const {
-    return stance == "left" ? model.right.name : model.left.name;
-  }
+  StepSamplerOptions sampler;  // samples of the returned trajectory over [0, T]
+  // Where the solve starts: the job's warm start as given (solveGait resamples its controls to
+  // solver.nodes), or the default guess at the initial (or held) support ratio.
+  GaitSolution start;
+  bool warm_start = false;  // `start` is the job's initial_guess
 };
 
-// Parses and validates a job. Throws ApiError with code "invalid_json" (not JSON),
-// "invalid_job" (a value out of range, of the wrong type, missing or unknown; the field is its
-// JSON path), "invalid_model" (a URDF that does not build: field "model.urdf" or the contact,
-// mirror or base field concerned) or "unknown_model" (field "model.bundled").
+// Parses and validates a job: its JSON shape here, every rule of the physics by the core
+// (makeGaitProblem, GaitSolverOptions::validate, StepSamplerOptions::validate), whose
+// errors come back naming the job's JSON path (api/problem_fields.hpp). Throws ApiError with
+// code "invalid_json" (not JSON), "invalid_job" (a value out of range, of the wrong type,
+// missing or unknown; the field is its JSON path), "invalid_model" (a URDF, contact or mirror
+// map that does not make a running problem: field "model.urdf", "model.contacts...",
+// "model.mirror..." or "model.bundled") or "unknown_model" (field "model.bundled").
 GaitJob parseJob(const std::string& json_text, const ModelCatalog& catalog);
-
-// The gait problem of a parsed job (a valid job always gives one; a core ProblemError or
-// ModelError becomes an ApiError naming the job's JSON field).
-GaitProblem makeProblem(const GaitJob& job);
-
-// The initial guess the solve starts from: the job's warm start resampled to solver.nodes, or
-// the default guess.
-GaitSolution initialGuess(const GaitJob& job, const GaitProblem& problem);
 
 // The JSON names of the enums, as the job and the result use them.
 const char* costTypeName(CostType type);        // "net_work", ...

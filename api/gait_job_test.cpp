@@ -64,25 +64,23 @@ TEST(GaitJob, BundledJobTakesTheCatalogsFeetAndMirrorAndTheDefaults) {
   EXPECT_EQ(job.model.left.link, "left_shin");
   EXPECT_EQ(job.model.right.link, "right_shin");
   ASSERT_EQ(job.model.mirror.size(), 2u);
-  EXPECT_EQ(job.stride, 0.5);
-  EXPECT_EQ(job.period, 0.5);
+  EXPECT_EQ(job.problem.stride, 0.5);
+  EXPECT_EQ(job.problem.period, 0.5);
   EXPECT_EQ(job.stance, "left");
-  EXPECT_EQ(job.stanceContact(), "left_foot");
-  EXPECT_EQ(job.landingContact(), "right_foot");
-  EXPECT_EQ(job.samples, 500);
-  EXPECT_FALSE(job.initial_guess.has_value());
+  EXPECT_EQ(job.problem.stance, job.model.model->contactIndex("left_foot"));
+  EXPECT_EQ(job.problem.landing, job.model.model->contactIndex("right_foot"));
+  EXPECT_EQ(job.sampler.samples, 500);
+  EXPECT_FALSE(job.warm_start);
   const GaitSolverOptions defaults;
   EXPECT_EQ(job.solver.nodes, defaults.nodes);
   EXPECT_EQ(job.solver.cost.type, CostType::kNetWork);
   EXPECT_EQ(job.solver.minimizer, defaults.minimizer);
   EXPECT_FALSE(job.solver.physical.any());
 
-  const GaitProblem p = makeProblem(job);
-  EXPECT_EQ(p.stride, 0.5);
-  EXPECT_EQ(p.stance, job.model.model->contactIndex("left_foot"));
-  const GaitSolution guess = initialGuess(job, p);
-  EXPECT_EQ(guess.z0p.size(), p.nz0());
-  EXPECT_EQ(guess.V.rows(), job.solver.nodes);
+  const GaitProblem& p = job.problem;
+  EXPECT_EQ(job.start.z0p.size(), p.nz0());
+  EXPECT_EQ(job.start.V.rows(), job.solver.nodes);
+  EXPECT_EQ(job.start.z0p(p.nz0() - 1), 0.7);
 }
 
 TEST(GaitJob, EveryOptionIsRead) {
@@ -115,7 +113,7 @@ TEST(GaitJob, EveryOptionIsRead) {
   j["initial_guess"] = {{"support_ratio", 0.6}};
   const GaitJob job = parseJob(j.dump(), catalog());
   EXPECT_EQ(job.stance, "right");
-  EXPECT_EQ(job.stanceContact(), "right_foot");
+  EXPECT_EQ(job.problem.stance, job.model.model->contactIndex("right_foot"));
   EXPECT_EQ(job.solver.cost.type, CostType::kPositiveWork);
   EXPECT_EQ(job.solver.cost.smoothing_W, 2.5);
   EXPECT_EQ(job.solver.nodes, 16);
@@ -142,9 +140,8 @@ TEST(GaitJob, EveryOptionIsRead) {
   EXPECT_FALSE(job.solver.physical.velocity_limits);
   EXPECT_EQ(job.solver.physical.friction_coefficient, 0.8);
   EXPECT_EQ(job.solver.physical.weight, 50.0);
-  EXPECT_EQ(job.samples, 1000);
-  EXPECT_EQ(job.initial_support_ratio, 0.6);
-  EXPECT_NO_THROW(makeProblem(job));
+  EXPECT_EQ(job.sampler.samples, 1000);
+  EXPECT_EQ(job.start.z0p(job.problem.nz0() - 1), 0.6);  // the default guess at that ratio
 }
 
 TEST(GaitJob, InlineUrdfJobParsesAndMatchesTheBundledOne) {
@@ -155,7 +152,7 @@ TEST(GaitJob, InlineUrdfJobParsesAndMatchesTheBundledOne) {
   EXPECT_EQ(job.model.mirror, bundled.model.mirror);
   EXPECT_EQ(job.model.left.name, "left_foot");
   EXPECT_EQ(job.model.right.point_L, Eigen::Vector3d(0.0, 0.0, -0.3));
-  const GaitProblem a = makeProblem(job), b = makeProblem(bundled);
+  const GaitProblem &a = job.problem, &b = bundled.problem;
   EXPECT_EQ(a.mirror, b.mirror);
   EXPECT_EQ(a.nz0(), b.nz0());
 }
@@ -200,10 +197,11 @@ TEST(GaitJob, OptionalModelChecksAcceptTheTruthAndNameAMismatch) {
   k["model"]["gravity"] = {0.0, 1.0, -9.81};  // out of the plane of a planar base
   expectError(k, "model.gravity", "invalid_model");
   k = j;
+  k["model"].erase("coordinates");
   k["model"]["base"] = "free";
-  expectError(k, "model.base", "invalid_job", "planar");
+  expectError(k, "model.base", "invalid_model", "planar");
   k["model"]["base"] = "fixed";
-  expectError(k, "model.base");
+  expectError(k, "model.base", "invalid_job", "\"planar\" or \"free\"");
 }
 
 TEST(GaitJob, NonPositiveStrideOrPeriodIsRejected) {
@@ -228,12 +226,11 @@ TEST(GaitJob, NonPositiveStrideOrPeriodIsRejected) {
 
 TEST(GaitJob, HeldSupportRatioIsReadCheckedAndStartsTheGuess) {
   json j = bundledJob();
-  EXPECT_EQ(parseJob(j.dump(), catalog()).solver.fixed_support_ratio, 0.0);  // optimised
+  EXPECT_FALSE(parseJob(j.dump(), catalog()).solver.fixed_support_ratio);  // optimised
   j["gait"]["support_ratio"] = 0.55;
   const GaitJob job = parseJob(j.dump(), catalog());
   EXPECT_EQ(job.solver.fixed_support_ratio, 0.55);
-  const GaitProblem problem = makeProblem(job);
-  EXPECT_EQ(initialGuess(job, problem).z0p(problem.nz0() - 1), 0.55);
+  EXPECT_EQ(job.start.z0p(job.problem.nz0() - 1), 0.55);
   for (double bad : {0.0, 1.0, -0.2, 1.3}) {
     j["gait"]["support_ratio"] = bad;
     expectError(j, "gait.support_ratio", "invalid_job", "(0, 1)");
@@ -246,7 +243,7 @@ TEST(GaitJob, UnknownContactLinkIsNamed) {
   expectError(j, "model.contacts.left.link", "invalid_model", "unknown link 'foo'");
   j = inlineJob();
   j["model"]["contacts"]["right"]["link"] = "left_shin";
-  expectError(j, "model.contacts.right.link", "invalid_model", "same link");
+  expectError(j, "model.contacts", "invalid_model", "two legs");
   j = inlineJob();
   j["model"]["contacts"]["right"]["point"] = {0.0, -0.3};
   expectError(j, "model.contacts.right.point", "invalid_job", "3 entries");
@@ -264,7 +261,7 @@ TEST(GaitJob, MirrorThatIsNotAOneToOneSwapOfTheLegsIsRejected) {
   j["model"]["mirror"] = pairs({{"left_hip", "right_knee"}, {"left_knee", "right_hip"}});
   expectError(j, "model.mirror", "invalid_model", "not a mirror of the legs");
   j["model"]["mirror"] = pairs({{"left_hip", "right_hip"}});  // knees unpaired
-  expectError(j, "model.mirror", "invalid_model", "'left_knee' (left leg) is in no pair");
+  expectError(j, "model.mirror", "invalid_model", "'left_knee' (leg of 'left_foot') is in no pair");
   j["model"]["mirror"] = pairs({{"left_hip", "right_hip"}, {"left_knee", "right_ankle"}});
   expectError(j, "model.mirror[1][1]", "invalid_model", "unknown joint 'right_ankle'");
   j["model"]["mirror"] = pairs({{"left_hip", "right_hip"}, {"base_pitch", "right_knee"}});
@@ -447,8 +444,7 @@ TEST(GaitJob, WrongTypesAreNamed) {
 
 TEST(GaitJob, InitialGuessIsCheckedAgainstTheModel) {
   const GaitJob plain = parseJob(bundledJob().dump(), catalog());
-  const GaitProblem p = makeProblem(plain);
-  const GaitSolution guess = defaultInitialGuess(p, 6);
+  const GaitSolution guess = defaultInitialGuess(plain.problem, 6);
   auto guessJson = [](const GaitSolution& s) {
     json V = json::array();
     for (Eigen::Index i = 0; i < s.V.rows(); ++i)
@@ -459,12 +455,9 @@ TEST(GaitJob, InitialGuessIsCheckedAgainstTheModel) {
   json j = bundledJob();
   j["initial_guess"] = guessJson(guess);
   const GaitJob job = parseJob(j.dump(), catalog());
-  ASSERT_TRUE(job.initial_guess.has_value());
-  EXPECT_EQ(job.initial_guess->z0p, guess.z0p);
-  EXPECT_EQ(job.initial_guess->V, guess.V);
-  const GaitSolution start = initialGuess(job, p);  // resampled to solver.nodes
-  EXPECT_EQ(start.V.rows(), job.solver.nodes);
-  EXPECT_EQ(start.z0p, guess.z0p);
+  ASSERT_TRUE(job.warm_start);
+  EXPECT_EQ(job.start.z0p, guess.z0p);
+  EXPECT_EQ(job.start.V, guess.V);  // as given: the solver resamples it to solver.nodes
 
   json k = j;
   k["initial_guess"]["z0p"].erase(0);
@@ -476,9 +469,12 @@ TEST(GaitJob, InitialGuessIsCheckedAgainstTheModel) {
   k["initial_guess"]["V"][1].erase(0);
   expectError(k, "initial_guess.V[1]", "invalid_job", "must have 8 entries");
   k = j;
+  for (json& row : k["initial_guess"]["V"]) row.erase(0);
+  expectError(k, "initial_guess.V", "invalid_job", "must have 8 columns");
+  k = j;
   k["initial_guess"]["V"] = json::array({k["initial_guess"]["V"][0]});
   k["initial_guess"].erase("nodes");
-  expectError(k, "initial_guess.V", "invalid_job", ">= 2 control nodes");
+  expectError(k, "initial_guess.V", "invalid_job", ">= 2 rows");
   k = j;
   k["initial_guess"]["nodes"] = 7;
   expectError(k, "initial_guess.nodes");
@@ -496,17 +492,15 @@ TEST(GaitJob, ExamplesParse) {
     if (entry.path().extension() != ".json") continue;
     SCOPED_TRACE(entry.path().string());
     ++count;
-    GaitJob job;
-    ASSERT_NO_THROW(job = parseJob(readTextFile(entry.path().string()), catalog()));
-    EXPECT_NO_THROW(makeProblem(job));
+    EXPECT_NO_THROW(parseJob(readTextFile(entry.path().string()), catalog()));
   }
   EXPECT_GE(count, 2);
 
   const GaitJob reference =
       parseJob(readTextFile(GAITOPT_EXAMPLES_DIR "/five_link_running.json"), catalog());
   EXPECT_EQ(reference.model.bundled, "five_link_runner");
-  EXPECT_EQ(reference.stride, 0.5);
-  EXPECT_EQ(reference.period, 0.5);
+  EXPECT_EQ(reference.problem.stride, 0.5);
+  EXPECT_EQ(reference.problem.period, 0.5);
   EXPECT_EQ(reference.solver.cost.type, CostType::kNetWork);
   EXPECT_FALSE(reference.solver.physical.any());
 

@@ -23,7 +23,6 @@ struct JobRunOptions {
 };
 
 struct JobOutcome {
-  GaitProblem problem;
   GaitSolverSummary summary;
   GaitSolution solution;  // the last iterate (converged or not)
   // The sampled step and its documents; empty (with `sample_error` saying why) when the last
@@ -34,10 +33,8 @@ struct JobOutcome {
   std::vector<StepFigure> figures;  // api/step_figures.hpp, when JobRunOptions::figures
 };
 
-// Solves `job` from its initial guess (or warm start). Throws ApiError naming the job's field
-// when the job's problem cannot be built or its options are rejected by the solver; any other
-// failure of the solve (std::exception) propagates. A non-converged solve is not an error: its
-// summary says why it stopped.
+// Solves `job` (as parseJob made it) from its start. A failure of the solve (std::exception)
+// propagates; a non-converged solve is not an error: its summary says why it stopped.
 JobOutcome runJob(const GaitJob& job, const JobRunOptions& options);
 
 // The figures' title: "model, S = .. m, T = .. s, cost".

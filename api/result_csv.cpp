@@ -3,8 +3,12 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "api/result_keys.hpp"
+
 namespace gaitopt::api {
 namespace {
+
+using namespace result_keys;
 
 void appendNumber(std::string& out, double v) {
   char buf[32];
@@ -24,9 +28,9 @@ void appendRow(std::string& out, const nlohmann::json& values) {
 std::string resultCsv(const std::string& result_json) {
   try {
     const nlohmann::json r = nlohmann::json::parse(result_json);
-    const auto& coordinates = r.at("model").at("coordinates");
-    const auto& actuated = r.at("model").at("actuated");
-    const auto& tr = r.at("trajectory");
+    const auto& coordinates = r.at(kModel).at(kCoordinates);
+    const auto& actuated = r.at(kModel).at(kActuated);
+    const auto& tr = r.at(kTrajectory);
     std::string out = "t,phase";
     auto columns = [&out](const char* prefix, const nlohmann::json& names) {
       for (const auto& name : names) out.append(",").append(prefix).append(name.get<std::string>());
@@ -34,12 +38,12 @@ std::string resultCsv(const std::string& result_json) {
     for (const char* prefix : {"q.", "qd.", "qdd."}) columns(prefix, coordinates);
     for (const char* prefix : {"tau.", "power."}) columns(prefix, actuated);
     out += ",grf.x,grf.z\n";
-    const std::size_t n = tr.at("t").size();
+    const std::size_t n = tr.at(kT).size();
     for (std::size_t i = 0; i < n; ++i) {
-      appendNumber(out, tr.at("t").at(i).get<double>());
-      out.append(",").append(tr.at("phase").at(i).get<std::string>());
-      for (const char* key : {"q", "qd", "qdd", "tau", "power"}) appendRow(out, tr.at(key).at(i));
-      const auto& grf = tr.at("grf").at(i);
+      appendNumber(out, tr.at(kT).at(i).get<double>());
+      out.append(",").append(tr.at(kPhase).at(i).get<std::string>());
+      for (const char* key : {kQ, kQd, kQdd, kTau, kPower}) appendRow(out, tr.at(key).at(i));
+      const auto& grf = tr.at(kGrf).at(i);
       if (grf.is_null()) {
         out += ",,";
       } else {

@@ -5,10 +5,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "api/result_keys.hpp"
+
 namespace gaitopt::api {
 namespace {
 
 using Json = nlohmann::ordered_json;
+using namespace result_keys;
 
 std::string key(const std::string& path, const char* k) { return path + "." + k; }
 std::string at(const std::string& path, std::size_t i) {
@@ -55,24 +58,24 @@ Json point(const Eigen::Vector3d& p, const std::string& path) {
 Json modelJson(const GaitJob& job) {
   const Model& m = *job.model.model;
   Json out;
-  out["name"] = m.name;
-  out["urdf"] = job.model.urdf;
-  out["base"] = "planar";
-  out["base_link"] = m.base_link;
-  out["coordinates"] = m.coordinate_names;
-  out["actuated"] = std::vector<std::string>(m.coordinate_names.begin(),
-                                             m.coordinate_names.begin() + m.n_actuated);
+  out[kName] = m.name;
+  out[kUrdf] = job.model.urdf;
+  out[kBase] = "planar";
+  out[kBaseLink] = m.base_link;
+  out[kCoordinates] = m.coordinate_names;
+  out[kActuated] = std::vector<std::string>(m.coordinate_names.begin(),
+                                            m.coordinate_names.begin() + m.n_actuated);
   Json contacts;
-  contacts["left"] = {{"link", job.model.left.link},
-                      {"point", point(job.model.left.point_L, "model.contacts.left.point")}};
-  contacts["right"] = {{"link", job.model.right.link},
-                       {"point", point(job.model.right.point_L, "model.contacts.right.point")}};
-  out["contacts"] = contacts;
+  contacts["left"] = {{kLink, job.model.left.link},
+                      {kPoint, point(job.model.left.point_L, "model.contacts.left.point")}};
+  contacts["right"] = {{kLink, job.model.right.link},
+                       {kPoint, point(job.model.right.point_L, "model.contacts.right.point")}};
+  out[kContacts] = contacts;
   Json mirror = Json::array();
   for (const auto& [l, r] : job.model.mirror) mirror.push_back(Json::array({l, r}));
   for (const auto& [l, r] : job.model.mirror) mirror.push_back(Json::array({r, l}));
-  out["mirror"] = mirror;
-  out["gravity"] = point(m.gravity_W, "model.gravity");
+  out[kMirror] = mirror;
+  out[kGravity] = point(m.gravity_W, "model.gravity");
   return out;
 }
 
@@ -88,12 +91,12 @@ Json jointMetricsJson(const std::vector<JointMetrics>& joints, const std::string
     const JointMetrics& j = joints[i];
     const std::string p = at(path, i);
     Json o;
-    o["joint"] = j.joint;
-    o["peak_velocity"] = number(j.peak_velocity, key(p, "peak_velocity"));
-    o["peak_torque"] = number(j.peak_torque, key(p, "peak_torque"));
-    o["peak_power_positive"] = number(j.peak_power_positive, key(p, "peak_power_positive"));
-    o["peak_power_negative"] = number(j.peak_power_negative, key(p, "peak_power_negative"));
-    o["mean_power"] = number(j.mean_power, key(p, "mean_power"));
+    o[kJoint] = j.joint;
+    o[kPeakVelocity] = number(j.peak_velocity, key(p, kPeakVelocity));
+    o[kPeakTorque] = number(j.peak_torque, key(p, kPeakTorque));
+    o[kPeakPowerPositive] = number(j.peak_power_positive, key(p, kPeakPowerPositive));
+    o[kPeakPowerNegative] = number(j.peak_power_negative, key(p, kPeakPowerNegative));
+    o[kMeanPower] = number(j.mean_power, key(p, kMeanPower));
     out.push_back(o);
   }
   return out;
@@ -107,7 +110,7 @@ Json trajectoryJson(const StepResult& step, const Model& model) {
     const StepSample& s = step.samples[k];
     t.push_back(number(s.t, at("trajectory.t", k)));
     const bool support = s.phase == StepPhase::kSupport;
-    phase.push_back(support ? "support" : "flight");
+    phase.push_back(support ? kSupport : kFlight);
     q.push_back(vector(s.q, at("trajectory.q", k), nq));
     qd.push_back(vector(s.qd, at("trajectory.qd", k), nq));
     qdd.push_back(vector(s.qdd, at("trajectory.qdd", k), nq));
@@ -120,14 +123,14 @@ Json trajectoryJson(const StepResult& step, const Model& model) {
     }
   }
   Json out;
-  out["t"] = t;
-  out["phase"] = phase;
-  out["q"] = q;
-  out["qd"] = qd;
-  out["qdd"] = qdd;
-  out["tau"] = tau;
-  out["power"] = power;
-  out["grf"] = grf;
+  out[kT] = t;
+  out[kPhase] = phase;
+  out[kQ] = q;
+  out[kQd] = qd;
+  out[kQdd] = qdd;
+  out[kTau] = tau;
+  out[kPower] = power;
+  out[kGrf] = grf;
   return out;
 }
 
@@ -175,7 +178,7 @@ Json settingsJson(const GaitJob& job) {
   out["cost"] = cost;
   out["solver"] = solver;
   out["constraints"] = constraints;
-  out["samples"] = job.samples;
+  out["samples"] = job.sampler.samples;
   return out;
 }
 
@@ -217,8 +220,8 @@ Json convergenceJson(const GaitSolverSummary& s) {
 
 Json solutionJson(const GaitProblem& problem, const GaitSolution& solution) {
   Json out;
-  out["nodes"] = static_cast<int>(solution.V.rows());
-  out["z0p"] = vector(solution.z0p, "solution.z0p", problem.nz0());
+  out[kNodes] = static_cast<int>(solution.V.rows());
+  out[kZ0p] = vector(solution.z0p, "solution.z0p", problem.nz0());
   if (solution.V.cols() != problem.nv()) {
     throw ApiError("invalid_result", "solution.V",
                    "solution.V: has " + std::to_string(solution.V.cols()) + " columns, expected " +
@@ -228,7 +231,7 @@ Json solutionJson(const GaitProblem& problem, const GaitSolution& solution) {
   for (Eigen::Index i = 0; i < solution.V.rows(); ++i)
     V.push_back(vector(Eigen::VectorXd(solution.V.row(i).transpose()),
                        at("solution.V", static_cast<std::size_t>(i)), problem.nv()));
-  out["V"] = V;
+  out[kControls] = V;
   return out;
 }
 
@@ -268,35 +271,35 @@ void dump(const Json& v, int indent, std::string& out) {
 
 }  // namespace
 
-std::string writeResultJson(const GaitJob& job, const GaitProblem& problem, const StepResult& step,
+std::string writeResultJson(const GaitJob& job, const StepResult& step,
                             const GaitSolverSummary& summary, const GaitSolution& solution) {
+  const GaitProblem& problem = job.problem;
   const Model& model = *problem.model;
   Json doc;
-  doc["model"] = modelJson(job);
-  doc["gait"] = {{"stride", number(step.stride, "gait.stride")},
-                 {"period", number(step.period, "gait.period")},
-                 {"support_ratio", number(step.support_ratio, "gait.support_ratio")},
-                 {"support_ratio_held", job.solver.fixed_support_ratio > 0.0},
-                 {"stance", job.stance}};
-  doc["trajectory"] = trajectoryJson(step, model);
+  doc[kModel] = modelJson(job);
+  doc[kGait] = {{kStride, number(step.stride, "gait.stride")},
+                {kPeriod, number(step.period, "gait.period")},
+                {kSupportRatio, number(step.support_ratio, "gait.support_ratio")},
+                {kSupportRatioHeld, job.solver.fixed_support_ratio.has_value()},
+                {kStance, job.stance}};
+  doc[kTrajectory] = trajectoryJson(step, model);
 
   const StepImpact& im = step.impact;
-  doc["impact"] = {{"pre_qd", vector(im.pre_qd, "impact.pre_qd", model.nq)},
-                   {"post_qd", vector(im.post_qd, "impact.post_qd", model.nq)},
-                   {"impulse", vector(im.impulse, "impact.impulse", model.contact_dim())},
-                   {"energy_loss_J", number(im.energy_loss_J, "impact.energy_loss_J")}};
+  doc[kImpact] = {{kPreQd, vector(im.pre_qd, "impact.pre_qd", model.nq)},
+                  {kPostQd, vector(im.post_qd, "impact.post_qd", model.nq)},
+                  {kImpulse, vector(im.impulse, "impact.impulse", model.contact_dim())},
+                  {kEnergyLoss, number(im.energy_loss_J, "impact.energy_loss_J")}};
 
   const StepMetrics& me = step.metrics;
   Json metrics;
-  metrics["energy_J"] = number(me.energy_J, "metrics.energy_J");
-  metrics["mean_power_W"] = number(me.mean_power_W, "metrics.mean_power_W");
-  metrics["cost_of_transport"] = number(me.cost_of_transport, "metrics.cost_of_transport");
-  metrics["impact_loss_J"] = number(me.impact_loss_J, "metrics.impact_loss_J");
-  metrics["abs_work_J"] = number(me.abs_work_J, "metrics.abs_work_J");
-  metrics["joints"] = jointMetricsJson(me.joints, "metrics.joints", model);
-  metrics["left_right_mean"] =
-      jointMetricsJson(me.left_right_mean, "metrics.left_right_mean", model);
-  doc["metrics"] = metrics;
+  metrics[kEnergy] = number(me.energy_J, "metrics.energy_J");
+  metrics[kMeanPowerTotal] = number(me.mean_power_W, "metrics.mean_power_W");
+  metrics[kCostOfTransport] = number(me.cost_of_transport, "metrics.cost_of_transport");
+  metrics[kImpactLoss] = number(me.impact_loss_J, "metrics.impact_loss_J");
+  metrics[kAbsWork] = number(me.abs_work_J, "metrics.abs_work_J");
+  metrics[kJoints] = jointMetricsJson(me.joints, "metrics.joints", model);
+  metrics[kLeftRightMean] = jointMetricsJson(me.left_right_mean, "metrics.left_right_mean", model);
+  doc[kMetrics] = metrics;
 
   Json checks = Json::array();
   for (std::size_t i = 0; i < step.validity.checks.size(); ++i) {
@@ -309,10 +312,10 @@ std::string writeResultJson(const GaitJob& job, const GaitProblem& problem, cons
                       {"ok", c.ok},
                       {"detail", c.detail}});
   }
-  doc["validity"] = {{"ok", step.validity.ok()}, {"checks", checks}};
-  doc["convergence"] = convergenceJson(summary);
-  doc["job"] = settingsJson(job);
-  doc["solution"] = solutionJson(problem, solution);
+  doc[kValidity] = {{"ok", step.validity.ok()}, {"checks", checks}};
+  doc[kConvergence] = convergenceJson(summary);
+  doc[kJob] = settingsJson(job);
+  doc[kSolution] = solutionJson(problem, solution);
 
   std::string out;
   dump(doc, 0, out);

@@ -50,11 +50,11 @@
 
 namespace gaitopt::api {
 
-// The result JSON text: objects indented by two spaces, each array of numbers on one line
-// (so a trajectory has one line per sample). Throws ApiError("non_finite_result", PATH, ...)
-// naming the first value that is NaN or infinite (e.g. "trajectory.qdd[17][3]") and
+// The result JSON text of `job`'s step: objects indented by two spaces, each array of numbers on
+// one line (so a trajectory has one line per sample). Throws ApiError("non_finite_result", PATH,
+// ...) naming the first value that is NaN or infinite (e.g. "trajectory.qdd[17][3]") and
 // ApiError("invalid_result", PATH, ...) when an array has the wrong length.
-std::string writeResultJson(const GaitJob& job, const GaitProblem& problem, const StepResult& step,
+std::string writeResultJson(const GaitJob& job, const StepResult& step,
                             const GaitSolverSummary& summary, const GaitSolution& solution);
 
 }  // namespace gaitopt::api

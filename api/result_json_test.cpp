@@ -103,11 +103,11 @@ GaitSolverSummary handMadeSummary() {
 
 struct Fixture {
   GaitJob job = fiveLinkJob();
-  GaitProblem problem = makeProblem(job);
+  GaitProblem problem = job.problem;
   StepResult step = handMadeStep(*problem.model);
   GaitSolverSummary summary = handMadeSummary();
   GaitSolution solution = defaultInitialGuess(problem, 3, 0.6);
-  std::string write() const { return writeResultJson(job, problem, step, summary, solution); }
+  std::string write() const { return writeResultJson(job, step, summary, solution); }
 };
 
 TEST(ResultJson, LayoutHasTheIssuesKeysInOrderAndArraysOfTheRightLength) {
@@ -308,12 +308,10 @@ TEST(ResultJson, SolutionAndModelRoundTripThroughAJob) {
   EXPECT_TRUE(again.model.bundled.empty());
   EXPECT_EQ(again.model.model->coordinate_names, f.problem.model->coordinate_names);
   EXPECT_EQ(again.model.mirror, f.job.model.mirror);
-  ASSERT_TRUE(again.initial_guess.has_value());
-  EXPECT_EQ(again.initial_guess->z0p, f.solution.z0p);  // bit for bit
-  EXPECT_EQ(again.initial_guess->V, f.solution.V);
-  const GaitProblem p = makeProblem(again);
-  EXPECT_EQ(p.mirror, f.problem.mirror);
-  EXPECT_EQ(initialGuess(again, p).V, f.solution.V);
+  ASSERT_TRUE(again.warm_start);
+  EXPECT_EQ(again.start.z0p, f.solution.z0p);  // bit for bit
+  EXPECT_EQ(again.start.V, f.solution.V);
+  EXPECT_EQ(again.problem.mirror, f.problem.mirror);
 }
 
 // The CSV table of the trajectory: the header names every column, one row per sample, the

@@ -38,7 +38,7 @@ TEST(StepFigures, EveryFigureIsAWellFormedSvgWithOnePanelPerJointPair) {
   const api::GaitJob job = api::parseJob(
       R"({"model": {"bundled": "five_link_runner"}, "gait": {"stride": 0.5, "period": 0.5}})",
       catalog);
-  const GaitProblem problem = api::makeProblem(job);
+  const GaitProblem& problem = job.problem;
   const Model& model = *problem.model;
   StepResult step;
   step.stride = step.period = 0.5;

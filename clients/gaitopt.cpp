@@ -190,8 +190,7 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
 int solve(const SolveArgs& args) {
   api::GaitJob job;
   try {
-    job = loadJob(args.job_file, args.models_dir);
-    api::makeProblem(job);  // a bad model or gait is reported before anything is created
+    job = loadJob(args.job_file, args.models_dir);  // a bad job is reported before anything runs
     if (!args.output.empty()) checkWritable(args.output, "-o");
     if (!args.plots.empty()) std::filesystem::create_directories(args.plots);
   } catch (const api::ApiError& e) {
@@ -251,7 +250,7 @@ int solve(const SolveArgs& args) {
                  outcome.sample_error.c_str());
     return kNotConverged;
   }
-  printActuatorTable(job, *outcome.problem.model, *outcome.step);
+  printActuatorTable(job, *job.problem.model, *outcome.step);
   printValidity(*outcome.step);
 
   int status = summary.converged() ? kConverged : kNotConverged;
@@ -281,20 +280,19 @@ int solve(const SolveArgs& args) {
 int check(const std::string& job_file, const std::string& models_dir) {
   try {
     const api::GaitJob job = loadJob(job_file, models_dir);
-    const GaitProblem p = api::makeProblem(job);
-    const Model& m = *p.model;
+    const Model& m = *job.problem.model;
     std::printf("%s: valid\n", job_file.c_str());
     std::printf("  model        %s (%s), %d actuated joints, %.3f kg\n", m.name.c_str(),
                 job.model.bundled.empty() ? "inline URDF" : "bundled", m.n_actuated, m.total_mass);
-    std::printf("  gait         S = %g m, T = %g s, stance %s\n", job.stride, job.period,
-                job.stance.c_str());
+    std::printf("  gait         S = %g m, T = %g s, stance %s\n", job.problem.stride,
+                job.problem.period, job.stance.c_str());
     std::printf("  cost         %s\n", api::costTypeName(job.solver.cost.type));
     std::printf("  solver       %s, M = %d nodes, at most %d iterations and %g s\n",
                 api::minimizerName(job.solver.minimizer), job.solver.nodes,
                 job.solver.max_iterations, job.solver.max_time_seconds);
     std::printf("  constraints  %s\n", job.solver.physical.any() ? "on" : "none");
     std::printf("  start        %s\n",
-                job.initial_guess ? "the given solution" : "the default initial guess");
+                job.warm_start ? "the given solution" : "the default initial guess");
     return 0;
   } catch (const api::ApiError& e) {
     std::fprintf(stderr, "gaitopt: %s: %s\n", job_file.c_str(), e.what());

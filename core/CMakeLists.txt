@@ -16,12 +16,17 @@ add_library(gaitopt_core
   dynamics/impact_map.cpp
   dynamics/energy.cpp
   problem/gait_problem.cpp
+  problem/control_nodes.cpp
   problem/landing_state.cpp
   problem/bolza_dynamics.cpp
   problem/takeoff_continuity.cpp
   problem/running_cost.cpp
   problem/physical_penalty.cpp
+  solver/sundials_handles.cpp
   solver/adjoint_gradient.cpp
+  solver/adjoint_callbacks.cpp
+  solver/adjoint_forward.cpp
+  solver/adjoint_backward.cpp
   solver/minimizer.cpp
   solver/gait_objective.cpp
   solver/continuity_restoration.cpp

@@ -3,7 +3,8 @@
 # port, a temporary database, 2 solver threads), submits 2 five-link jobs so both solvers run,
 # then measures with wrk (a second process):
 #   1. GET /v1/jobs/{id} at a fixed rate of 1000 requests/s (10 connections, each pacing its
-#      requests with wrk's delay() hook): the latency p50 / p99 of issue 4's goal;
+#      requests with wrk's delay() hook): the latency p50 / p99 against the
+#      5 ms p99 goal (docs/performance.md);
 #   2. GET /v1/jobs/{id}, GET /healthz and POST /v1/jobs (validation and a durable insert; the
 #      queue is sized so none is refused) as fast as they go: the throughput.
 # Prints wrk's figures. Usage: scripts/bench-http.sh BUILD_DIR [seconds per run, default 10]

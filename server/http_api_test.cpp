@@ -35,13 +35,13 @@ const JobDocuments& realDocuments() {
   static const JobDocuments docs = [] {
     const auto catalog = api::ModelCatalog::load(GAITOPT_MODELS_DIR);
     const api::GaitJob job = api::parseJob(kJob, catalog);
-    const GaitProblem problem = api::makeProblem(job);
-    const GaitSolution guess = defaultInitialGuess(problem, job.solver.nodes);
+    const GaitProblem& problem = job.problem;
+    const GaitSolution& guess = job.start;
     const StepResult step = sampleStep(problem, guess, StepSamplerOptions{});
     GaitSolverSummary summary;
     summary.termination = SolverTermination::kConverged;
     JobDocuments d;
-    d.result_json = api::writeResultJson(job, problem, step, summary, guess);
+    d.result_json = api::writeResultJson(job, step, summary, guess);
     for (const api::StepFigure& f : api::stepFigures(problem, step, job.model.mirror, "t"))
       d.figures.emplace_back(f.file.substr(0, f.file.size() - 4), f.svg);
     return d;

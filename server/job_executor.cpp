@@ -22,10 +22,7 @@ JobExecutor makeSolverExecutor(std::shared_ptr<const api::ModelCatalog> catalog,
           applyCaps(caps, job);
           api::JobRunOptions run;
           run.cancel = &cancel;
-          run.progress = [&](const SolverProgress& p) {
-            progress({p.iteration, p.energy_J, p.objective, p.gradient_norm, p.residual,
-                      p.elapsed_seconds});
-          };
+          run.progress = progress;
           api::JobOutcome outcome = api::runJob(job, run);
           const GaitSolverSummary& s = outcome.summary;
           finish.termination = toString(s.termination);  // "iteration_limit", ...

@@ -1,7 +1,7 @@
-// How a solver thread runs one stored job: the job's spec parsed again (it was validated when
-// submitted), the server's caps applied, then api::runJob. The result is what the store
-// records: succeeded (converged), failed (with the solver's termination as the reason, and the
-// last iterate's documents when it can be sampled) or cancelled.
+// How a solver thread runs one stored job: the job's spec parsed once (it was validated when
+// submitted; parsing builds its problem), the server's caps applied, then api::runJob. The result
+// is what the store records: succeeded (converged), failed (with the solver's termination as the
+// reason, and the last iterate's documents when it can be sampled) or cancelled.
 #pragma once
 
 #include <atomic>

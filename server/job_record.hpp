@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/solver/solver_progress.hpp"
+
 namespace gaitopt::server {
 
 enum class JobStatus { kQueued, kRunning, kSucceeded, kFailed, kCancelled };
@@ -20,15 +22,8 @@ const char* toString(JobStatus status);  // "queued", "running", ...
 std::optional<JobStatus> parseJobStatus(std::string_view name);
 inline bool isFinished(JobStatus s) { return s != JobStatus::kQueued && s != JobStatus::kRunning; }
 
-// The solver's last reported iteration (SolverProgress), stored while the job runs.
-struct JobProgress {
-  int iteration = 0;
-  double energy_J = 0.0;
-  double objective = 0.0;
-  double gradient_norm = 0.0;
-  double residual = 0.0;  // ||c||, take-off continuity
-  double elapsed_seconds = 0.0;
-};
+// The solver's last reported iteration, stored while the job runs.
+using JobProgress = SolverProgress;
 
 struct JobRecord {
   std::string id;

@@ -1,4 +1,4 @@
-// The faithful example of the solver issue: the reference's five-link runner (Table 1 robot,
+// The faithful example: the reference's five-link runner (Table 1 robot,
 // S = 0.5 m, T = 0.5 s, net work, eq. 9) solved from the default initial guess with each
 // minimiser and default options. It must stop by its own convergence test at a periodic step
 // (||c|| < 1e-6) whose mean power is at or below the reference's 45.1 W, and the sampled step

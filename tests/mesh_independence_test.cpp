@@ -1,17 +1,19 @@
-// Acceptance 4 of the solver issue: M = 25, 50 and 100 control nodes per phase give the same
-// optimum to 1 %. Shown as optimal-control mesh refinement is: the faithful problem (five-link
+// Mesh independence: M = 25, 50 and 100 control nodes per phase give the same optimum to
+// 1 %. Shown as optimal-control mesh refinement is: the faithful problem (five-link
 // runner, S = 0.5 m, T = 0.5 s, net work with the default torque-squared regularisation) is
 // solved at M = 25 from the default guess and again from its own result (the default test is
 // relative to the starting gradient: the first solve stops at 1e-2 of the guess's, the
 // second at 1e-2 of that, where the objective has stopped falling), then at M = 50 from that
 // and at M = 100 from the M = 50 result, each resampled and each to its own convergence
 // test; the last three are compared. Why warm starts and a held support ratio:
-//   - the net-work optimum is degenerate (NOTES.md note 2): independent solves end in
+//   - the net-work optimum is degenerate (docs/results.md, "What an independent solve found", 2):
+//   independent solves end in
 //     different members of a family of ~0 J steps, which says nothing about M;
 //   - with alpha free, the regularised objective keeps falling towards alpha -> 1 (no flight),
 //     a limit no solve reaches, and solves stop wherever the valley flattens below their test
 //     (docs/results.md); holding alpha at 0.7 (GaitSolverOptions::fixed_support_ratio) gives
-//     the non-degenerate variant NOTES.md note 6 asks for.
+//     the non-degenerate variant an energy tolerance needs (docs/results.md,
+//     "What an independent solve found", 6).
 // Tolerances, with their scales (note 6): the minimised objective (E + rho int |tau|^2 dtau,
 // about 0.8 J here, far from 0) within 1 % relative; the energy E within 1 % of the step's
 // scale, the integral of |joint power| (about 150 J), since E itself is within hundredths of a

@@ -24,17 +24,14 @@ TEST(PhysicalExample, ConvergesToAPeriodicStepWithoutViolations) {
   const api::ModelCatalog catalog = api::ModelCatalog::load(GAITOPT_MODELS_DIR);
   const api::GaitJob job = api::parseJob(text.str(), catalog);
   ASSERT_TRUE(job.solver.physical.any());
-  const GaitProblem problem = api::makeProblem(job);
-  GaitSolution solution = api::initialGuess(job, problem);
+  const GaitProblem& problem = job.problem;
+  GaitSolution solution = job.start;
   const GaitSolverSummary summary = solveGait(problem, job.solver, solution);
   std::printf("%s", summary.fullReport().c_str());
   ASSERT_EQ(summary.termination, SolverTermination::kConverged) << summary.fullReport();
   EXPECT_LT(summary.final_residual, job.solver.continuity_tolerance);
 
-  StepSamplerOptions sampler;
-  sampler.samples = job.samples;
-  sampler.friction_coefficient = job.solver.physical.friction_coefficient;
-  const StepResult r = sampleStep(problem, solution, sampler);
+  const StepResult r = sampleStep(problem, solution, job.sampler);
   for (const ValidityCheck& c : r.validity.checks) {
     std::printf("%-4s %-26s %12.5g (limit %g) at t = %.4f s %s\n", c.ok ? "ok" : "FAIL",
                 c.name.c_str(), c.worst, c.limit, c.t, c.detail.c_str());

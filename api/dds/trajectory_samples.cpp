@@ -3,16 +3,19 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "api/result_keys.hpp"
+
 namespace gaitopt::api {
 namespace {
 
 using nlohmann::json;
+using namespace result_keys;
 
 std::vector<double> doubles(const json& v) { return v.get<std::vector<double>>(); }
 
 json parseResult(const std::string& text) {
   json r = json::parse(text, nullptr, false);
-  if (!r.is_object() || !r.contains("trajectory") || !r.contains("model"))
+  if (!r.is_object() || !r.contains(kTrajectory) || !r.contains(kModel))
     throw ApiError("invalid_result", "", "not a gaitopt result");
   return r;
 }
@@ -44,17 +47,17 @@ gaitopt::GaitTrajectory gaitTrajectory(const std::string& job_id, const std::str
   return readResult([&] {
     gaitopt::GaitTrajectory g;
     g.job_id(job_id);
-    const json& model = r.at("model");
-    g.model_name(model.at("name").get<std::string>());
-    g.coordinate_names(model.at("coordinates").get<std::vector<std::string>>());
-    g.actuated_joint_names(model.at("actuated").get<std::vector<std::string>>());
-    const json& gait = r.at("gait");
-    g.stance(gait.at("stance").get<std::string>());
-    g.stride(gait.at("stride").get<double>());
-    g.period(gait.at("period").get<double>());
-    g.support_ratio(gait.at("support_ratio").get<double>());
+    const json& model = r.at(kModel);
+    g.model_name(model.at(kName).get<std::string>());
+    g.coordinate_names(model.at(kCoordinates).get<std::vector<std::string>>());
+    g.actuated_joint_names(model.at(kActuated).get<std::vector<std::string>>());
+    const json& gait = r.at(kGait);
+    g.stance(gait.at(kStance).get<std::string>());
+    g.stride(gait.at(kStride).get<double>());
+    g.period(gait.at(kPeriod).get<double>());
+    g.support_ratio(gait.at(kSupportRatio).get<double>());
     // The result lists each pair in both directions; the sample carries each pair once.
-    for (const json& pair : model.at("mirror")) {
+    for (const json& pair : model.at(kMirror)) {
       const std::string a = pair.at(0), b = pair.at(1);
       bool seen = false;
       for (const auto& m : g.mirror()) seen = seen || (m.left() == b && m.right() == a);
@@ -64,39 +67,39 @@ gaitopt::GaitTrajectory gaitTrajectory(const std::string& job_id, const std::str
       p.right(b);
       g.mirror().push_back(p);
     }
-    const json& tr = r.at("trajectory");
-    const std::size_t n = tr.at("t").size();
+    const json& tr = r.at(kTrajectory);
+    const std::size_t n = tr.at(kT).size();
     g.samples().resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       gaitopt::TrajectorySample& s = g.samples()[i];
-      s.t(tr.at("t").at(i).get<double>());
-      s.phase(tr.at("phase").at(i) == "flight" ? gaitopt::FLIGHT : gaitopt::SUPPORT);
-      s.q(doubles(tr.at("q").at(i)));
-      s.qd(doubles(tr.at("qd").at(i)));
-      s.qdd(doubles(tr.at("qdd").at(i)));
-      s.tau(doubles(tr.at("tau").at(i)));
-      s.power(doubles(tr.at("power").at(i)));
-      if (!tr.at("grf").at(i).is_null()) s.grf(doubles(tr.at("grf").at(i)));
+      s.t(tr.at(kT).at(i).get<double>());
+      s.phase(tr.at(kPhase).at(i) == kFlight ? gaitopt::FLIGHT : gaitopt::SUPPORT);
+      s.q(doubles(tr.at(kQ).at(i)));
+      s.qd(doubles(tr.at(kQd).at(i)));
+      s.qdd(doubles(tr.at(kQdd).at(i)));
+      s.tau(doubles(tr.at(kTau).at(i)));
+      s.power(doubles(tr.at(kPower).at(i)));
+      if (!tr.at(kGrf).at(i).is_null()) s.grf(doubles(tr.at(kGrf).at(i)));
     }
-    const json& impact = r.at("impact");
-    g.impact().pre_qd(doubles(impact.at("pre_qd")));
-    g.impact().post_qd(doubles(impact.at("post_qd")));
-    g.impact().impulse(doubles(impact.at("impulse")));
-    g.impact().energy_loss_J(impact.at("energy_loss_J").get<double>());
-    const json& m = r.at("metrics");
-    g.metrics().energy_J(m.at("energy_J").get<double>());
-    g.metrics().mean_power_W(m.at("mean_power_W").get<double>());
-    g.metrics().cost_of_transport(m.at("cost_of_transport").get<double>());
-    g.metrics().impact_loss_J(m.at("impact_loss_J").get<double>());
-    g.metrics().abs_work_J(m.at("abs_work_J").get<double>());
-    for (const json& j : m.at("joints")) {
+    const json& impact = r.at(kImpact);
+    g.impact().pre_qd(doubles(impact.at(kPreQd)));
+    g.impact().post_qd(doubles(impact.at(kPostQd)));
+    g.impact().impulse(doubles(impact.at(kImpulse)));
+    g.impact().energy_loss_J(impact.at(kEnergyLoss).get<double>());
+    const json& m = r.at(kMetrics);
+    g.metrics().energy_J(m.at(kEnergy).get<double>());
+    g.metrics().mean_power_W(m.at(kMeanPowerTotal).get<double>());
+    g.metrics().cost_of_transport(m.at(kCostOfTransport).get<double>());
+    g.metrics().impact_loss_J(m.at(kImpactLoss).get<double>());
+    g.metrics().abs_work_J(m.at(kAbsWork).get<double>());
+    for (const json& j : m.at(kJoints)) {
       gaitopt::JointSummary jm;
-      jm.joint(j.at("joint").get<std::string>());
-      jm.peak_velocity(j.at("peak_velocity").get<double>());
-      jm.peak_torque(j.at("peak_torque").get<double>());
-      jm.peak_power_positive(j.at("peak_power_positive").get<double>());
-      jm.peak_power_negative(j.at("peak_power_negative").get<double>());
-      jm.mean_power(j.at("mean_power").get<double>());
+      jm.joint(j.at(kJoint).get<std::string>());
+      jm.peak_velocity(j.at(kPeakVelocity).get<double>());
+      jm.peak_torque(j.at(kPeakTorque).get<double>());
+      jm.peak_power_positive(j.at(kPeakPowerPositive).get<double>());
+      jm.peak_power_negative(j.at(kPeakPowerNegative).get<double>());
+      jm.mean_power(j.at(kMeanPower).get<double>());
       g.metrics().joints().push_back(jm);
     }
     g.result_json(result_json);
@@ -109,25 +112,25 @@ trajectory_msgs::msg::dds_::JointTrajectory_ jointTrajectory(const json& r,
   return readResult([&] {
     trajectory_msgs::msg::dds_::JointTrajectory_ jt;
     setSeconds(jt.header().stamp(), stamp_unix_seconds);
-    jt.header().frame_id(r.at("model").at("base_link").get<std::string>());
-    const auto actuated = r.at("model").at("actuated").get<std::vector<std::string>>();
+    jt.header().frame_id(r.at(kModel).at(kBaseLink).get<std::string>());
+    const auto actuated = r.at(kModel).at(kActuated).get<std::vector<std::string>>();
     jt.joint_names(actuated);
     const std::size_t na = actuated.size();
-    const json& tr = r.at("trajectory");
-    const std::size_t n = tr.at("t").size();
+    const json& tr = r.at(kTrajectory);
+    const std::size_t n = tr.at(kT).size();
     auto head = [na](const json& v) {
       std::vector<double> all = v.get<std::vector<double>>();
       all.resize(na);  // the actuated joints come first in q
       return all;
     };
     for (std::size_t i = 0; i < n; ++i) {
-      const double t = tr.at("t").at(i).get<double>();
-      if (i + 1 < n && tr.at("t").at(i + 1).get<double>() == t) continue;  // take-off, once
+      const double t = tr.at(kT).at(i).get<double>();
+      if (i + 1 < n && tr.at(kT).at(i + 1).get<double>() == t) continue;  // take-off, once
       trajectory_msgs::msg::dds_::JointTrajectoryPoint_ p;
-      p.positions(head(tr.at("q").at(i)));
-      p.velocities(head(tr.at("qd").at(i)));
-      p.accelerations(head(tr.at("qdd").at(i)));
-      p.effort(tr.at("tau").at(i).get<std::vector<double>>());
+      p.positions(head(tr.at(kQ).at(i)));
+      p.velocities(head(tr.at(kQd).at(i)));
+      p.accelerations(head(tr.at(kQdd).at(i)));
+      p.effort(tr.at(kTau).at(i).get<std::vector<double>>());
       setSeconds(p.time_from_start(), t);
       jt.points().push_back(std::move(p));
     }

@@ -20,12 +20,12 @@ const std::string& resultJson() {
     const GaitJob job = parseJob(R"({"model": {"bundled": "five_link_runner"},
                                      "gait": {"stride": 0.5, "period": 0.5}})",
                                  catalog);
-    const GaitProblem problem = makeProblem(job);
-    const GaitSolution guess = defaultInitialGuess(problem, job.solver.nodes);
+    const GaitProblem& problem = job.problem;
+    const GaitSolution& guess = job.start;
     StepSamplerOptions o;
     o.samples = 300;
     const StepResult step = sampleStep(problem, guess, o);
-    return writeResultJson(job, problem, step, GaitSolverSummary{}, guess);
+    return writeResultJson(job, step, GaitSolverSummary{}, guess);
   }();
   return text;
 }

@@ -6,27 +6,32 @@
 // flight phase backward from just before the next one (t = T); both meet at take-off (tau = 1,
 // t = alpha T). The support foot ("stance") is at the world origin; the other foot
 // ("landing") touches down at (S, 0) at t = T, after which the labels swap by K.
+//
+// makeGaitProblem owns every rule a step must obey (positive stride and period, two feet on
+// two legs, a mirror map that swaps the legs joint by joint); what breaks one is a
+// ProblemError naming the item (core/problem/problem_error.hpp) or, for a contact name the
+// model does not have, a ModelError.
 #pragma once
 
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "core/model/model.hpp"
+#include "core/problem/problem_error.hpp"
 
 namespace gaitopt {
 
-// A gait problem that cannot be built, with the field it is about (stride, period, mirror...).
-class ProblemError : public std::invalid_argument {
- public:
-  ProblemError(std::string field, const std::string& message)
-      : std::invalid_argument(message), field_(std::move(field)) {}
-  const std::string& field() const { return field_; }
-
- private:
-  std::string field_;
+// What a job says of its step, by name.
+struct GaitSpec {
+  std::string stance;   // contact name of the support foot
+  std::string landing;  // contact name of the foot that lands at the stride
+  // The left/right mirror map K (eq. 11) as pairs of actuated joints; joints in no pair map to
+  // themselves. A pair may be given twice, also reversed (a result lists both directions).
+  std::vector<std::pair<std::string, std::string>> mirror;
+  double stride = 0.0;  // S [m]
+  double period = 0.0;  // T [s]
 };
 
 struct GaitProblem {
@@ -51,13 +56,12 @@ struct GaitProblem {
   int nv() const { return 2 * model->n_actuated; }  // controls v = (n_s, n_f) (eq. 17)
 };
 
-// Builds the problem for a model on a planar base with contacts `stance` and `landing`, the
-// mirror map given as (left joint, right joint) pairs of actuated joints (joints in no pair
-// map to themselves, eq. 11), stride S > 0 [m] and period T > 0 [s]. Throws ProblemError
-// naming the field (and ModelError for unknown joint or contact names).
-GaitProblem makeGaitProblem(std::shared_ptr<const Model> model, const std::string& stance,
-                            const std::string& landing,
-                            const std::vector<std::pair<std::string, std::string>>& mirror,
-                            double stride, double period);
+// The problem of `spec` on `model` (a planar floating base). Throws ProblemError
+// naming the item, or ModelError (kUnknownContact) for a contact name the model lacks.
+GaitProblem makeGaitProblem(std::shared_ptr<const Model> model, const GaitSpec& spec);
+
+// The actuated joints on the path from the base link to a contact's body, base first: the
+// contact's leg.
+std::vector<int> legJoints(const Model& model, int contact);
 
 }  // namespace gaitopt

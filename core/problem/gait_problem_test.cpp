@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "core/dynamics/contact_kinematics.hpp"
 #include "core/dynamics/energy.hpp"
 #include "core/dynamics/kinematics.hpp"
 #include "core/model/model_error.hpp"
+#include "core/model/urdf_parser.hpp"
 #include "core/problem/bolza_dynamics.hpp"
 #include "core/problem/landing_state.hpp"
 #include "core/problem/running_cost.hpp"
@@ -44,42 +47,76 @@ TEST(GaitProblem, LayoutAndMirror) {
   EXPECT_EQ(p.mirror, (std::vector<int>{2, 3, 0, 1}));
 }
 
-TEST(GaitProblem, BadProblemsNameTheField) {
+TEST(GaitProblem, BadProblemsNameTheItem) {
   const auto model = testing::fiveLinkRunner();
-  auto field = [&](auto&& make) {
+  // The item (and entry) a spec is rejected for, or the missing name of a ModelError.
+  auto rejected = [&](const GaitSpec& spec, std::shared_ptr<const Model> m = nullptr) {
     try {
-      make();
+      makeGaitProblem(m ? m : model, spec);
     } catch (const ProblemError& e) {
-      return e.field();
+      return std::to_string(static_cast<int>(e.field())) + "/" + std::to_string(e.index()) + "/" +
+             std::to_string(e.part());
     } catch (const ModelError& e) {
       return "model:" + e.subject();
     }
     return std::string("no error");
   };
-  EXPECT_EQ(field([&] { makeGaitProblem(model, "left_foot", "right_foot", kMirror, 0.0, 0.5); }),
-            "gait.stride");
-  EXPECT_EQ(field([&] { makeGaitProblem(model, "left_foot", "right_foot", kMirror, 0.5, -1.0); }),
-            "gait.period");
-  EXPECT_EQ(field([&] { makeGaitProblem(model, "left_foot", "nose", kMirror, 0.5, 0.5); }),
-            "model:nose");
-  EXPECT_EQ(field([&] { makeGaitProblem(model, "left_foot", "left_foot", kMirror, 0.5, 0.5); }),
-            "contacts");
-  EXPECT_EQ(field([&] {
-              makeGaitProblem(model, "left_foot", "right_foot",
-                              {{"left_hip", "right_hip"}, {"left_hip", "right_knee"}}, 0.5, 0.5);
-            }),
-            "mirror");
-  EXPECT_EQ(field([&] {
-              makeGaitProblem(model, "left_foot", "right_foot", {{"left_hip", "base_x"}}, 0.5, 0.5);
-            }),
-            "mirror");
-  EXPECT_EQ(field([&] {
-              makeGaitProblem(model, "left_foot", "right_foot", {{"left_hip", "elbow"}}, 0.5, 0.5);
-            }),
-            "model:elbow");
-  EXPECT_EQ(
-      field([&] { makeGaitProblem(testing::biped12(), "left_foot", "right_foot", {}, 0.5, 0.5); }),
-      "model.base");
+  auto item = [](ProblemField f, int index = -1, int part = -1) {
+    return std::to_string(static_cast<int>(f)) + "/" + std::to_string(index) + "/" +
+           std::to_string(part);
+  };
+  using F = ProblemField;
+  const GaitSpec good = testing::fiveLinkRunningSpec();
+  EXPECT_EQ(rejected(good), "no error");
+  GaitSpec s = good;
+  s.stride = 0.0;
+  EXPECT_EQ(rejected(s), item(F::kStride));
+  s.stride = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(rejected(s), item(F::kStride));
+  s = good;
+  s.period = -1.0;
+  EXPECT_EQ(rejected(s), item(F::kPeriod));
+  s = good;
+  s.landing = "nose";
+  EXPECT_EQ(rejected(s), "model:nose");
+  s = good;
+  s.landing = "left_foot";
+  EXPECT_EQ(rejected(s), item(F::kContacts));
+  s = good;
+  s.mirror = {{"left_hip", "right_hip"}, {"left_hip", "right_knee"}};
+  EXPECT_EQ(rejected(s), item(F::kMirror));
+  s.mirror = {{"left_hip", "right_hip"}, {"left_knee", "base_x"}};
+  EXPECT_EQ(rejected(s), item(F::kMirror, 1, 1));
+  s.mirror = {{"left_hip", "right_hip"}, {"elbow", "right_knee"}};
+  EXPECT_EQ(rejected(s), item(F::kMirror, 1, 0));
+  s.mirror = {{"left_hip", "left_hip"}};
+  EXPECT_EQ(rejected(s), item(F::kMirror, 0));
+  s.mirror = {{"left_hip", "right_knee"}, {"left_knee", "right_hip"}};  // not a leg swap
+  EXPECT_EQ(rejected(s), item(F::kMirror));
+  s.mirror = {{"left_hip", "right_hip"}};  // the knees left unpaired
+  EXPECT_EQ(rejected(s), item(F::kMirror));
+  // Repeated and reversed pairs are the same map.
+  s.mirror = {{"right_hip", "left_hip"}, {"left_knee", "right_knee"}, {"left_hip", "right_hip"}};
+  EXPECT_EQ(rejected(s), "no error");
+  EXPECT_EQ(rejected(good, testing::biped12()), item(F::kBase));
+}
+
+TEST(GaitProblem, FeetOnOneLegAreRejected) {
+  // A second contact on the left leg: the left thigh's knee end.
+  ModelOptions options;
+  options.contacts = {{"left_foot", "left_shin", {0.0, 0.0, -0.3}},
+                      {"left_knee_point", "left_thigh", {0.0, 0.0, -0.3}}};
+  const auto model = parseUrdf(testing::readModelFile("five_link_runner.urdf"), options);
+  GaitSpec s = testing::fiveLinkRunningSpec();
+  s.landing = "left_knee_point";
+  s.mirror.clear();
+  try {
+    makeGaitProblem(model, s);
+    FAIL() << "no error";
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), ProblemField::kContacts);
+    EXPECT_NE(std::string(e.what()).find("two legs"), std::string::npos) << e.what();
+  }
 }
 
 // eq. 22-25: the landing foot at (S, 0), the flight posture the mirrored support posture, the

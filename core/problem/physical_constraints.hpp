@@ -2,6 +2,8 @@
 // none of them): each switched on per job, enforced by a penalty on its violation.
 #pragma once
 
+#include "core/model/model.hpp"
+
 namespace gaitopt {
 
 struct PhysicalConstraints {
@@ -28,5 +30,10 @@ struct PhysicalConstraints {
     return normal_force || friction || foot_clearance || torque_limits || velocity_limits;
   }
 };
+
+// Throws ProblemError naming the first setting out of range: friction_coefficient and weight
+// finite and > 0, margin in [0, 1), and a limit switched on that no actuated joint of `model`
+// gives (it would silently constrain nothing).
+void validatePhysicalConstraints(const PhysicalConstraints& constraints, const Model& model);
 
 }  // namespace gaitopt

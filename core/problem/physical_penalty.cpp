@@ -8,6 +8,26 @@
 
 namespace gaitopt {
 
+void validatePhysicalConstraints(const PhysicalConstraints& c, const Model& model) {
+  using F = ProblemField;
+  if (!(c.friction_coefficient > 0.0) || !std::isfinite(c.friction_coefficient))
+    throw ProblemError(F::kFrictionCoefficient, "must be > 0");
+  if (!(c.weight > 0.0) || !std::isfinite(c.weight))
+    throw ProblemError(F::kConstraintWeight, "must be > 0");
+  if (!(c.margin >= 0.0 && c.margin < 1.0))
+    throw ProblemError(F::kConstraintMargin, "must be in [0, 1)");
+  auto anyLimit = [&](double JointLimits::*field) {
+    for (const Body& b : model.bodies) {
+      if (b.actuated && b.limits.*field > 0.0) return true;
+    }
+    return false;
+  };
+  if (c.torque_limits && !anyLimit(&JointLimits::effort))
+    throw ProblemError(F::kTorqueLimits, "no actuated joint of the URDF gives an effort limit");
+  if (c.velocity_limits && !anyLimit(&JointLimits::velocity))
+    throw ProblemError(F::kVelocityLimits, "no actuated joint of the URDF gives a velocity limit");
+}
+
 PhysicalPenalty::PhysicalPenalty(const GaitProblem& problem, const PhysicalConstraints& constraints)
     : problem_(problem),
       constraints_(constraints),

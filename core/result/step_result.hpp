@@ -1,4 +1,4 @@
-// One solved running step as plain data (the result type): the step densely sampled in
+// One solved running step as plain data: the step densely sampled in
 // real time t in [0, T], the impact at t = T, the actuator metrics and the physical-validity
 // report. Computed from the problem and a solution by sampleStep (core/result/step_sampler).
 // SI units and radians throughout; world x forward, z up; the stance foot at the origin in

@@ -1,15 +1,8 @@
 #include "core/result/step_sampler.hpp"
 
-#include <cvodes/cvodes.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,29 +12,19 @@
 #include "core/dynamics/impact_map.hpp"
 #include "core/dynamics/support_dynamics.hpp"
 #include "core/problem/bolza_dynamics.hpp"
+#include "core/problem/control_nodes.hpp"
 #include "core/problem/landing_state.hpp"
 #include "core/problem/problem_workspace.hpp"
 #include "core/result/step_validity.hpp"
+#include "core/solver/sundials_handles.hpp"
 
 namespace gaitopt {
 namespace {
 
-constexpr int kMinPhaseSamples = 100;
+constexpr int kMinPhaseSamples = StepSamplerOptions::kMinSamples / 2;
 constexpr long kMaxSteps = 1000000;  // CVODES's step limit, far above what a step needs
 
-Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
-  return {N_VGetArrayPointer(v), static_cast<Eigen::Index>(N_VGetLength(v))};
-}
-
-// v(tau) (2N) of the controls V (M x 2N), piecewise linear on the uniform nodes k / (M - 1):
-// the same interpolation the adjoint integrates.
-void controlsAt(const Eigen::MatrixXd& V, double tau, Eigen::VectorXd& v) {
-  const int M = static_cast<int>(V.rows());
-  const double s = std::clamp(tau, 0.0, 1.0) * (M - 1);
-  const int k = std::min(static_cast<int>(s), M - 2);
-  const double w = s - k;
-  v = (1.0 - w) * V.row(k).transpose() + w * V.row(k + 1).transpose();
-}
+using sundials::view;
 
 // What the CVODES callbacks read and write.
 struct CallbackData {
@@ -71,7 +54,7 @@ struct CallbackData {
 int rhs(sunrealtype tau, N_Vector y, N_Vector ydot, void* user) {
   auto& d = *static_cast<CallbackData*>(user);
   Eigen::Map<Eigen::VectorXd> f = view(ydot);
-  controlsAt(d.V, tau, d.v);
+  interpolateControls(d.V, tau, d.v);
   if (!bolzaDynamics(d.p, d.ws, view(y), d.v, f, nullptr, nullptr)) {
     d.noteDynamicsFailure(tau);
     return 1;  // recoverable: CVODES retries with a smaller step
@@ -88,7 +71,7 @@ int quadrature(sunrealtype tau, N_Vector y, N_Vector qdot, void* user) {
   Eigen::Map<Eigen::VectorXd> q = view(qdot);
   const int na = p.model->n_actuated;
   const double alpha = z(p.alpha());
-  controlsAt(d.V, tau, d.v);
+  interpolateControls(d.V, tau, d.v);
   q(0) = netWorkIntegrand(p, z, d.v, nullptr, nullptr);
   q.tail(na) = p.period * (alpha * z.segment(p.xsd(), na).cwiseProduct(d.v.head(na)) +
                            (1.0 - alpha) * z.segment(p.xfd(), na).cwiseProduct(d.v.tail(na)));
@@ -98,7 +81,7 @@ int quadrature(sunrealtype tau, N_Vector y, N_Vector qdot, void* user) {
 int jacobian(sunrealtype tau, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user,
              N_Vector /*tmp1*/, N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
   auto& d = *static_cast<CallbackData*>(user);
-  controlsAt(d.V, tau, d.v);
+  interpolateControls(d.V, tau, d.v);
   if (!bolzaDynamics(d.p, d.ws, view(y), d.v, d.f, &d.A, nullptr) || !d.A.allFinite()) {
     d.noteDynamicsFailure(tau);
     return 1;
@@ -112,36 +95,12 @@ void errorHandler(int /*code*/, const char* module, const char* function, char* 
       std::string(module) + "::" + function + ": " + msg;
 }
 
-// The SUNDIALS objects of one solve, freed whatever stage their setup reached.
-struct Sundials {
-  Sundials() = default;
-  Sundials(const Sundials&) = delete;
-  Sundials& operator=(const Sundials&) = delete;
-  ~Sundials() {
-    if (mem != nullptr) CVodeFree(&mem);
-    if (ls != nullptr) SUNLinSolFree(ls);
-    if (J != nullptr) SUNMatDestroy(J);
-    for (N_Vector vec : {y, q})
-      if (vec != nullptr) N_VDestroy(vec);
-    if (ctx != nullptr) SUNContext_Free(&ctx);
-  }
-  SUNContext ctx = nullptr;
-  void* mem = nullptr;
-  N_Vector y = nullptr, q = nullptr;
-  SUNMatrix J = nullptr;
-  SUNLinearSolver ls = nullptr;
-};
-
 [[noreturn]] void integrationFailure(const std::string& what, int flag, const CallbackData& d) {
   std::string message = "the step cannot be integrated: " + what;
-  if (flag < 0) {
-    char* name = CVodeGetReturnFlagName(flag);
-    message += std::string(": ") + (name != nullptr ? name : "unknown flag");
-    std::free(name);
-  }
+  if (flag < 0) message += ": " + sundials::flagName(flag);
   if (!d.dynamics_message.empty()) message += " (" + d.dynamics_message + ")";
   if (!d.cvodes_message.empty()) message += " [" + d.cvodes_message + "]";
-  throw ProblemError("solution", message);
+  throw ProblemError(ProblemField::kSolution, message);
 }
 
 // z on tau in [0, 1] from z(0) = z0, by CVODES BDF with the exact Jacobian of f on a dense
@@ -153,47 +112,52 @@ void integrateStep(CallbackData& d, double tolerance, const Eigen::VectorXd& z0,
                    const std::vector<double>& taus, Eigen::MatrixXd& Z, Eigen::VectorXd& work) {
   const int nz = d.p.nz;
   const int nw = 1 + d.p.model->n_actuated;
-  Sundials s;
-  if (SUNContext_Create(nullptr, &s.ctx) != 0) integrationFailure("SUNContext_Create", 0, d);
-  s.y = N_VNew_Serial(nz, s.ctx);
-  s.q = N_VNew_Serial(nw, s.ctx);
-  s.J = SUNDenseMatrix(nz, nz, s.ctx);
-  if (s.y == nullptr || s.q == nullptr || s.J == nullptr)
-    integrationFailure("SUNDIALS allocation", 0, d);
-  view(s.y) = z0;
-  view(s.q).setZero();
-  s.ls = SUNLinSol_Dense(s.y, s.J, s.ctx);
-  s.mem = CVodeCreate(CV_BDF, s.ctx);
-  if (s.ls == nullptr || s.mem == nullptr) integrationFailure("SUNDIALS allocation", 0, d);
+  // Created in this order and freed in reverse (sundials_handles.hpp), also on a throw.
+  sundials::Context ctx;
+  sundials::Vector y, q;
+  sundials::Matrix J;
+  sundials::LinearSolver ls;
+  sundials::Cvode mem;
+  try {
+    ctx = sundials::makeContext();
+    y = sundials::makeVector(nz, ctx.get());
+    q = sundials::makeVector(nw, ctx.get());
+    J = sundials::makeDenseMatrix(nz, nz, ctx.get());
+    ls = sundials::makeDenseSolver(y.get(), J.get(), ctx.get());
+    mem = sundials::makeCvode(CV_BDF, ctx.get());
+  } catch (const std::runtime_error& e) {
+    integrationFailure(e.what(), 0, d);
+  }
+  view(y.get()) = z0;
   auto check = [&](int flag, const char* call) {
     if (flag < 0) integrationFailure(call, flag, d);
   };
-  check(CVodeInit(s.mem, &rhs, 0.0, s.y), "CVodeInit");
-  check(CVodeSetUserData(s.mem, &d), "CVodeSetUserData");
-  check(CVodeSetErrHandlerFn(s.mem, &errorHandler, &d), "CVodeSetErrHandlerFn");
-  check(CVodeSStolerances(s.mem, tolerance, tolerance), "CVodeSStolerances");
-  check(CVodeSetMaxNumSteps(s.mem, kMaxSteps), "CVodeSetMaxNumSteps");
-  check(CVodeSetLinearSolver(s.mem, s.ls, s.J), "CVodeSetLinearSolver");
-  check(CVodeSetJacFn(s.mem, &jacobian), "CVodeSetJacFn");
-  check(CVodeQuadInit(s.mem, &quadrature, s.q), "CVodeQuadInit");
-  check(CVodeQuadSStolerances(s.mem, tolerance, tolerance), "CVodeQuadSStolerances");
-  check(CVodeSetQuadErrCon(s.mem, SUNTRUE), "CVodeSetQuadErrCon");
-  check(CVodeSetStopTime(s.mem, 1.0), "CVodeSetStopTime");
+  check(CVodeInit(mem.get(), &rhs, 0.0, y.get()), "CVodeInit");
+  check(CVodeSetUserData(mem.get(), &d), "CVodeSetUserData");
+  check(CVodeSetErrHandlerFn(mem.get(), &errorHandler, &d), "CVodeSetErrHandlerFn");
+  check(CVodeSStolerances(mem.get(), tolerance, tolerance), "CVodeSStolerances");
+  check(CVodeSetMaxNumSteps(mem.get(), kMaxSteps), "CVodeSetMaxNumSteps");
+  check(CVodeSetLinearSolver(mem.get(), ls.get(), J.get()), "CVodeSetLinearSolver");
+  check(CVodeSetJacFn(mem.get(), &jacobian), "CVodeSetJacFn");
+  check(CVodeQuadInit(mem.get(), &quadrature, q.get()), "CVodeQuadInit");
+  check(CVodeQuadSStolerances(mem.get(), tolerance, tolerance), "CVodeQuadSStolerances");
+  check(CVodeSetQuadErrCon(mem.get(), SUNTRUE), "CVodeSetQuadErrCon");
+  check(CVodeSetStopTime(mem.get(), 1.0), "CVodeSetStopTime");
 
   Z.col(0) = z0;
   sunrealtype tau = 0.0;
   for (size_t k = 1; k < taus.size(); ++k) {
     // CV_NORMAL: CVODES steps past taus[k] and interpolates there, to the tolerance.
-    const int flag = CVode(s.mem, taus[k], s.y, &tau, CV_NORMAL);
+    const int flag = CVode(mem.get(), taus[k], y.get(), &tau, CV_NORMAL);
     if (flag < 0) {
       char where[64];
       std::snprintf(where, sizeof(where), "CVode failed at tau = %.6g", tau);
       integrationFailure(where, flag, d);
     }
-    Z.col(static_cast<Eigen::Index>(k)) = view(s.y);
+    Z.col(static_cast<Eigen::Index>(k)) = view(y.get());
   }
-  check(CVodeGetQuad(s.mem, &tau, s.q), "CVodeGetQuad");
-  work = view(s.q);
+  check(CVodeGetQuad(mem.get(), &tau, q.get()), "CVodeGetQuad");
+  work = view(q.get());
   if (!Z.allFinite() || !work.allFinite()) integrationFailure("non-finite state or work", 0, d);
 }
 
@@ -202,7 +166,7 @@ void requireDynamics(bool ok, const char* phase, double t) {
   char buffer[96];
   std::snprintf(buffer, sizeof(buffer), "the %s dynamics failed at the sample t = %.6g s", phase,
                 t);
-  throw ProblemError("solution", buffer);
+  throw ProblemError(ProblemField::kSolution, buffer);
 }
 
 // a's figures averaged with b's, under `name`.
@@ -219,27 +183,28 @@ JointMetrics average(const JointMetrics& a, const JointMetrics& b, std::string n
 
 }  // namespace
 
+void StepSamplerOptions::validate() const {
+  if (samples < kMinSamples || samples > kMaxSamples)
+    throw ProblemError(ProblemField::kSamples, "must be in [" + std::to_string(kMinSamples) + ", " +
+                                                   std::to_string(kMaxSamples) + "]");
+  if (!(integration_tolerance > 0.0) || !std::isfinite(integration_tolerance))
+    throw ProblemError(ProblemField::kIntegrationTolerance, "must be positive and finite");
+}
+
 StepResult sampleStep(const GaitProblem& problem, const GaitSolution& solution,
                       const StepSamplerOptions& options) {
   const Model& model = *problem.model;
   const int na = model.n_actuated;
   const int ns = problem.ns;
   const int nq = problem.nq;
-  if (options.samples < 2 * kMinPhaseSamples)
-    throw ProblemError("samples", "at least " + std::to_string(2 * kMinPhaseSamples) +
-                                      " samples (" + std::to_string(kMinPhaseSamples) +
-                                      " per phase)");
-  if (!(options.integration_tolerance > 0.0) || !std::isfinite(options.integration_tolerance))
-    throw ProblemError("integration_tolerance", "must be positive and finite");
-  if (!(options.friction_coefficient >= 0.0) || !std::isfinite(options.friction_coefficient))
-    throw ProblemError("friction_coefficient", "must be non-negative and finite");
-  checkSolution(problem, solution, "solution");
+  options.validate();
+  checkSolution(problem, solution, ProblemField::kSolution);
   const double alpha = solution.z0p(problem.nz0() - 1);
 
   ProblemWorkspace ws(problem);
   Eigen::VectorXd z0(problem.nz);
   if (!landingState(problem, ws, solution.z0p, z0, nullptr) || !z0.allFinite())
-    throw ProblemError("solution", "the landing state (eq. 22-25) cannot be computed");
+    throw ProblemError(ProblemField::kSolution, "the landing state (eq. 22-25) cannot be computed");
 
   // Sample grid: support i / (n_s - 1) and flight k / (n_f - 1) on tau, both with 0 and 1.
   // Equal fractions give the same double, so the merged list has each output tau once.
@@ -277,7 +242,7 @@ StepResult sampleStep(const GaitProblem& problem, const GaitSolution& solution,
   for (int i = 0; i < n_support; ++i) {
     const double tau = supportTau(i);
     const auto z = Z.col(column(tau));
-    controlsAt(solution.V, tau, v);
+    interpolateControls(solution.V, tau, v);
     StepSample s;
     s.t = Ts * tau;  // exactly Ts at take-off (tau = 1)
     s.phase = StepPhase::kSupport;
@@ -297,7 +262,7 @@ StepResult sampleStep(const GaitProblem& problem, const GaitSolution& solution,
     const int k = n_flight - 1 - j;  // flight runs backward in tau
     const double tau = flightTau(k);
     const auto z = Z.col(column(tau));
-    controlsAt(solution.V, tau, v);
+    interpolateControls(solution.V, tau, v);
     StepSample s;
     // T - Tf tau, with the ends exact: the take-off instant equals the last support sample's.
     s.t = j == 0 ? Ts : (k == 0 ? T : T - Tf * tau);
@@ -317,7 +282,7 @@ StepResult sampleStep(const GaitProblem& problem, const GaitSolution& solution,
   // The landing at t = T: configuration and velocity of the last flight sample (tau = 0).
   const StepSample& last = result.samples.back();
   if (!impactMap(model, ws.dynamics, problem.landing, last.q, last.qd, ws.impact))
-    throw ProblemError("solution", "the impact map at the landing failed");
+    throw ProblemError(ProblemField::kSolution, "the impact map at the landing failed");
   StepImpact& impact = result.impact;
   impact.pre_qd = last.qd;
   impact.post_qd = ws.impact.xd_post;

@@ -16,20 +16,25 @@
 namespace gaitopt {
 
 struct StepSamplerOptions {
-  // Total number of samples, >= 200: split between the phases in proportion to alpha, each
-  // with at least 100 (both include the take-off instant, so it appears twice).
+  // Total number of samples in [kMinSamples, kMaxSamples]: split between the phases in
+  // proportion to alpha, each with at least kMinSamples / 2 (both include the take-off
+  // instant, so it appears twice).
   int samples = 500;
+  static constexpr int kMinSamples = 200;
+  static constexpr int kMaxSamples = 20000;
   double integration_tolerance = 1e-12;  // CVODES rtol = atol, state and work quadratures
-  double friction_coefficient = 1.0;     // mu of the friction check, >= 0
+  double friction_coefficient = 1.0;     // mu of the friction check (validatePhysicalConstraints)
+
+  // Throws ProblemError (kSamples, kIntegrationTolerance) for a value out of range.
+  void validate() const;
 };
 
 // The step of `solution` (z0' (nz0), V (M x 2N), M >= 2) on `problem`, sampled as described
 // above. The energy E and the per-joint mean powers are CVODES quadratures of the power
 // integrated with the state (E is the integral of f0, eq. 18), not sums over the samples; the
-// peaks are over the samples. Throws ProblemError with field "solution" when the sizes are
-// wrong, an entry is not finite, alpha is outside (0, 1) or the step cannot be integrated
-// (failed dynamics, CVODES failure); with the option's name as field ("samples",
-// "integration_tolerance", "friction_coefficient") for a bad option.
+// peaks are over the samples. Throws ProblemError(kSolution) when the sizes are wrong, an entry
+// is not finite, alpha is outside (0, 1) or the step cannot be integrated (failed dynamics,
+// CVODES failure), and options.validate()'s error for a bad option.
 StepResult sampleStep(const GaitProblem& problem, const GaitSolution& solution,
                       const StepSamplerOptions& options = {});
 

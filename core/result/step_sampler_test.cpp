@@ -138,29 +138,29 @@ TEST(StepSampler, BadInputThrowsProblemErrorNamingTheField) {
     } catch (const ProblemError& e) {
       return e.field();
     }
-    return std::string("no error");
+    return ProblemField::kBase;  // no error
   };
+  using F = ProblemField;
   GaitSolution bad = good;
   bad.z0p.conservativeResize(p.nz0() - 1);
-  EXPECT_EQ(fieldOf(bad, {}), "solution");
+  EXPECT_EQ(fieldOf(bad, {}), F::kSolution);
   bad = good;
   bad.V.conservativeResize(Eigen::NoChange, p.nv() - 1);
-  EXPECT_EQ(fieldOf(bad, {}), "solution");
+  EXPECT_EQ(fieldOf(bad, {}), F::kSolution);
   bad = good;
   bad.V(3, 2) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(fieldOf(bad, {}), "solution");
+  EXPECT_EQ(fieldOf(bad, {}), F::kSolution);
   bad = good;
   bad.z0p(p.nz0() - 1) = 1.0;  // alpha
-  EXPECT_EQ(fieldOf(bad, {}), "solution");
+  EXPECT_EQ(fieldOf(bad, {}), F::kSolution);
   StepSamplerOptions options;
-  options.samples = 199;
-  EXPECT_EQ(fieldOf(good, options), "samples");
+  options.samples = StepSamplerOptions::kMinSamples - 1;
+  EXPECT_EQ(fieldOf(good, options), F::kSamples);
+  options.samples = StepSamplerOptions::kMaxSamples + 1;
+  EXPECT_EQ(fieldOf(good, options), F::kSamples);
   options = {};
   options.integration_tolerance = 0.0;
-  EXPECT_EQ(fieldOf(good, options), "integration_tolerance");
-  options = {};
-  options.friction_coefficient = -1.0;
-  EXPECT_EQ(fieldOf(good, options), "friction_coefficient");
+  EXPECT_EQ(fieldOf(good, options), F::kIntegrationTolerance);
 }
 
 }  // namespace

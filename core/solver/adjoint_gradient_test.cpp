@@ -32,7 +32,7 @@ double objective(AdjointGradient& solver, const Eigen::VectorXd& z0p, const Eige
   return value.objective;
 }
 
-// Acceptance 1 of issue 3: the adjoint gradient against central finite differences of the whole
+// The adjoint gradient against central finite differences of the whole
 // objective J, relative error below 1e-5 on every component of z0' and along 10 random control
 // directions. Error measure: |adjoint - fd| / max(|fd|, floor), with the absolute floor 1e-2 of
 // the largest |dJ/dz0'| component: components that small are compared absolutely against it,
@@ -173,8 +173,7 @@ GaitProblem lowLimitProblem() {
     body.limits.effort = 15.0;
     body.limits.velocity = 10.0;
   }
-  return makeGaitProblem(model, "left_foot", "right_foot",
-                         {{"left_hip", "right_hip"}, {"left_knee", "right_knee"}}, 0.5, 0.5);
+  return makeGaitProblem(model, testing::fiveLinkRunningSpec());
 }
 
 // Every physical condition is violated somewhere on the step at the test point: each alone

@@ -1,17 +1,16 @@
 #include "core/solver/continuity_restoration.hpp"
 
 #include <Eigen/Cholesky>
-#include <chrono>
 #include <cmath>
+
+#include "core/solver/stopwatch.hpp"
 
 namespace gaitopt {
 
 RestorationSummary restoreContinuity(GaitObjective& objective, Eigen::VectorXd& y,
                                      const RestorationOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
+  const Stopwatch watch;
+  auto elapsed = [&] { return watch.seconds(); };
   AdjointGradient& adjoint = objective.adjoint();
   const GaitProblem& p = adjoint.problem();
   const int nc = 2 * p.nq;
@@ -28,7 +27,7 @@ RestorationSummary restoreContinuity(GaitObjective& objective, Eigen::VectorXd& 
     ++summary.jacobian_evaluations;
     if (!status.ok) {
       summary.jacobian.resize(0, 0);
-      summary.cancelled = status.cancelled;
+      summary.stop = status.cancelled ? RestorationStop::kCancelled : RestorationStop::kFailed;
       summary.message = "take-off Jacobian failed: " + status.message;
       break;
     }
@@ -38,15 +37,17 @@ RestorationSummary restoreContinuity(GaitObjective& objective, Eigen::VectorXd& 
     if (summary.iterations == 0) summary.initial_residual = true_norm;
     summary.final_residual = true_norm;
     if (true_norm <= options.tolerance) {
-      summary.converged = true;
+      summary.stop = RestorationStop::kConverged;
       summary.message = "continuity residual below tolerance";
       break;
     }
     if (summary.iterations >= options.max_iterations) {
+      summary.stop = RestorationStop::kIterationLimit;
       summary.message = "iteration limit";
       break;
     }
     if (elapsed() > options.max_time_seconds) {
+      summary.stop = RestorationStop::kTimeLimit;
       summary.message = "time limit";
       break;
     }
@@ -66,7 +67,7 @@ RestorationSummary restoreContinuity(GaitObjective& objective, Eigen::VectorXd& 
       const AdjointStatus trial_status = adjoint.evaluate(trial_z0p, trial_V, trial_value);
       ++summary.residual_evaluations;
       if (trial_status.cancelled) {
-        summary.cancelled = true;
+        summary.stop = RestorationStop::kCancelled;
         summary.message = "cancelled";
         summary.seconds = elapsed();
         return summary;
@@ -85,8 +86,9 @@ RestorationSummary restoreContinuity(GaitObjective& objective, Eigen::VectorXd& 
     }
     ++summary.iterations;
     if (!accepted) {
-      summary.message =
-          elapsed() > options.max_time_seconds ? "time limit" : "no step reduced the residual";
+      const bool late = elapsed() > options.max_time_seconds;
+      summary.stop = late ? RestorationStop::kTimeLimit : RestorationStop::kNoProgress;
+      summary.message = late ? "time limit" : "no step reduced the residual";
       break;
     }
   }

@@ -24,15 +24,25 @@ struct RestorationOptions {
   double velocity_row_scale_s = 0.0;
 };
 
+// Why the restoration stopped.
+enum class RestorationStop {
+  kConverged,       // ||c|| <= tolerance
+  kIterationLimit,  // max_iterations steps taken
+  kTimeLimit,       // max_time_seconds reached
+  kCancelled,       // the adjoint's cancel flag
+  kFailed,          // the take-off Jacobian could not be computed
+  kNoProgress,      // no damped step reduced the residual
+};
+
 struct RestorationSummary {
+  RestorationStop stop = RestorationStop::kConverged;
   int iterations = 0;
   int jacobian_evaluations = 0;
   int residual_evaluations = 0;
   double initial_residual = 0.0;
   double final_residual = 0.0;
-  bool converged = false;
-  bool cancelled = false;
-  std::string message;  // why it stopped
+  bool converged() const { return stop == RestorationStop::kConverged; }
+  std::string message;  // why it stopped, for people
   double seconds = 0.0;
   // dc/dy at the final y (from the last iteration's Jacobian); empty when that failed.
   Eigen::MatrixXd jacobian;

@@ -2,7 +2,6 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -11,14 +10,14 @@
 #include "core/dynamics/contact_kinematics.hpp"
 #include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/workspace.hpp"
+#include "core/problem/control_nodes.hpp"
 #include "core/solver/adjoint_gradient.hpp"
 #include "core/solver/gait_objective.hpp"
 #include "core/solver/periodic_objective.hpp"
+#include "core/solver/stopwatch.hpp"
 
 namespace gaitopt {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 // The PeriodicObjective raising `stop` (the minimiser's cancel flag) at the deadline or on the
 // user's cancel, so that both act between two evaluations rather than only between two
@@ -74,10 +73,6 @@ double defaultControlScale(const GaitProblem& p) {
   return 0.25 * mass * model.gravity_W.norm() * leg;
 }
 
-std::string fieldError(const char* field, const char* problem) {
-  return std::string(field) + ": " + problem;
-}
-
 }  // namespace
 
 const char* toString(SolverTermination termination) {
@@ -98,33 +93,39 @@ const char* toString(SolverTermination termination) {
   return "unknown";
 }
 
-std::string GaitSolverOptions::validate() const {
-  if (nodes < 2 || nodes > kMaxNodes) return fieldError("nodes", "must be in [2, 400]");
-  if (!(control_scale_Nm >= 0.0) || !std::isfinite(control_scale_Nm))
-    return fieldError("control_scale_Nm", "must be finite and >= 0 (0: automatic)");
-  if (!(fixed_support_ratio == 0.0 || (fixed_support_ratio > 0.0 && fixed_support_ratio < 1.0)))
-    return fieldError("fixed_support_ratio", "must be 0 (optimised) or inside (0, 1)");
-  if (!(torque_weight >= 0.0) || !std::isfinite(torque_weight))
-    return fieldError("torque_weight", "must be finite and >= 0");
-  if (!(continuity_tolerance > 0.0)) return fieldError("continuity_tolerance", "must be > 0");
-  if (max_iterations < 1) return fieldError("max_iterations", "must be >= 1");
-  if (max_corrections < 1) return fieldError("max_corrections", "must be >= 1");
-  if (!(gradient_tolerance >= 0.0)) return fieldError("gradient_tolerance", "must be >= 0");
-  if (!(function_tolerance >= 0.0)) return fieldError("function_tolerance", "must be >= 0");
-  if (!(max_time_seconds > 0.0)) return fieldError("max_time_seconds", "must be > 0");
-  if (!(integration_tolerance > 0.0 && integration_tolerance < 1e-3))
-    return fieldError("integration_tolerance", "must be in (0, 1e-3)");
-  if (!(adjoint_tolerance > 0.0 && adjoint_tolerance < 1e-3))
-    return fieldError("adjoint_tolerance", "must be in (0, 1e-3)");
-  if (!(jacobian_tolerance > 0.0 && jacobian_tolerance < 1e-3))
-    return fieldError("jacobian_tolerance", "must be in (0, 1e-3)");
-  if (cost.type == CostType::kPositiveWork && !(cost.smoothing_W > 0.0))
-    return fieldError("cost.smoothing_W", "must be > 0");
-  if (restoration.max_iterations < 0)
-    return fieldError("restoration.max_iterations", "must be >= 0");
-  if (!(restoration.initial_damping > 0.0))
-    return fieldError("restoration.initial_damping", "must be > 0");
-  return {};
+void GaitSolverOptions::validate(const Model& model) const {
+  using F = ProblemField;
+  auto require = [](bool ok, ProblemField field, const char* problem) {
+    if (!ok) throw ProblemError(field, problem);
+  };
+  require(nodes >= 2 && nodes <= kMaxNodes, F::kNodes, "must be in [2, 400]");
+  require(control_scale_Nm >= 0.0 && std::isfinite(control_scale_Nm), F::kControlScale,
+          "must be finite and >= 0 (0: automatic)");
+  require(!fixed_support_ratio || (*fixed_support_ratio > 0.0 && *fixed_support_ratio < 1.0),
+          F::kSupportRatio, "must lie strictly inside (0, 1)");
+  require(torque_weight >= 0.0 && std::isfinite(torque_weight), F::kTorqueWeight,
+          "must be finite and >= 0");
+  require(continuity_tolerance > 0.0, F::kContinuityTolerance, "must be > 0");
+  require(max_iterations >= 1, F::kMaxIterations, "must be >= 1");
+  require(max_corrections >= 1, F::kMaxCorrections, "must be >= 1");
+  require(gradient_tolerance >= 0.0, F::kGradientTolerance, "must be >= 0");
+  require(function_tolerance >= 0.0, F::kFunctionTolerance, "must be >= 0");
+  require(max_time_seconds > 0.0, F::kMaxTime, "must be > 0");
+  require(integration_tolerance > 0.0 && integration_tolerance < 1e-3, F::kIntegrationTolerance,
+          "must be in (0, 1e-3)");
+  require(adjoint_tolerance > 0.0 && adjoint_tolerance < 1e-3, F::kAdjointTolerance,
+          "must be in (0, 1e-3)");
+  require(jacobian_tolerance > 0.0 && jacobian_tolerance < 1e-3, F::kJacobianTolerance,
+          "must be in (0, 1e-3)");
+  require(cost.type != CostType::kPositiveWork || cost.smoothing_W > 0.0, F::kCostSmoothing,
+          "must be > 0 [W]");
+  require(restoration.max_iterations >= 0, F::kRestorationMaxIterations, "must be >= 0");
+  require(restoration.tolerance > 0.0, F::kRestorationTolerance, "must be > 0");
+  require(restoration.initial_damping > 0.0, F::kRestorationDamping, "must be > 0");
+  require(restoration.max_time_seconds > 0.0, F::kRestorationMaxTime, "must be > 0 [s]");
+  require(restoration.velocity_row_scale_s >= 0.0, F::kRestorationVelocityScale,
+          "must be >= 0 [s] (0: T / 5)");
+  validatePhysicalConstraints(physical, model);
 }
 
 std::string GaitSolverSummary::briefReport() const {
@@ -167,14 +168,13 @@ std::string GaitSolverSummary::fullReport() const {
 
 GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions& options,
                             GaitSolution& solution) {
-  const auto start = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  if (const std::string error = options.validate(); !error.empty())
-    throw ProblemError(error.substr(0, error.find(':')), error);
-  checkSolution(problem, solution, "initial_guess");
+  const Stopwatch watch;
+  auto elapsed = [&] { return watch.seconds(); };
+  options.validate(*problem.model);
+  checkSolution(problem, solution, ProblemField::kInitialGuess);
   if (solution.V.rows() != options.nodes) solution.V = resampleControls(solution.V, options.nodes);
-  const bool hold_support_ratio = options.fixed_support_ratio > 0.0;
-  if (hold_support_ratio) solution.z0p(problem.nz0() - 1) = options.fixed_support_ratio;
+  const bool hold_support_ratio = options.fixed_support_ratio.has_value();
+  if (hold_support_ratio) solution.z0p(problem.nz0() - 1) = *options.fixed_support_ratio;
 
   GaitSolverSummary summary;
   summary.minimizer = options.minimizer;
@@ -245,17 +245,18 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
   summary.jacobian_evaluations += r.jacobian_evaluations;
   summary.residual_evaluations += r.residual_evaluations;
   summary.restoration_seconds = r.seconds;
-  if (r.cancelled) return finish(SolverTermination::kCancelled, "cancelled in the restoration");
+  if (r.stop == RestorationStop::kCancelled)
+    return finish(SolverTermination::kCancelled, "cancelled in the restoration");
   if (elapsed() > options.max_time_seconds)
     return finish(SolverTermination::kTimeLimit, "time limit in the restoration");
-  if (!(r.converged || r.final_residual <= options.continuity_tolerance)) {
+  if (!(r.converged() || r.final_residual <= options.continuity_tolerance)) {
     char message[160];
     std::snprintf(message, sizeof(message),
                   "the initial guess could not be made periodic: |c| = %.3e after %d "
                   "restoration steps (%s)",
                   r.final_residual, r.iterations, r.message.c_str());
-    return finish(r.message == "iteration limit" ? SolverTermination::kIterationLimit
-                                                 : SolverTermination::kStalled,
+    return finish(r.stop == RestorationStop::kIterationLimit ? SolverTermination::kIterationLimit
+                                                             : SolverTermination::kStalled,
                   message);
   }
   if (const AdjointStatus s = periodic.linearise(y, &r.jacobian); !s.ok)

@@ -16,6 +16,7 @@
 
 #include <atomic>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,7 @@
 #include "core/solver/continuity_restoration.hpp"
 #include "core/solver/initial_guess.hpp"
 #include "core/solver/minimizer.hpp"
+#include "core/solver/solver_progress.hpp"
 
 namespace gaitopt {
 
@@ -38,16 +40,6 @@ enum class SolverTermination {
 };
 const char* toString(SolverTermination termination);
 
-// What the progress callback sees after every iteration of the minimiser.
-struct SolverProgress {
-  int iteration = 0;
-  double energy_J = 0.0;       // net actuator work E of the step (eq. 9)
-  double objective = 0.0;      // the minimised cost plus regularisation
-  double gradient_norm = 0.0;  // projected gradient, metric norm
-  double residual = 0.0;       // ||c||
-  double elapsed_seconds = 0.0;
-};
-
 struct GaitSolverOptions {
   int nodes = 10;  // M control nodes per phase, 2..kMaxNodes
   static constexpr int kMaxNodes = 400;
@@ -56,9 +48,9 @@ struct GaitSolverOptions {
   // rho [J/(N m)^2 per unit tau]: torque-squared regularisation; it makes the singular net-work
   // problem well posed. The energy is always reported without it.
   double torque_weight = 1e-4;
-  // The support ratio alpha: 0 to optimise it (the reference's z0'), or a value in (0, 1) at
-  // which it is held (the duty factor a controller engineer may prescribe).
-  double fixed_support_ratio = 0.0;
+  // The support ratio alpha: empty to optimise it (the reference's z0'), or a value in (0, 1)
+  // at which it is held (the duty factor a controller engineer may prescribe).
+  std::optional<double> fixed_support_ratio;
   // Physical-validity conditions enforced as penalties (core/problem/physical_constraints).
   PhysicalConstraints physical;
   // Torque scale of the metric [N m] (GaitObjective); 0: a quarter of the robot's weight times
@@ -80,8 +72,9 @@ struct GaitSolverOptions {
   const std::atomic<bool>* cancel = nullptr;
   std::function<bool(const SolverProgress&)> callback;  // false stops with kCancelled
 
-  // Empty when valid, else "field: problem".
-  std::string validate() const;
+  // Throws ProblemError naming the first option out of range, the physical constraints'
+  // included (validatePhysicalConstraints); `model` is the robot they apply to.
+  void validate(const Model& model) const;
 };
 
 struct GaitSolverSummary {
@@ -120,7 +113,8 @@ struct GaitSolverSummary {
 
 // Solves from `solution` (the initial guess or a previous result; its V is resampled to
 // options.nodes when its node count differs) and leaves the last iterate in it. Throws
-// ProblemError naming the option when options.validate() fails or the guess has the wrong size.
+// ProblemError naming the option when options.validate() fails, or kInitialGuess when the
+// guess does not fit the problem (checkSolution).
 GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions& options,
                             GaitSolution& solution);
 

@@ -9,6 +9,7 @@
 #include "core/dynamics/energy.hpp"
 #include "core/dynamics/impact_map.hpp"
 #include "core/dynamics/workspace.hpp"
+#include "core/problem/control_nodes.hpp"
 #include "core/problem/landing_state.hpp"
 #include "core/problem/problem_workspace.hpp"
 #include "tests/support/test_models.hpp"
@@ -30,26 +31,43 @@ GaitSolution nearGuess(const GaitProblem& p, int M) {
   return guess;
 }
 
+// The option a bad GaitSolverOptions is rejected for; kSolution when none is.
+ProblemField rejected(const GaitSolverOptions& o) {
+  try {
+    o.validate(*testing::fiveLinkRunner());
+  } catch (const ProblemError& e) {
+    return e.field();
+  }
+  return ProblemField::kSolution;
+}
+
 TEST(GaitSolverOptions, ValidateNamesTheField) {
+  using F = ProblemField;
   GaitSolverOptions o;
-  EXPECT_EQ(o.validate(), "");
+  EXPECT_EQ(rejected(o), F::kSolution);
   o.nodes = 1;
-  EXPECT_EQ(o.validate().rfind("nodes:", 0), 0u);
+  EXPECT_EQ(rejected(o), F::kNodes);
   o.nodes = GaitSolverOptions::kMaxNodes + 1;
-  EXPECT_EQ(o.validate().rfind("nodes:", 0), 0u);
+  EXPECT_EQ(rejected(o), F::kNodes);
   o = {};
   o.torque_weight = -1.0;
-  EXPECT_EQ(o.validate().rfind("torque_weight:", 0), 0u);
+  EXPECT_EQ(rejected(o), F::kTorqueWeight);
   o = {};
   o.max_time_seconds = 0.0;
-  EXPECT_EQ(o.validate().rfind("max_time_seconds:", 0), 0u);
+  EXPECT_EQ(rejected(o), F::kMaxTime);
   o = {};
   o.max_corrections = 0;
-  EXPECT_EQ(o.validate().rfind("max_corrections:", 0), 0u);
-  for (double alpha : {-0.1, 1.0, 1.5}) {
+  EXPECT_EQ(rejected(o), F::kMaxCorrections);
+  o = {};
+  o.restoration.tolerance = 0.0;
+  EXPECT_EQ(rejected(o), F::kRestorationTolerance);
+  o = {};
+  o.physical.margin = 1.0;
+  EXPECT_EQ(rejected(o), F::kConstraintMargin);
+  for (double alpha : {-0.1, 0.0, 1.0, 1.5}) {
     o = {};
     o.fixed_support_ratio = alpha;
-    EXPECT_EQ(o.validate().rfind("fixed_support_ratio:", 0), 0u) << alpha;
+    EXPECT_EQ(rejected(o), F::kSupportRatio) << alpha;
   }
 }
 
@@ -62,7 +80,7 @@ TEST(GaitSolver, BadInputThrowsNamingTheField) {
     solveGait(p, o, guess);
     FAIL() << "expected ProblemError";
   } catch (const ProblemError& e) {
-    EXPECT_EQ(e.field(), "nodes");
+    EXPECT_EQ(e.field(), ProblemField::kNodes);
   }
   o = {};
   guess.z0p.resize(3);
@@ -70,7 +88,8 @@ TEST(GaitSolver, BadInputThrowsNamingTheField) {
     solveGait(p, o, guess);
     FAIL() << "expected ProblemError";
   } catch (const ProblemError& e) {
-    EXPECT_EQ(e.field(), "initial_guess");
+    EXPECT_EQ(e.field(), ProblemField::kInitialGuess);
+    EXPECT_EQ(e.part(), 0);  // z0'
   }
   guess = defaultInitialGuess(p, 4);
   guess.z0p(p.nz0() - 1) = 1.0;

@@ -14,7 +14,8 @@ namespace gaitopt {
 GaitSolution defaultInitialGuess(const GaitProblem& p, int nodes, double support_ratio) {
   if (nodes < 2) throw std::invalid_argument("defaultInitialGuess: at least 2 nodes");
   if (!(support_ratio > 0.0 && support_ratio < 1.0))
-    throw std::invalid_argument("defaultInitialGuess: support ratio outside (0, 1)");
+    throw ProblemError(ProblemField::kInitialGuess,
+                       "the support ratio must lie strictly inside (0, 1)", -1, 2);
   const Model& model = *p.model;
   const int na = model.n_actuated;
   Workspace ws(model);
@@ -71,34 +72,25 @@ GaitSolution defaultInitialGuess(const GaitProblem& p, int nodes, double support
   return guess;
 }
 
-void checkSolution(const GaitProblem& problem, const GaitSolution& solution,
-                   const std::string& field) {
+void checkSolution(const GaitProblem& problem, const GaitSolution& solution, ProblemField field) {
   if (solution.z0p.size() != problem.nz0())
-    throw ProblemError(field, "z0' must have " + std::to_string(problem.nz0()) +
-                                  " entries (support posture, pre-landing velocity, support "
-                                  "ratio), not " +
-                                  std::to_string(solution.z0p.size()));
+    throw ProblemError(field,
+                       "z0' must have " + std::to_string(problem.nz0()) +
+                           " entries (support posture, pre-landing velocity, support ratio), "
+                           "not " +
+                           std::to_string(solution.z0p.size()),
+                       -1, 0);
   if (solution.V.cols() != problem.nv() || solution.V.rows() < 2)
-    throw ProblemError(field, "the controls must have " + std::to_string(problem.nv()) +
-                                  " columns (support then flight torques) and >= 2 rows");
+    throw ProblemError(field,
+                       "the controls must have " + std::to_string(problem.nv()) +
+                           " columns (support then flight torques) and >= 2 rows",
+                       -1, 1);
   if (!solution.z0p.allFinite() || !solution.V.allFinite())
     throw ProblemError(field, "z0' and the controls must be finite");
   const double alpha = solution.z0p(problem.nz0() - 1);
   if (!(alpha > 0.0 && alpha < 1.0))
-    throw ProblemError(field, "the support ratio must lie strictly inside (0, 1)");
-}
-
-Eigen::MatrixXd resampleControls(const Eigen::MatrixXd& V, int nodes) {
-  if (V.rows() < 2 || nodes < 2) throw std::invalid_argument("resampleControls: at least 2 nodes");
-  Eigen::MatrixXd out(nodes, V.cols());
-  const int m = static_cast<int>(V.rows());
-  for (int k = 0; k < nodes; ++k) {
-    const double s = static_cast<double>(k) / (nodes - 1) * (m - 1);
-    const int i = std::min(static_cast<int>(s), m - 2);
-    const double w = s - i;
-    out.row(k) = (1.0 - w) * V.row(i) + w * V.row(i + 1);
-  }
-  return out;
+    throw ProblemError(field, "the support ratio must lie strictly inside (0, 1)",
+                       problem.nz0() - 1);
 }
 
 }  // namespace gaitopt

@@ -12,7 +12,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <string>
 
 #include "core/problem/gait_problem.hpp"
 
@@ -27,14 +26,12 @@ struct GaitSolution {
 
 // Throws ProblemError(field, ...) unless `solution` fits `problem`: z0' of nz0 finite entries
 // with the support ratio strictly inside (0, 1), V finite with 2N columns and >= 2 rows.
-void checkSolution(const GaitProblem& problem, const GaitSolution& solution,
-                   const std::string& field);
+// `field` says what the solution is to the caller (kInitialGuess, kSolution); the error's part
+// is 0 for z0', 1 for V, its index the entry of z0' at fault.
+void checkSolution(const GaitProblem& problem, const GaitSolution& solution, ProblemField field);
 
-// The guess for `nodes` = M >= 2 control nodes and support ratio alpha in (0, 1).
+// The guess for `nodes` = M >= 2 control nodes and support ratio alpha; throws
+// ProblemError(kInitialGuess, part 2) unless alpha lies in (0, 1).
 GaitSolution defaultInitialGuess(const GaitProblem& problem, int nodes, double support_ratio = 0.7);
-
-// The controls of `V` (any number of rows >= 2, uniform nodes on [0, 1]) at `nodes` uniform
-// nodes, by linear interpolation: a previous result warm-starts a job with another M.
-Eigen::MatrixXd resampleControls(const Eigen::MatrixXd& V, int nodes);
 
 }  // namespace gaitopt

@@ -1,19 +1,14 @@
 #include "core/solver/minimizer.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <deque>
 #include <limits>
 
+#include "core/solver/stopwatch.hpp"
+
 namespace gaitopt {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // The problem in the coordinates u = w^(1/2) x, where the metric is Euclidean: the textbook
 // CG and L-BFGS formulas then hold as they are.
@@ -247,7 +242,7 @@ std::string MinimizerSummary::fullReport() const {
 
 MinimizerSummary minimize(Objective& objective, const Eigen::VectorXd& metric, Eigen::VectorXd& x,
                           const MinimizerOptions& options) {
-  const Clock::time_point start = Clock::now();
+  const Stopwatch watch;
   MinimizerSummary s;
   ScaledObjective obj(objective, metric, s);
   const bool cg = options.type == MinimizerType::kConjugateGradient;
@@ -261,7 +256,7 @@ MinimizerSummary minimize(Objective& objective, const Eigen::VectorXd& metric, E
   if (!obj.evaluate(u, &f, &g)) {
     s.reason = TerminationReason::kNonFinite;
     s.message = "the objective or its gradient is not finite at the initial point";
-    s.total_time_seconds = secondsSince(start);
+    s.total_time_seconds = watch.seconds();
     return s;
   }
   s.initial_cost = s.final_cost = f;
@@ -278,7 +273,7 @@ MinimizerSummary minimize(Objective& objective, const Eigen::VectorXd& metric, E
     s.final_cost = f;
     s.final_gradient_norm = g.norm();
     x = obj.toX(u);
-    s.total_time_seconds = secondsSince(start);
+    s.total_time_seconds = watch.seconds();
     return s;
   };
   if (g0_norm == 0.0) return finish(TerminationReason::kConverged, "zero gradient at the start");
@@ -286,7 +281,7 @@ MinimizerSummary minimize(Objective& objective, const Eigen::VectorXd& metric, E
   for (int k = 0;; ++k) {
     if (k >= options.max_iterations)
       return finish(TerminationReason::kIterationLimit, "max_iterations reached");
-    if (secondsSince(start) > options.max_time_seconds)
+    if (watch.seconds() > options.max_time_seconds)
       return finish(TerminationReason::kTimeLimit, "max_time_seconds reached");
     if (options.cancel != nullptr && options.cancel->load())
       return finish(TerminationReason::kCancelled, "cancel flag raised");
@@ -339,9 +334,9 @@ MinimizerSummary minimize(Objective& objective, const Eigen::VectorXd& metric, E
       if (!(step > 0.0)) step = 1.0;
     }
 
-    const Clock::time_point ls_start = Clock::now();
+    const Stopwatch line_search_watch;
     const LineSearchResult ls = strongWolfe(obj, options, c2, u, d, f, slope, step, u_new, g_new);
-    s.line_search_time_seconds += secondsSince(ls_start);
+    s.line_search_time_seconds += line_search_watch.seconds();
     if (ls.cancelled) return finish(TerminationReason::kCancelled, "cancel flag raised");
     if (!ls.ok) {
       if (!restarted) {  // one more try along steepest descent before giving up

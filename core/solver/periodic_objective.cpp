@@ -1,14 +1,12 @@
 #include "core/solver/periodic_objective.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
+#include "core/solver/stopwatch.hpp"
+
 namespace gaitopt {
 namespace {
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // J w^-1 and the factorised J w^-1 J^T of the metric projection at a point with Jacobian J.
 void factorNormal(const Eigen::MatrixXd& J, const Eigen::VectorXd& w_inv, Eigen::MatrixXd& JWinv,
@@ -40,10 +38,10 @@ AdjointStatus PeriodicObjective::linearise(const Eigen::VectorXd& y,
   if (jacobian != nullptr && jacobian->cols() == y.size()) {
     J_ = *jacobian;
   } else {
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch watch;
     status_ = objective_.takeoffJacobian(y, J_);
     ++stats_.jacobian_evaluations;
-    stats_.jacobian_seconds += secondsSince(start);
+    stats_.jacobian_seconds += watch.seconds();
     if (!status_.ok) return status_;
   }
   factorNormal(J_, w_inv_, JWinv_, normal_);
@@ -91,10 +89,10 @@ bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
     if (!contracted) {
       if (k == 0 || refreshes >= options_.max_jacobian_refreshes) return false;
       z -= step_;  // back to the best point, with the exact Jacobian there
-      const auto start = std::chrono::steady_clock::now();
+      const Stopwatch watch;
       const AdjointStatus status = objective_.takeoffJacobian(z, B_);
       ++stats_.jacobian_evaluations;
-      stats_.jacobian_seconds += secondsSince(start);
+      stats_.jacobian_seconds += watch.seconds();
       status_ = status;
       if (!status.ok) return false;
       ++refreshes;

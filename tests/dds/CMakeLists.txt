@@ -1,4 +1,4 @@
-# DDS end to end (issue 5): gaitoptd, gaitopt-listen, gaitopt-play and the two helper programs
+# DDS end to end: gaitoptd, gaitopt-listen, gaitopt-play and the two helper programs
 # below in separate processes, driven by dds_test.py. Added from the top level after server/
 # and clients/, since it uses their targets and api/dds's fastddsgen function.
 if(GAITOPT_BUILD_TESTS)

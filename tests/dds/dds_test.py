@@ -1,4 +1,4 @@
-"""Trajectories on DDS end to end (issue 5), every party in its own process: gaitoptd with its
+"""Trajectories on DDS end to end, every party in its own process: gaitoptd with its
 publisher, gaitopt-listen, gaitopt-play, a ROS 2-typed subscriber built from an independent
 IDL (ros2_listener) and a large-sample publisher (publish_large_trajectory). Tests wait for
 DDS matching or for the samples themselves, never a fixed sleep.

@@ -222,8 +222,8 @@ inline void checkBoundaryConditions(const GaitProblem& p, const GaitSolution& so
   gap << takeoff_support.q - takeoff_flight.q, takeoff_support.qd - takeoff_flight.qd;
   // The take-off residual c of eq. 20 itself, held to the restoration's target of 1e-6. The
   // restoration's own |c| (8e-8, integrated at 1e-10) is not the bound: the unstable dynamics
-  // (NOTES.md point 5) amplify its integration error, and the sampler's integration at 1e-11,
-  // 1e-12 and 1e-13 gives |c| = 4.2e-7, 6.1e-7 and 6.2e-7.
+  // (docs/results.md, "What an independent solve found", 5) amplify its integration error, and the
+  // sampler's integration at 1e-11, 1e-12 and 1e-13 gives |c| = 4.2e-7, 6.1e-7 and 6.2e-7.
   EXPECT_LT(gap.norm(), 1e-6);
 
   // The last flight sample is the landing state of z0' (eq. 22-24): the pre-landing velocity
@@ -271,11 +271,11 @@ inline void checkBoundaryConditions(const GaitProblem& p, const GaitSolution& so
 }
 
 // Energy: E = the integral of the sampled total power (trapezoid, within 1e-3 of the step's
-// integral of |power|, NOTES.md point 6) and E = the impact loss (within 1e-3 of the
-// pre-impact kinetic energy, the scale of that balance). Measured on this step: E 15.484 J,
-// |work| 287 J, KE 55.4 J; the trapezoid is off by 0.027 J, the impact loss by 2e-6 J. The
-// metrics are recomputed from the samples (peaks exactly, means and |work| as trapezoids,
-// left/right averages exactly).
+// integral of |power|, docs/results.md, "What an independent solve found", 6) and E = the impact
+// loss (within 1e-3 of the pre-impact kinetic energy, the scale of that balance). Measured on this
+// step: E 15.484 J, |work| 287 J, KE 55.4 J; the trapezoid is off by 0.027 J, the impact loss by
+// 2e-6 J. The metrics are recomputed from the samples (peaks exactly, means and |work| as
+// trapezoids, left/right averages exactly).
 inline void checkEnergyAndMetrics(const GaitProblem& p, const StepResult& r) {
   const Model& model = *p.model;
   const int na = model.n_actuated;

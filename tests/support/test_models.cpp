@@ -42,8 +42,7 @@ std::shared_ptr<const Model> biped12() {
 }
 
 GaitProblem fiveLinkRunningProblem() {
-  return makeGaitProblem(fiveLinkRunner(), "left_foot", "right_foot",
-                         {{"left_hip", "right_hip"}, {"left_knee", "right_knee"}}, 0.5, 0.5);
+  return makeGaitProblem(fiveLinkRunner(), fiveLinkRunningSpec());
 }
 
 Eigen::VectorXd runningTestPoint(const GaitProblem& p) {

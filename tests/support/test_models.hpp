@@ -21,8 +21,17 @@ std::shared_ptr<const Model> fiveLinkRunner();
 // The 12-joint 3D biped on a free base, contacts left_foot and right_foot.
 std::shared_ptr<const Model> biped12();
 
-// The reference's running problem on the five-link runner: stance left_foot, landing
+// The reference's running step on the five-link runner: stance left_foot, landing
 // right_foot, hips and knees mirrored, S = 0.5 m, T = 0.5 s (Table 1).
+inline GaitSpec fiveLinkRunningSpec() {
+  GaitSpec spec;
+  spec.stance = "left_foot";
+  spec.landing = "right_foot";
+  spec.mirror = {{"left_hip", "right_hip"}, {"left_knee", "right_knee"}};
+  spec.stride = 0.5;
+  spec.period = 0.5;
+  return spec;
+}
 GaitProblem fiveLinkRunningProblem();
 // A non-optimal, physically plausible z0' of it: hips apart and knees bent at landing, the
 // pre-landing flight moving forward at 1 m/s and falling, alpha = 0.4.

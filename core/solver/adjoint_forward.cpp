@@ -1,0 +1,89 @@
+// The forward solve of the adjoint method: the landing state (eq. 22-25), the Bolza state on
+// tau in [0, 1] with CVODES keeping checkpoints for the costate, the cost quadratures, and the
+// take-off residual with its derivative at z1 (core/solver/adjoint_gradient_impl.hpp).
+#include <cmath>
+#include <cstdio>
+
+#include "core/problem/landing_state.hpp"
+#include "core/problem/takeoff_continuity.hpp"
+#include "core/solver/adjoint_gradient_impl.hpp"
+#include "core/solver/stopwatch.hpp"
+
+namespace gaitopt {
+
+using sundials::view;
+
+AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
+                                             ObjectiveValue& value, bool gradient) {
+  const Stopwatch watch;
+  dynamics_failed = false;
+  cancelled = false;
+  dynamics_message.clear();
+  cvodes_message.clear();
+  cache_valid = false;
+  stats = AdjointStats{};
+  if (z0p.size() != p.nz0()) return failure("z0' has the wrong size", 0);
+  if (controlsV.rows() != M || controlsV.cols() != nv)
+    return failure("the control matrix V has the wrong shape", 0);
+  if (!z0p.allFinite() || !controlsV.allFinite()) return failure("non-finite z0' or V", 0);
+  V = controlsV;
+  if (!landingState(p, ws, z0p, z0, gradient ? &D : nullptr) || !z0.allFinite())
+    return failure("the landing state (eq. 22-25) failed", 0);
+
+  view(y.get()) = z0;
+  view(q.get()).setZero();
+  if (!forward_ready) {
+    GAITOPT_CV(CVodeInit(mem.get(), &Impl::rhs, 0.0, y.get()));
+    GAITOPT_CV(CVodeSetUserData(mem.get(), this));
+    GAITOPT_CV(CVodeSetErrHandlerFn(mem.get(), &Impl::errorHandler, this));
+    GAITOPT_CV(CVodeSStolerances(mem.get(), opt.rtol, opt.atol));
+    GAITOPT_CV(CVodeSetMaxNumSteps(mem.get(), opt.max_steps));
+    GAITOPT_CV(CVodeSetLinearSolver(mem.get(), ls.get(), J.get()));
+    GAITOPT_CV(CVodeSetJacFn(mem.get(), &Impl::jacobian));
+    GAITOPT_CV(CVodeQuadInit(mem.get(), &Impl::quadrature, q.get()));
+    GAITOPT_CV(CVodeQuadSStolerances(mem.get(), opt.rtol, opt.atol));
+    GAITOPT_CV(CVodeSetQuadErrCon(mem.get(), SUNTRUE));
+    GAITOPT_CV(CVodeAdjInit(mem.get(), opt.checkpoint_steps, CV_HERMITE));
+    forward_ready = true;
+  } else {
+    GAITOPT_CV(CVodeReInit(mem.get(), 0.0, y.get()));
+    GAITOPT_CV(CVodeQuadReInit(mem.get(), q.get()));
+    GAITOPT_CV(CVodeAdjReInit(mem.get()));
+  }
+
+  // One integration over [0, 1], the kinks of v at the nodes left to the step-size control.
+  // (Stopping at the nodes with CVodeSetStopTime and several CVodeF calls made the following
+  // CVodeB crash in SUNDIALS 6.4.1's checkpoint lookup; the gradient check passes without it.)
+  GAITOPT_CV(CVodeSetStopTime(mem.get(), 1.0));
+  sunrealtype t = 0.0;
+  int checkpoints = 0;
+  const int flag = CVodeF(mem.get(), 1.0, y.get(), &t, CV_NORMAL, &checkpoints);
+  if (flag < 0) {
+    char where[64];
+    std::snprintf(where, sizeof(where), "forward solve failed at tau = %.6g", t);
+    return failure(where, flag);
+  }
+  GAITOPT_CV(CVodeGetQuad(mem.get(), &t, q.get()));
+  stats.forward_seconds = watch.seconds();
+  CVodeGetNumSteps(mem.get(), &stats.forward_steps);
+  CVodeGetNumRhsEvals(mem.get(), &stats.forward_rhs_evals);
+
+  z1 = view(y.get());
+  takeoffResidual(p, ws, z1, c, gradient ? &dc : nullptr);
+  value.running_cost = N_VGetArrayPointer(q.get())[0];
+  value.net_work = N_VGetArrayPointer(q.get())[1];
+  value.physical_penalty = physical.active() ? N_VGetArrayPointer(q.get())[2] : 0.0;
+  value.residual_norm = c.norm();
+  value.penalty = opt.penalty_weight * c.squaredNorm();  // g of eq. 20
+  value.regularisation = 0.0;
+  for (int j = 0; j < nv; ++j)
+    value.regularisation += V.col(j).dot(mass * V.col(j));  // exact for piecewise linear v
+  value.regularisation *= opt.torque_weight;
+  value.objective =
+      value.penalty + value.running_cost + value.regularisation + value.physical_penalty;
+  if (!std::isfinite(value.objective)) return failure("non-finite objective", 0);
+  return {};
+}
+
+}  // namespace gaitopt

@@ -1,0 +1,55 @@
+// Owning handles of the SUNDIALS objects core/ creates: each frees its object when it goes, so
+// a setup that fails half-way leaks nothing. Declare them in creation order, the context
+// first: members are destroyed in reverse, the CVODES memory before what it uses.
+#pragma once
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <type_traits>
+
+namespace gaitopt::sundials {
+
+namespace detail {
+template <typename Handle, auto Free>
+struct Deleter {
+  void operator()(Handle h) const { Free(h); }
+};
+inline void freeContext(SUNContext c) { SUNContext_Free(&c); }
+inline void freeCvode(void* m) { CVodeFree(&m); }  // also frees the adjoint and backward memory
+}  // namespace detail
+
+using Context = std::unique_ptr<std::remove_pointer_t<SUNContext>,
+                                detail::Deleter<SUNContext, &detail::freeContext>>;
+using Vector =
+    std::unique_ptr<std::remove_pointer_t<N_Vector>, detail::Deleter<N_Vector, &N_VDestroy>>;
+using Matrix =
+    std::unique_ptr<std::remove_pointer_t<SUNMatrix>, detail::Deleter<SUNMatrix, &SUNMatDestroy>>;
+using LinearSolver = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>,
+                                     detail::Deleter<SUNLinearSolver, &SUNLinSolFree>>;
+using NonlinearSolver = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>,
+                                        detail::Deleter<SUNNonlinearSolver, &SUNNonlinSolFree>>;
+using Cvode = std::unique_ptr<void, detail::Deleter<void*, &detail::freeCvode>>;
+
+// Constructors of the handles; each throws std::runtime_error when SUNDIALS cannot allocate.
+Context makeContext();
+Vector makeVector(long length, SUNContext context);  // zero-filled
+Matrix makeDenseMatrix(long rows, long cols, SUNContext context);
+LinearSolver makeDenseSolver(N_Vector y, SUNMatrix J, SUNContext context);
+Cvode makeCvode(int method, SUNContext context);  // CV_BDF or CV_ADAMS
+
+// A serial vector's entries as an Eigen vector (no copy).
+inline Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
+  return {N_VGetArrayPointer(v), static_cast<Eigen::Index>(N_VGetLength(v))};
+}
+
+// CVODES's name of a return flag ("CV_TOO_MUCH_WORK").
+std::string flagName(int flag);
+
+}  // namespace gaitopt::sundials
