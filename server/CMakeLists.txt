@@ -7,7 +7,8 @@ find_package(SQLite3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-add_library(gaitopt_server job_record.cpp sqlite_job_store.cpp job_queue.cpp
+add_library(gaitopt_server job_record.cpp sqlite_statement.cpp sqlite_job_rows.cpp
+            sqlite_job_store.cpp job_queue.cpp
             server_metrics.cpp job_executor.cpp solver_pool.cpp http_response.cpp http_api.cpp
             http_jobs.cpp http_models.cpp dds_publisher.cpp gaitopt_server.cpp)
 target_include_directories(gaitopt_server PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,164 +1,16 @@
+// The store's queries: each JobStore method one transaction. The tables and the row mapping
+// are in sqlite_job_rows, the statement and transaction wrappers in sqlite_statement.
 #include "server/sqlite_job_store.hpp"
 
 #include <sqlite3.h>
 
 #include <utility>
 
+#include "server/sqlite_job_rows.hpp"
+#include "server/sqlite_statement.hpp"
+
 namespace gaitopt::server {
 namespace {
-
-constexpr const char* kSchema = R"sql(
-CREATE TABLE IF NOT EXISTS jobs (
-  seq              INTEGER PRIMARY KEY AUTOINCREMENT,
-  id               TEXT NOT NULL UNIQUE,
-  status           TEXT NOT NULL,
-  spec             TEXT NOT NULL,
-  idempotency_key  TEXT UNIQUE,
-  created_at       REAL NOT NULL,
-  started_at       REAL NOT NULL DEFAULT 0,
-  finished_at      REAL NOT NULL DEFAULT 0,
-  attempts         INTEGER NOT NULL DEFAULT 0,
-  cancel_requested INTEGER NOT NULL DEFAULT 0,
-  error_code       TEXT NOT NULL DEFAULT '',
-  error_message    TEXT NOT NULL DEFAULT '',
-  termination      TEXT NOT NULL DEFAULT '',
-  progress_iteration INTEGER,
-  progress_energy_J  REAL,
-  progress_objective REAL,
-  progress_gradient_norm REAL,
-  progress_residual  REAL,
-  progress_elapsed_seconds REAL
-);
-CREATE INDEX IF NOT EXISTS jobs_by_status ON jobs (status, seq);
-CREATE TABLE IF NOT EXISTS status_history (
-  job_id TEXT NOT NULL REFERENCES jobs (id),
-  status TEXT NOT NULL,
-  at     REAL NOT NULL,
-  reason TEXT NOT NULL DEFAULT ''
-);
-CREATE INDEX IF NOT EXISTS status_history_by_job ON status_history (job_id);
-CREATE TABLE IF NOT EXISTS results (
-  job_id      TEXT PRIMARY KEY REFERENCES jobs (id),
-  result_json TEXT NOT NULL
-);
-CREATE TABLE IF NOT EXISTS figures (
-  job_id TEXT NOT NULL REFERENCES jobs (id),
-  name   TEXT NOT NULL,
-  svg    TEXT NOT NULL,
-  PRIMARY KEY (job_id, name)
-);
-)sql";
-
-constexpr const char* kJobColumns =
-    "id, seq, status, spec, COALESCE(idempotency_key, ''), created_at, started_at, finished_at, "
-    "attempts, cancel_requested, error_code, error_message, termination, progress_iteration, "
-    "progress_energy_J, progress_objective, progress_gradient_norm, progress_residual, "
-    "progress_elapsed_seconds, (SELECT COUNT(*) FROM results r WHERE r.job_id = jobs.id)";
-
-// A prepared statement, finalised on scope exit; bind() counts the parameters from 1.
-class Statement {
- public:
-  Statement(sqlite3* db, const char* sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
-      throw StoreError(std::string("store: cannot prepare statement: ") + sqlite3_errmsg(db));
-  }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-
-  Statement& bind(const std::string& v) {
-    check(sqlite3_bind_text(stmt_, ++n_, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
-    return *this;
-  }
-  Statement& bind(const char* v) { return bind(std::string(v)); }
-  Statement& bind(double v) {
-    check(sqlite3_bind_double(stmt_, ++n_, v));
-    return *this;
-  }
-  Statement& bind(std::int64_t v) {
-    check(sqlite3_bind_int64(stmt_, ++n_, v));
-    return *this;
-  }
-  Statement& bind(int v) { return bind(static_cast<std::int64_t>(v)); }
-  Statement& bindNull() {
-    check(sqlite3_bind_null(stmt_, ++n_));
-    return *this;
-  }
-  // True while a row is available.
-  bool step() {
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw StoreError(std::string("store: ") + sqlite3_errmsg(db_));
-  }
-  std::string text(int col) const {
-    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, col));
-    return p == nullptr ? std::string() : std::string(p, sqlite3_column_bytes(stmt_, col));
-  }
-  double real(int col) const { return sqlite3_column_double(stmt_, col); }
-  std::int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
-  bool isNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
-
- private:
-  void check(int rc) {
-    if (rc != SQLITE_OK) throw StoreError(std::string("store: bind: ") + sqlite3_errmsg(db_));
-  }
-  sqlite3* db_;
-  sqlite3_stmt* stmt_ = nullptr;
-  int n_ = 0;
-};
-
-JobRecord readJob(const Statement& s) {
-  JobRecord r;
-  r.id = s.text(0);
-  r.seq = s.integer(1);
-  r.status = parseJobStatus(s.text(2)).value_or(JobStatus::kFailed);
-  r.spec = s.text(3);
-  r.idempotency_key = s.text(4);
-  r.created_at = s.real(5);
-  r.started_at = s.real(6);
-  r.finished_at = s.real(7);
-  r.attempts = static_cast<int>(s.integer(8));
-  r.cancel_requested = s.integer(9) != 0;
-  r.error_code = s.text(10);
-  r.error_message = s.text(11);
-  r.termination = s.text(12);
-  if (!s.isNull(13)) {
-    r.progress = JobProgress{static_cast<int>(s.integer(13)),
-                             s.real(14),
-                             s.real(15),
-                             s.real(16),
-                             s.real(17),
-                             s.real(18)};
-  }
-  r.has_result = s.integer(19) > 0;
-  return r;
-}
-
-// BEGIN IMMEDIATE ... COMMIT, rolled back unless commit() ran.
-class Transaction {
- public:
-  explicit Transaction(sqlite3* db) : db_(db) { run("BEGIN IMMEDIATE"); }
-  ~Transaction() {
-    if (!done_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-  }
-  void commit() {
-    run("COMMIT");
-    done_ = true;
-  }
-
- private:
-  void run(const char* sql) {
-    char* error = nullptr;
-    if (sqlite3_exec(db_, sql, nullptr, nullptr, &error) != SQLITE_OK) {
-      const std::string message = error != nullptr ? error : "unknown error";
-      sqlite3_free(error);
-      throw StoreError(std::string("store: ") + sql + ": " + message);
-    }
-  }
-  sqlite3* db_;
-  bool done_ = false;
-};
 
 void addHistory(sqlite3* db, const std::string& id, JobStatus status, double at,
                 const std::string& reason) {
@@ -181,7 +33,7 @@ SqliteJobStore::SqliteJobStore(const std::string& path) : path_(path) {
     exec("PRAGMA journal_mode = WAL");
     exec("PRAGMA synchronous = FULL");
     exec("PRAGMA foreign_keys = ON");
-    exec(kSchema);
+    exec(kJobSchema);
   } catch (...) {
     sqlite3_close(db_);
     throw;

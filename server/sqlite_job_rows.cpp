@@ -1,0 +1,80 @@
+#include "server/sqlite_job_rows.hpp"
+
+namespace gaitopt::server {
+
+const char* const kJobSchema = R"sql(
+CREATE TABLE IF NOT EXISTS jobs (
+  seq              INTEGER PRIMARY KEY AUTOINCREMENT,
+  id               TEXT NOT NULL UNIQUE,
+  status           TEXT NOT NULL,
+  spec             TEXT NOT NULL,
+  idempotency_key  TEXT UNIQUE,
+  created_at       REAL NOT NULL,
+  started_at       REAL NOT NULL DEFAULT 0,
+  finished_at      REAL NOT NULL DEFAULT 0,
+  attempts         INTEGER NOT NULL DEFAULT 0,
+  cancel_requested INTEGER NOT NULL DEFAULT 0,
+  error_code       TEXT NOT NULL DEFAULT '',
+  error_message    TEXT NOT NULL DEFAULT '',
+  termination      TEXT NOT NULL DEFAULT '',
+  progress_iteration INTEGER,
+  progress_energy_J  REAL,
+  progress_objective REAL,
+  progress_gradient_norm REAL,
+  progress_residual  REAL,
+  progress_elapsed_seconds REAL
+);
+CREATE INDEX IF NOT EXISTS jobs_by_status ON jobs (status, seq);
+CREATE TABLE IF NOT EXISTS status_history (
+  job_id TEXT NOT NULL REFERENCES jobs (id),
+  status TEXT NOT NULL,
+  at     REAL NOT NULL,
+  reason TEXT NOT NULL DEFAULT ''
+);
+CREATE INDEX IF NOT EXISTS status_history_by_job ON status_history (job_id);
+CREATE TABLE IF NOT EXISTS results (
+  job_id      TEXT PRIMARY KEY REFERENCES jobs (id),
+  result_json TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS figures (
+  job_id TEXT NOT NULL REFERENCES jobs (id),
+  name   TEXT NOT NULL,
+  svg    TEXT NOT NULL,
+  PRIMARY KEY (job_id, name)
+);
+)sql";
+
+const char* const kJobColumns =
+    "id, seq, status, spec, COALESCE(idempotency_key, ''), created_at, started_at, finished_at, "
+    "attempts, cancel_requested, error_code, error_message, termination, progress_iteration, "
+    "progress_energy_J, progress_objective, progress_gradient_norm, progress_residual, "
+    "progress_elapsed_seconds, (SELECT COUNT(*) FROM results r WHERE r.job_id = jobs.id)";
+
+JobRecord readJob(const Statement& s) {
+  JobRecord r;
+  r.id = s.text(0);
+  r.seq = s.integer(1);
+  r.status = parseJobStatus(s.text(2)).value_or(JobStatus::kFailed);
+  r.spec = s.text(3);
+  r.idempotency_key = s.text(4);
+  r.created_at = s.real(5);
+  r.started_at = s.real(6);
+  r.finished_at = s.real(7);
+  r.attempts = static_cast<int>(s.integer(8));
+  r.cancel_requested = s.integer(9) != 0;
+  r.error_code = s.text(10);
+  r.error_message = s.text(11);
+  r.termination = s.text(12);
+  if (!s.isNull(13)) {
+    r.progress = JobProgress{static_cast<int>(s.integer(13)),
+                             s.real(14),
+                             s.real(15),
+                             s.real(16),
+                             s.real(17),
+                             s.real(18)};
+  }
+  r.has_result = s.integer(19) > 0;
+  return r;
+}
+
+}  // namespace gaitopt::server
