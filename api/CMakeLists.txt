@@ -8,7 +8,7 @@ configure_file(openapi_document.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_docum
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS openapi.yaml)
 add_library(gaitopt_api model_catalog.cpp json_fields.cpp problem_fields.cpp gait_job.cpp result_json.cpp
             model_json.cpp result_csv.cpp svg_plot.cpp step_figures.cpp job_run.cpp
-            token_file.cpp
+            token_file.cpp step_poses.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp)
 target_include_directories(gaitopt_api PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gaitopt_api PUBLIC gaitopt_core nlohmann_json::nlohmann_json)
@@ -23,5 +23,7 @@ if(GAITOPT_BUILD_TESTS)
   gaitopt_add_test(result_json_test SOURCES result_json_test.cpp
                    LIBS gaitopt_api nlohmann_json::nlohmann_json)
   gaitopt_add_test(step_figures_test SOURCES step_figures_test.cpp LIBS gaitopt_api)
+  gaitopt_add_test(step_poses_test SOURCES step_poses_test.cpp
+                   LIBS gaitopt_api nlohmann_json::nlohmann_json)
 endif()
 add_subdirectory(dds)

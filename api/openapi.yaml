@@ -30,6 +30,8 @@ tags:
     description: Gait optimisation jobs, their results and figures
   - name: models
     description: The bundled models
+  - name: web
+    description: The web page, a client of this API in the browser
 paths:
   /healthz:
     get:
@@ -230,6 +232,30 @@ paths:
         '409':
           $ref: '#/components/responses/Error'
           description: not_finished, the job is queued or running.
+  /v1/jobs/{id}/poses:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string}}
+    get:
+      operationId: getJobPoses
+      tags: [jobs]
+      summary: The result's stick figure, for animation
+      description: >
+        For every sample of the result's trajectory, the world position of each moving URDF
+        body's origin and centre of mass and of the two feet, by forward kinematics on the
+        job's model (api/step_poses.hpp). Available whenever the result is.
+      responses:
+        '200':
+          description: The poses.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Poses'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404':
+          $ref: '#/components/responses/Error'
+          description: not_found, no such job; no_result, the job finished without a result.
+        '409':
+          $ref: '#/components/responses/Error'
+          description: not_finished, the job is queued or running.
   /v1/jobs/{id}/plots/{name}.svg:
     parameters:
       - {name: id, in: path, required: true, schema: {type: string}}
@@ -298,6 +324,45 @@ paths:
         '404':
           $ref: '#/components/responses/Error'
           description: not_found, no bundled model of that name.
+  /:
+    get:
+      operationId: getWebApp
+      tags: [web]
+      summary: The web page (server/web/), without the token
+      description: >
+        Submit, follow and watch jobs in a browser; it calls only this API, with the bearer
+        token it asks for. Served with Content-Security-Policy default-src 'self' (no inline
+        script, nothing from another host) and X-Content-Type-Options nosniff.
+      security: [{}]
+      responses:
+        '200':
+          description: The page.
+          content:
+            text/html:
+              schema: {type: string}
+  /web/{file}:
+    parameters:
+      - {name: file, in: path, required: true, schema: {type: string}}
+    get:
+      operationId: getWebAsset
+      tags: [web]
+      summary: A file of the web page (script, style sheet, icon), without the token
+      security: [{}]
+      responses:
+        '200':
+          description: The file, with the page's security headers.
+          content:
+            text/html:
+              schema: {type: string}
+            text/javascript:
+              schema: {type: string}
+            text/css:
+              schema: {type: string}
+            image/svg+xml:
+              schema: {type: string}
+        '404':
+          $ref: '#/components/responses/Error'
+          description: not_found, the page has no such file.
 components:
   securitySchemes:
     bearer:
@@ -340,11 +405,28 @@ components:
         - {type: 'null'}
     JobResource:
       type: object
-      required: [id, status, created_at, started_at, finished_at, attempts, cancel_requested,
-                 progress, termination, error, links]
+      required: [id, status, summary, created_at, started_at, finished_at, attempts,
+                 cancel_requested, progress, termination, error, links]
       properties:
         id: {type: string, pattern: '^j[0-9a-f]{16}$'}
         status: {$ref: '#/components/schemas/JobStatus'}
+        summary:
+          description: >
+            What the job solves, read off its spec with the job's defaults filled in, for
+            tables of jobs.
+          type: object
+          required: [model, stride, period, stance, cost, support_ratio]
+          properties:
+            model:
+              description: the bundled model's name, or an inline model's `name` (null when it gives none)
+              type: [string, 'null']
+            stride: {type: number}
+            period: {type: number}
+            stance: {type: string, enum: [left, right]}
+            cost: {type: string, enum: [net_work, positive_work, torque_squared]}
+            support_ratio:
+              description: the held support ratio; null when it is optimised
+              type: [number, 'null']
         created_at: {$ref: '#/components/schemas/Timestamp'}
         started_at:
           description: Start of the current (or last) run.
@@ -390,6 +472,7 @@ components:
           properties:
             self: {type: string}
             result: {type: string}
+            poses: {type: string}
             plots:
               type: array
               items: {type: string}
@@ -681,6 +764,60 @@ components:
           type: array
           minItems: 2
           items: {type: array, items: {type: number}}
+
+    Poses:
+      description: >
+        A result's stick figure (api/step_poses.hpp): world positions [m, rounded to 1 um] per
+        sample. Several steps in a row: step k + 1 is step k with left and right swapped and
+        shifted forward by the stride; on a free base also reflected about the landing point
+        (y -> lateral_offset - y).
+      type: object
+      required: [base, gait, bodies, feet, t, phase, origins, coms]
+      properties:
+        base: {type: string, enum: [planar, free]}
+        gait:
+          type: object
+          required: [stride, period, support_ratio, stance, lateral_offset]
+          properties:
+            stride: {type: number}
+            period: {type: number}
+            support_ratio: {type: number}
+            stance: {type: string, enum: [left, right]}
+            lateral_offset: {type: number, description: 'y of the landing point [m]; 0 on a planar base'}
+        bodies:
+          description: the moving URDF bodies, the base link first, parents before children
+          type: array
+          items:
+            type: object
+            required: [link, joint, parent, leg]
+            properties:
+              link: {type: string}
+              joint: {type: string}
+              parent: {type: integer, minimum: -1, description: 'index into bodies; -1 for the base link'}
+              leg: {type: string, enum: [left, right, ''], description: on the chain from the base to that foot}
+        feet:
+          type: object
+          required: [left, right]
+          properties:
+            left: {$ref: '#/components/schemas/PosesFoot'}
+            right: {$ref: '#/components/schemas/PosesFoot'}
+        t: {type: array, items: {type: number}, description: "the result's sample times [s]"}
+        phase: {type: array, items: {type: string, enum: [support, flight]}}
+        origins:
+          description: per sample, per body, the origin of its frame (its joint)
+          type: array
+          items: {type: array, items: {$ref: '#/components/schemas/Vector3'}}
+        coms:
+          description: per sample, per body, its centre of mass
+          type: array
+          items: {type: array, items: {$ref: '#/components/schemas/Vector3'}}
+
+    PosesFoot:
+      type: object
+      required: [body, positions]
+      properties:
+        body: {type: integer, minimum: 0, description: 'the index into bodies of the body carrying the foot'}
+        positions: {type: array, items: {$ref: '#/components/schemas/Vector3'}}
 
     JointMetrics:
       type: object

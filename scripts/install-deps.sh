@@ -23,6 +23,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev libqhull-dev
   # HTTP load for the service benchmark (scripts/bench-http.sh)
   wrk curl
+  # the web page's test: a real headless browser driven by Selenium (tests/browser)
+  chromium chromium-driver python3-selenium
 )
 
 missing=()

@@ -116,6 +116,8 @@ HttpApi::HttpApi(JobStore& store, JobQueue& queue, SolverPool& pool, ServerMetri
 
 void HttpApi::mount(httplib::Server& server) {
   server.set_payload_max_length(options_.max_body_bytes);
+  // No browser guesses another type than the one sent (an SVG figure or a job's text as HTML).
+  server.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
   server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     return refuseUnauthorized(req, res) ? httplib::Server::HandlerResponse::Handled
                                         : httplib::Server::HandlerResponse::Unhandled;
@@ -142,15 +144,21 @@ void HttpApi::mount(httplib::Server& server) {
   router.get(job, handle(&HttpApi::getJob));
   router.del(job, handle(&HttpApi::cancelJob));
   router.get(job + "/result", handle(&HttpApi::getJobResult));
+  router.get(job + "/poses", handle(&HttpApi::getJobPoses));
   router.get(job + R"(/plots/([a-z_]+)\.svg)", handle(&HttpApi::getJobPlot));
 
   router.get("/v1/models", handle(&HttpApi::listModels));
   router.get(R"(/v1/models/([A-Za-z0-9_.-]+))", handle(&HttpApi::getModel));
+
+  router.get("/", handle(&HttpApi::getWebApp));
+  router.get(R"(/web/([A-Za-z0-9_.-]+))", handle(&HttpApi::getWebAsset));
   router.refuseOtherMethods();
 }
 
 bool HttpApi::refuseUnauthorized(const httplib::Request& req, httplib::Response& res) const {
   if (options_.auth_token.empty() || req.path == "/healthz") return false;
+  // The page holds no data; it asks for the token itself (http_web.cpp).
+  if (req.path == "/" || req.path.rfind("/web/", 0) == 0) return false;
   const std::string header = req.get_header_value("Authorization");
   const std::string prefix = "Bearer ";
   if (header.rfind(prefix, 0) == 0 && sameToken(header.substr(prefix.size()), options_.auth_token))

@@ -5,12 +5,14 @@
 //   GET    /v1/jobs/{id}                  status, timestamps, live progress, history
 //   DELETE /v1/jobs/{id}                  cancel: queued at once, running within about 1 s
 //   GET    /v1/jobs/{id}/result           the result JSON, ?format=csv for the trajectory
+//   GET    /v1/jobs/{id}/poses            the stick figure's world positions, per sample
 //   GET    /v1/jobs/{id}/plots/{name}.svg the figures of `gaitopt solve --plots`
 //   GET    /v1/models, /v1/models/{name}  the bundled models
 //   GET    /healthz, /metrics             liveness, Prometheus text
+//   GET    /, /web/{file}                 the web page (server/web/), without the token
 // Every error is {"error": {"code", "message", "field"}}. Each handler is named after its
-// operationId in api/openapi.yaml; they live in http_api.cpp (service), http_jobs.cpp and
-// http_models.cpp.
+// operationId in api/openapi.yaml; they live in http_api.cpp (service), http_jobs.cpp,
+// http_models.cpp and http_web.cpp.
 #pragma once
 
 #include <cstddef>
@@ -36,7 +38,7 @@ namespace gaitopt::server {
 
 struct HttpOptions {
   std::size_t max_body_bytes = 8u << 20;  // larger bodies get 413
-  std::string auth_token;                 // when set, every route but /healthz needs it
+  std::string auth_token;  // when set, every route but /healthz and the web page needs it
 };
 
 class HttpApi {
@@ -62,11 +64,15 @@ class HttpApi {
   void getJob(const httplib::Request& req, httplib::Response& res);
   void cancelJob(const httplib::Request& req, httplib::Response& res);
   void getJobResult(const httplib::Request& req, httplib::Response& res);
+  void getJobPoses(const httplib::Request& req, httplib::Response& res);
   void getJobPlot(const httplib::Request& req, httplib::Response& res);
   // models
   void renderModels();
   void listModels(const httplib::Request& req, httplib::Response& res);
   void getModel(const httplib::Request& req, httplib::Response& res);
+  // web page
+  void getWebApp(const httplib::Request& req, httplib::Response& res);
+  void getWebAsset(const httplib::Request& req, httplib::Response& res);
 
   std::string newJobId();
 

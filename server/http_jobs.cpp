@@ -1,16 +1,18 @@
-// The jobs resource: submit, list, get, cancel, and a finished job's result and figures.
+// The jobs resource: submit, list, get, cancel, and a finished job's result, poses and
+// figures. The JSON of a job is job_json's.
 #include <cctype>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
-#include <ctime>
 #include <nlohmann/json.hpp>
 #include <optional>
 
 #include "api/gait_job.hpp"
 #include "api/result_csv.hpp"
+#include "api/step_poses.hpp"
 #include "server/http_api.hpp"
 #include "server/http_response.hpp"
+#include "server/job_json.hpp"
 
 // Last: it includes <resolv.h>, whose _res macro breaks Eigen headers included after it.
 #include <httplib.h>
@@ -23,69 +25,6 @@ using nlohmann::json;
 constexpr int kDefaultPageSize = 20;
 constexpr int kMaxPageSize = 100;
 constexpr std::size_t kMaxIdempotencyKey = 200;
-
-// RFC 3339, UTC, milliseconds: "2026-12-14T22:31:05.123Z"; null for 0 ("not yet").
-json timestamp(double unix_seconds) {
-  if (unix_seconds <= 0.0) return nullptr;
-  const auto whole = static_cast<std::time_t>(unix_seconds);
-  const int millis = static_cast<int>((unix_seconds - static_cast<double>(whole)) * 1000.0);
-  std::tm tm{};
-  gmtime_r(&whole, &tm);
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
-                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, millis);
-  return buf;
-}
-
-json jobJson(const JobRecord& job, double now) {
-  json out;
-  out["id"] = job.id;
-  out["status"] = toString(job.status);
-  out["created_at"] = timestamp(job.created_at);
-  out["started_at"] = timestamp(job.started_at);
-  out["finished_at"] = timestamp(job.finished_at);
-  out["attempts"] = job.attempts;
-  out["cancel_requested"] = job.cancel_requested;
-  if (job.status == JobStatus::kRunning) {
-    json p = {{"elapsed_seconds", now - job.started_at}};
-    if (job.progress) {
-      p["iteration"] = job.progress->iteration;
-      p["energy_J"] = job.progress->energy_J;
-      p["objective"] = job.progress->objective;
-      p["gradient_norm"] = job.progress->gradient_norm;
-      p["continuity_residual"] = job.progress->residual;
-    } else {
-      p["iteration"] = nullptr;  // restoring the initial guess's take-off continuity
-    }
-    out["progress"] = p;
-  } else {
-    out["progress"] = nullptr;
-  }
-  out["termination"] = job.termination.empty() ? json(nullptr) : json(job.termination);
-  out["error"] = job.error_code.empty()
-                     ? json(nullptr)
-                     : json{{"code", job.error_code}, {"message", job.error_message}};
-  json links = {{"self", "/v1/jobs/" + job.id}};
-  if (job.has_result) links["result"] = "/v1/jobs/" + job.id + "/result";
-  out["links"] = links;
-  return out;
-}
-
-// A job's JSON with its history and figure links (GET /v1/jobs/{id}).
-json jobDetailJson(JobStore& store, const JobRecord& job, double now) {
-  json out = jobJson(job, now);
-  out["spec"] = json::parse(job.spec, nullptr, false);  // validated when it was submitted
-  json history = json::array();
-  for (const StatusChange& c : store.history(job.id))
-    history.push_back(
-        {{"status", toString(c.status)}, {"at", timestamp(c.at)}, {"reason", c.reason}});
-  out["history"] = history;
-  json plots = json::array();
-  for (const std::string& name : store.figureNames(job.id))
-    plots.push_back("/v1/jobs/" + job.id + "/plots/" + name + ".svg");
-  out["links"]["plots"] = plots;
-  return out;
-}
 
 bool isJsonContentType(const std::string& value) {
   const std::string type = value.substr(0, value.find(';'));
@@ -108,6 +47,25 @@ std::optional<JobRecord> findJob(JobStore& store, const httplib::Request& req,
   auto job = store.find(req.matches[1]);
   if (!job) sendError(res, 404, "not_found", "no job " + std::string(req.matches[1]));
   return job;
+}
+
+// A finished job's result JSON, or a 409 (still queued or running) or 404 (finished without
+// one) already sent.
+std::optional<std::string> findResult(JobStore& store, const JobRecord& job,
+                                      httplib::Response& res) {
+  if (!isFinished(job.status)) {
+    sendError(res, 409, "not_finished",
+              "job " + job.id + " is " + toString(job.status) +
+                  ": its result exists once it has finished");
+    return std::nullopt;
+  }
+  auto result = store.result(job.id);
+  if (!result) {
+    sendError(res, 404, "no_result",
+              "job " + job.id + " " + toString(job.status) + " without a result" +
+                  (job.error_message.empty() ? "" : ": " + job.error_message));
+  }
+  return result;
 }
 
 // The page GET /v1/jobs asks for, or a 400 already sent.
@@ -270,24 +228,24 @@ void HttpApi::getJobResult(const httplib::Request& req, httplib::Response& res) 
     sendError(res, 400, "invalid_query", "format: must be json or csv", "format");
     return;
   }
-  if (!isFinished(job->status)) {
-    sendError(res, 409, "not_finished",
-              "job " + job->id + " is " + toString(job->status) +
-                  ": its result exists once it has finished");
-    return;
-  }
-  const auto result = store_.result(job->id);
-  if (!result) {
-    sendError(res, 404, "no_result",
-              "job " + job->id + " " + toString(job->status) + " without a result" +
-                  (job->error_message.empty() ? "" : ": " + job->error_message));
-    return;
-  }
+  const auto result = findResult(store_, *job, res);
+  if (!result) return;
   if (format == "csv") {
     res.set_content(api::resultCsv(*result), "text/csv; charset=utf-8");
   } else {
     res.set_content(*result, kJsonType);
   }
+}
+
+void HttpApi::getJobPoses(const httplib::Request& req, httplib::Response& res) {
+  const auto job = findJob(store_, req, res);
+  if (!job) return;
+  const auto result = findResult(store_, *job, res);
+  if (!result) return;
+  // The stored spec parsed once more: its Model is the one the result was solved on. It was
+  // valid at submission, so an error here is the server's (a 500), not the request's.
+  const api::GaitJob parsed = api::parseJob(job->spec, catalog_);
+  res.set_content(api::stepPosesJson(parsed, *result), kJsonType);
 }
 
 void HttpApi::getJobPlot(const httplib::Request& req, httplib::Response& res) {

@@ -72,3 +72,8 @@ if(GAITOPT_BUILD_TESTS)
   set_tests_properties(gaitoptd_service PROPERTIES TIMEOUT 900 ENVIRONMENT
       "GAITOPTD=$<TARGET_FILE:gaitoptd>;GAITOPT=$<TARGET_FILE:gaitopt>;OPENAPI=${PROJECT_SOURCE_DIR}/api/openapi.yaml;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
 endif()
+
+# The web page in headless Chromium (tests/browser/): about a minute, one real solve.
+if(GAITOPT_BUILD_TESTS)
+  add_subdirectory(browser)
+endif()

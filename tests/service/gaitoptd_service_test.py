@@ -32,7 +32,7 @@ HTTP_METHODS = ("get", "put", "post", "delete", "options", "head", "patch", "tra
 EXCHANGES = []
 
 # A value for each path parameter that the server's route patterns accept.
-PATH_EXAMPLES = {"id": "j0123456789abcdef", "name": "joint_angles"}
+PATH_EXAMPLES = {"id": "j0123456789abcdef", "name": "joint_angles", "file": "app.js"}
 
 
 def operations():
@@ -252,6 +252,12 @@ class GaitoptdService(unittest.TestCase):
                                    f"/v1/jobs/{job_id}/result?format=csv")
         result = json.loads(self.shared["result"])
         self.assertEqual(csv.decode().count("\n"), 1 + len(result["trajectory"]["t"]))
+        status, _, data = self.call("/v1/jobs/{id}/poses", "GET", f"/v1/jobs/{job_id}/poses")
+        poses = json.loads(data)
+        self.assertEqual((status, poses["t"]), (200, result["trajectory"]["t"]))
+        self.assertEqual(self.call("/", "GET", "/")[0], 200)
+        self.assertEqual(self.call("/web/{file}", "GET", "/web/app.js")[0], 200)
+        self.assertEqual(self.call("/web/{file}", "GET", "/web/missing.js")[0], 404)
         status, _, data = self.call("/v1/models", "GET", "/v1/models")
         for m in json.loads(data)["models"]:
             self.assertEqual(self.call("/v1/models/{name}", "GET", m["links"]["self"])[0], 200)
@@ -278,6 +284,8 @@ class GaitoptdService(unittest.TestCase):
         self.assertEqual(self.call("/v1/jobs", "POST", "/v1/jobs", other,
                                    {"Idempotency-Key": "crash-test"})[0], 409)
         self.assertEqual(self.call("/v1/jobs/{id}", "GET", "/v1/jobs/j0123456789abcdef")[0], 404)
+        self.assertEqual(self.call("/v1/jobs/{id}/poses", "GET",
+                                   "/v1/jobs/j0123456789abcdef/poses")[0], 404)
         self.assertEqual(self.call("/v1/jobs/{id}", "DELETE", f"/v1/jobs/{job_id}")[0], 409)
         self.assertEqual(self.call("/v1/jobs/{id}", "DELETE", f"/v1/jobs/{job_id}",
                                    " " * (9 << 20))[0], 413)
@@ -401,6 +409,9 @@ class GaitoptdService(unittest.TestCase):
         token = self._write("token", "t0ken-for-the-test\n")
         self.restart("--auth-token-file", token)
         self.assertEqual(self.server.request("GET", "/healthz")[0], 200)
+        # The web page holds no data: it is served without the token and asks for it.
+        self.assertEqual(self.call("/", "GET", "/")[0], 200)
+        self.assertEqual(self.call("/web/{file}", "GET", "/web/app.js")[0], 200)
         status, _, data = self.call("/v1/jobs", "GET", "/v1/jobs")
         self.assertEqual(status, 401)
         self.assertEqual(json.loads(data)["error"]["code"], "unauthorized")
