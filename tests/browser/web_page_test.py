@@ -6,8 +6,9 @@ order and share one browser, one server's database and the jobs they make:
   beside the stride field; the bundled example submitted through the form, its progress
   advancing, its page when it succeeds; the animation playing with the stance foot on the
   ground, the scrubber at T/2 showing the sample nearest T/2; the actuator tables equal to the
-  result's metrics; a robot and a joint named <script> shown as text; the token asked for once;
-  no alert and no console error anywhere.
+  result's metrics; a robot and a joint named <script> shown as text; the table's pages; a
+  running job's live progress and its cancel; the token asked for once; no alert and no
+  console error anywhere.
 
 Screenshots go to ARTIFACTS (the build's test-artifacts/) on every run. Run by ctest
 (tests/browser/CMakeLists.txt) with GAITOPTD, CHROMIUM, CHROMEDRIVER, MODELS, EXAMPLES, WORKDIR
@@ -24,7 +25,7 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "service"))
-from gaitoptd_harness import Server, remove_db  # noqa: E402
+from gaitoptd_harness import Server, quick_job, remove_db  # noqa: E402
 
 from selenium import webdriver  # noqa: E402
 from selenium.common.exceptions import NoAlertPresentException  # noqa: E402
@@ -305,11 +306,12 @@ class WebPage(unittest.TestCase):
         time.sleep(0.3)
         second = self.view()
         self.assertNotEqual((first["time"], first["segments"]), (second["time"], second["segments"]))
-        # Over every step shown (about two seconds at 1x), the stance foot of each support frame
-        # sits on the ground line, and at its landing point x = k S, within a pixel.
+        # Over the steps shown (four periods, looping), the stance foot of each support frame
+        # sits on the ground line, and at its landing point x = k S, within a pixel. Frames are
+        # read until both feet were seen in support (a loaded machine reads fewer per second).
         support, steps, stances = 0, set(), set()
-        deadline = time.monotonic() + 4 * period + 1.0
-        while time.monotonic() < deadline:
+        deadline = time.monotonic() + 8 * period + 20.0
+        while time.monotonic() < deadline and (support < 20 or len(stances) < 2 or len(steps) < 3):
             v = self.view()
             if v["phase"] == "support":
                 x, y = v["feet"][v["stance"]]
@@ -320,8 +322,8 @@ class WebPage(unittest.TestCase):
                 steps.add(v["step"])
                 stances.add(v["stance"])
             time.sleep(0.02)
-        self.assertGreaterEqual(support, 10, "too few support frames seen")
-        self.assertGreaterEqual(len(steps), 2, f"support seen in steps {steps} only")
+        self.assertGreaterEqual(support, 20, "too few support frames seen")
+        self.assertGreaterEqual(len(steps), 3, f"support seen in steps {steps} only")
         self.assertEqual(stances, {"left", "right"}, "the legs were not swapped between steps")
 
         # Paused and scrubbed to t = T/2: the pose drawn is the sample nearest T/2.
@@ -459,6 +461,28 @@ class WebPage(unittest.TestCase):
         want = {"ids": [newest], "newer": True, "older": False, "number": "page 1"}
         self.wait(lambda: page() == want, 30, f"back on page 1: {page()}")
 
+    def test_6c_a_running_jobs_page_shows_live_progress_and_its_cancel_button_stops_it(self):
+        status, _, body = self.server.request("POST", "/v1/jobs", quick_job())
+        self.assertEqual(status, 202, body)
+        job_id = json.loads(body)["id"]
+        self.open(f"#/jobs/{job_id}")
+
+        def progress():
+            return self.d.execute_script("""
+                const p = document.getElementById("progress");
+                const f = (n) => p.querySelector(`[data-progress=${n}]`).textContent;
+                return {shown: !p.hidden, iteration: f("iteration"), elapsed: Number(f("elapsed")),
+                        status: document.querySelector("[data-bind=status]").textContent};""")
+
+        first = self.wait(lambda: (p := progress())["status"] == "running" and p["elapsed"] > 0 and p,
+                          120, "the job's page never showed it running")
+        self.assertTrue(first["shown"])
+        self.wait(lambda: progress()["elapsed"] > first["elapsed"], 30, "the elapsed time stood still")
+        self.d.find_element(By.ID, "cancel-job").click()
+        self.wait(lambda: progress()["status"] == "cancelled", 30, "the cancel did not stop the job")
+        self.assertFalse(progress()["shown"])
+        self.assertIn("cancelled", self.text("[data-bind=error]"))
+
     def test_7_with_a_token_the_page_asks_for_it_once_and_then_everything_works(self):
         token_file = os.path.join(WORKDIR, "web_page_token")
         with open(token_file, "w") as f:
@@ -517,18 +541,21 @@ class WebPage(unittest.TestCase):
 
     def test_9_no_console_error_occurred_but_the_refusals_the_steps_asked_for(self):
         self.assertTrue(WebPage.logs, "no browser log was read: run with the steps before this one")
-        unexpected = []
+        unexpected, refusals = [], set()
         for step, entry, allowed in WebPage.logs:
             if entry["level"] not in ("SEVERE", "ERROR"):
                 continue
             refused = re.search(r"(/v1/[^ ?]*)\S* - Failed to load resource: the server responded "
                                 r"with a status of (\d+)", entry["message"])
-            if (entry["source"] == "network" and refused
-                    and (re.sub(r"/j[0-9a-f]{16}", "/{id}", refused.group(1)), int(refused.group(2)))
-                    in allowed):
-                continue
+            if entry["source"] == "network" and refused:
+                seen = (re.sub(r"/j[0-9a-f]{16}", "/{id}", refused.group(1)), int(refused.group(2)))
+                if seen in allowed:
+                    refusals.add(seen[1])
+                    continue
             unexpected.append(f"{step.split('.')[-1]}: {entry['source']}: {entry['message']}")
         self.assertEqual([], unexpected)
+        # The log did hold the console's errors: the refusals provoked on purpose are in it.
+        self.assertEqual(refusals, {400, 401})
 
 
 if __name__ == "__main__":
