@@ -15,8 +15,10 @@ import { svg, setText } from "./dom.js";
 
 export const STEPS = 4;
 const MARGIN = 24;
-// 1 SVG unit = 1 CSS pixel: the views are drawn at their size, never scaled.
+// 1 SVG unit = 1 CSS pixel: the views are drawn at their size, never scaled. The side view is
+// narrower when the front view stands beside it.
 const SIDE = { width: 1100, height: 400 };
+const SIDE_BESIDE_FRONT = { width: 860, height: 400 };
 const FRONT = { width: 320, height: 400 };
 
 function other(leg) {
@@ -191,10 +193,12 @@ export class GaitAnimation {
     this.playing = true;
     this.last = null;
     this.shown = null;
-    this.side = new View(poses, 0, SIDE, bounds(poses, 0), "side view (x-z)");
+    const free = poses.base === "free";
+    this.side = new View(poses, 0, free ? SIDE_BESIDE_FRONT : SIDE, bounds(poses, 0),
+      "side view (x-z)");
     controls.views.appendChild(this.side.root);
     this.views = [this.side];
-    if (poses.base === "free") {
+    if (free) {
       this.front = new View(poses, 1, FRONT, bounds(poses, 1), "front view (y-z)");
       controls.views.appendChild(this.front.root);
       this.views.push(this.front);
