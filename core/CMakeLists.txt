@@ -13,6 +13,7 @@ add_library(gaitopt_core
   dynamics/inertia_factorization.cpp
   dynamics/flight_dynamics.cpp
   dynamics/support_dynamics.cpp
+  dynamics/hybrid_dynamics.cpp
   dynamics/impact_map.cpp
   dynamics/energy.cpp
   problem/gait_problem.cpp
@@ -52,6 +53,7 @@ if(GAITOPT_BUILD_TESTS)
       dynamics/rnea_derivatives_test
       dynamics/flight_dynamics_test
       dynamics/support_dynamics_test
+      dynamics/hybrid_dynamics_test
       dynamics/impact_map_test
       dynamics/energy_test
       problem/gait_problem_test

@@ -72,22 +72,19 @@ bool supportForwardDynamics(const Model& model, Workspace& ws, int stance,
   return out.xdd.allFinite() && out.grf.allFinite();
 }
 
-bool supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int stance,
-                                       const Eigen::Ref<const Eigen::VectorXd>& x_s,
-                                       const Eigen::Ref<const Eigen::VectorXd>& xd_s,
-                                       const Eigen::Ref<const Eigen::VectorXd>& n,
-                                       SupportDynamics& out) {
-  if (!supportForwardDynamics(model, ws, stance, x_s, xd_s, n, out)) return false;
+void supportResidualDerivatives(const Model& model, Workspace& ws, int stance,
+                                const Eigen::Ref<const Eigen::VectorXd>& x_s,
+                                const Eigen::Ref<const Eigen::VectorXd>& xd_s,
+                                const Eigen::Ref<const Eigen::VectorXd>& xdd,
+                                const Eigen::Ref<const Eigen::VectorXd>& grf) {
   const int nq = model.nq;
   const int ns = model.n_support();
   const int nc = model.contact_dim();
-  const int na = model.n_actuated;
-
   // Residuals of the constrained dynamics at the solution, differentiated w.r.t. the support
   // state through the state completion: d(H xdd + b - Jc^T grf) and d(contact acceleration).
-  for (int i = 0; i < nq; ++i) ws.qdd_ad(i) = constantDual(out.xdd(i));
+  for (int i = 0; i < nq; ++i) ws.qdd_ad(i) = constantDual(xdd(i));
   Dual grf_ad[3];
-  for (int r = 0; r < nc; ++r) grf_ad[r] = constantDual(out.grf(r));
+  for (int r = 0; r < nc; ++r) grf_ad[r] = constantDual(grf(r));
   for (int start = 0; start < 2 * ns; start += kDualDirections) {
     for (int i = 0; i < ns; ++i) {
       ws.q_ad(i) = constantDual(x_s(i));
@@ -114,6 +111,17 @@ bool supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int st
           a_c(model.contactAxis(r)).derivatives().head(count).transpose();
     }
   }
+}
+
+bool supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int stance,
+                                       const Eigen::Ref<const Eigen::VectorXd>& x_s,
+                                       const Eigen::Ref<const Eigen::VectorXd>& xd_s,
+                                       const Eigen::Ref<const Eigen::VectorXd>& n,
+                                       SupportDynamics& out) {
+  if (!supportForwardDynamics(model, ws, stance, x_s, xd_s, n, out)) return false;
+  const int ns = model.n_support();
+  const int na = model.n_actuated;
+  supportResidualDerivatives(model, ws, stance, x_s, xd_s, out.xdd, out.grf);
   auto dxdd = ws.mat_q.leftCols(2 * ns);
   auto dgrf = ws.mat_c.leftCols(2 * ns);
   dxdd = ws.dres_dstate.leftCols(2 * ns);
