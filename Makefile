@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: deps configure build test test-containers bench run format clean
+.PHONY: deps configure build test test-long test-containers bench run format clean
 
 deps:
 	./scripts/install-deps.sh
@@ -16,6 +16,12 @@ build: configure
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The slow solves `make test` leaves out: the five-link runner over the whole stride x period
+# grid (12 solves; `make test` runs three of them) and the 3D biped's physical example.
+test-long: build
+	$(BUILD_DIR)/tests/five_link_grid_test
+	$(BUILD_DIR)/tests/physical_example_test --gtest_filter='*/Biped12'
 
 # The containerised end-to-end test (docker/, scripts/test-containers.sh): builds its own image.
 test-containers:

@@ -6,8 +6,8 @@ find_package(nlohmann_json 3.11 REQUIRED)
 file(READ openapi.yaml GAITOPT_OPENAPI_YAML)
 configure_file(openapi_document.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS openapi.yaml)
-add_library(gaitopt_api model_catalog.cpp json_fields.cpp problem_fields.cpp gait_job.cpp result_json.cpp
-            model_json.cpp result_csv.cpp svg_plot.cpp step_figures.cpp job_run.cpp
+add_library(gaitopt_api model_catalog.cpp json_fields.cpp problem_fields.cpp gait_job.cpp job_model_json.cpp result_json.cpp
+            model_json.cpp result_csv.cpp svg_plot.cpp step_figures.cpp step_drawings.cpp job_run.cpp
             token_file.cpp step_poses.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp)
 target_include_directories(gaitopt_api PUBLIC ${PROJECT_SOURCE_DIR})

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "api/job_model_json.hpp"
 #include "api/json_fields.hpp"
 #include "api/problem_fields.hpp"
 #include "api/result_keys.hpp"
@@ -16,19 +17,7 @@ namespace {
 using nlohmann::json;
 using namespace json_fields;
 
-constexpr const char* kLeftContact = "left_foot";
-constexpr const char* kRightContact = "right_foot";
 constexpr double kDefaultSupportRatio = 0.7;  // of the default guess when the job gives none
-
-[[noreturn]] void failModel(const std::string& path, const std::string& problem) {
-  fail(path, problem, "invalid_model");
-}
-
-std::string joinNames(const std::vector<std::string>& names) {
-  std::string out;
-  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
 
 // K's pairs as a job names them: each once, the left foot's leg joint first, in the order of
 // their first joint in theta.
@@ -46,147 +35,12 @@ std::vector<std::pair<std::string, std::string>> mirrorPairs(const GaitProblem& 
   return out;
 }
 
-ContactSpec parseContact(const json& value, const std::string& path, const std::string& name) {
-  const Object c(value, path, {"link", "point"});
-  ContactSpec spec;
-  spec.name = name;
-  spec.link = string(c.at("link"), c.pathOf("link"));
-  spec.point_L = vector(c.at("point"), c.pathOf("point"), 3);
-  return spec;
-}
-
-// A job's model as parsed, with its mirror map as the job names it.
-struct ParsedModel {
-  JobModel model;
-  std::vector<std::pair<std::string, std::string>> mirror;
-};
-
-// The mirror pairs of an inline model, checked for their shape only (the core checks the map).
-std::vector<std::pair<std::string, std::string>> parseMirror(const json& mirror,
-                                                             const std::string& path) {
-  if (!mirror.is_array())
-    fail(path, "must be an array of [left joint, right joint] pairs, got " + typeName(mirror));
-  std::vector<std::pair<std::string, std::string>> pairs;
-  for (std::size_t i = 0; i < mirror.size(); ++i) {
-    const std::string p = element(path, i);
-    if (!mirror[i].is_array() || mirror[i].size() != 2)
-      fail(p, "must be a pair [left joint, right joint]");
-    pairs.emplace_back(string(mirror[i][0], element(p, 0)), string(mirror[i][1], element(p, 1)));
-  }
-  return pairs;
-}
-
-// A URDF job's model.
-ParsedModel parseInlineModel(const Object& m) {
-  ParsedModel parsed;
-  JobModel& out = parsed.model;
-  out.urdf = string(m.at("urdf"), m.pathOf("urdf"));
-  if (out.urdf.find_first_not_of(" \t\r\n") == std::string::npos)
-    fail(m.pathOf("urdf"), "must be URDF text, got an empty string");
-  ModelOptions options;
-  if (m.has("base")) {
-    const std::string base = string(m.at("base"), m.pathOf("base"));
-    if (base != "planar" && base != "free")
-      fail(m.pathOf("base"), "must be \"planar\" or \"free\", got \"" + base + "\"");
-    options.base = base == "free" ? FloatingBase::kFree : FloatingBase::kPlanar;
-  }
-  if (m.has("gravity")) options.gravity_W = vector(m.at("gravity"), m.pathOf("gravity"), 3);
-  const Object contacts(m.at("contacts"), m.pathOf("contacts"), {"left", "right"});
-  out.left = parseContact(contacts.at("left"), contacts.pathOf("left"), kLeftContact);
-  out.right = parseContact(contacts.at("right"), contacts.pathOf("right"), kRightContact);
-  options.contacts = {out.left, out.right};
-  try {
-    out.model = parseUrdf(out.urdf, options);
-  } catch (const ModelError& e) {
-    using Code = ModelError::Code;
-    if (e.code() == Code::kBadOption && e.subject() == "gravity")
-      failModel(m.pathOf("gravity"), e.what());
-    if (e.code() == Code::kBadInertia && e.subject() == "world")
-      failModel("model",
-                "no floating base: the URDF's root link is 'world', which holds the robot "
-                "fixed; make the robot's own base link the root (gaitopt adds the floating "
-                "base)");
-    if (e.code() == Code::kUnknownLink && e.subject() == out.left.link)
-      failModel(child(contacts.pathOf("left"), "link"), e.what());
-    if (e.code() == Code::kUnknownLink && e.subject() == out.right.link)
-      failModel(child(contacts.pathOf("right"), "link"), e.what());
-    failModel(m.pathOf("urdf"), e.what());
-  }
-  const Model& model = *out.model;
-  if (model.base_link == "world")
-    failModel("model",
-              "no floating base: the URDF fixes the robot to its root link 'world'; make the "
-              "robot's own base link the root (gaitopt adds the floating base)");
-  if (m.has("base_link")) {
-    const std::string base_link = string(m.at("base_link"), m.pathOf("base_link"));
-    if (base_link != model.base_link)
-      failModel(m.pathOf("base_link"),
-                "the URDF's root link, which becomes the floating base, is '" + model.base_link +
-                    "', not '" + base_link + "'");
-  }
-  if (m.has("name")) {
-    const std::string name = string(m.at("name"), m.pathOf("name"));
-    if (name != model.name)
-      failModel(m.pathOf("name"), "the URDF's robot is '" + model.name + "', not '" + name + "'");
-  }
-  for (const char* key : {"coordinates", "actuated"}) {
-    if (!m.has(key)) continue;
-    const std::vector<std::string> given = strings(m.at(key), m.pathOf(key));
-    std::vector<std::string> names = model.coordinate_names;
-    if (std::string(key) == "actuated") names.resize(model.n_actuated);
-    if (given != names)
-      failModel(m.pathOf(key), "does not match the URDF's, which are [" + joinNames(names) + "]");
-  }
-  parsed.mirror = parseMirror(m.at("mirror"), m.pathOf("mirror"));
-  return parsed;
-}
-
-ParsedModel parseBundledModel(const Object& m, const ModelCatalog& catalog) {
-  const std::string name = string(m.at("bundled"), m.pathOf("bundled"));
-  const BundledModel* entry = catalog.find(name);
-  if (entry == nullptr) {
-    std::vector<std::string> names;
-    for (const BundledModel& b : catalog.models()) names.push_back(b.name);
-    fail(m.pathOf("bundled"), "no bundled model '" + name + "' (bundled: " + joinNames(names) + ")",
-         "unknown_model");
-  }
-  ParsedModel parsed;
-  JobModel& out = parsed.model;
-  out.bundled = name;
-  try {
-    out.urdf = catalog.urdf(*entry);
-    out.model = catalog.build(*entry);
-  } catch (const ApiError& e) {
-    failModel(m.pathOf("bundled"), e.what());
-  }
-  out.left = entry->left_foot;
-  out.right = entry->right_foot;
-  parsed.mirror = entry->mirror;
-  return parsed;
-}
-
-ParsedModel parseModel(const json& value, const ModelCatalog& catalog) {
-  if (!value.is_object()) fail("model", "must be an object, got " + typeName(value));
-  if (value.contains("bundled")) {
-    for (const auto& item : value.items()) {
-      if (item.key() != "bundled")
-        fail(child("model", item.key()),
-             "not allowed with \"bundled\" (a bundled model's URDF, contacts and mirror map "
-             "come from the catalog)");
-    }
-    return parseBundledModel(Object(value, "model", {"bundled"}), catalog);
-  }
-  if (!value.contains("urdf"))
-    fail("model", "must give \"bundled\" (a bundled model's name) or \"urdf\" (URDF text)");
-  return parseInlineModel(Object(value, "model",
-                                 {"urdf", "base", "base_link", "gravity", "contacts", "mirror",
-                                  "name", "coordinates", "actuated"}));
-}
-
 void parseGait(const json& value, GaitSpec& spec, GaitJob& job) {
-  const Object g(value, "gait", {"stride", "period", "stance", "support_ratio"});
+  const Object g(value, "gait", {"stride", "period", "stance", "support_ratio", "lateral_offset"});
   spec.stride = number(g.at("stride"), g.pathOf("stride"));
   spec.period = number(g.at("period"), g.pathOf("period"));
+  if (g.has("lateral_offset"))
+    spec.lateral_offset = number(g.at("lateral_offset"), g.pathOf("lateral_offset"));
   if (g.has("stance")) {
     job.stance = string(g.at("stance"), g.pathOf("stance"));
     if (job.stance != "left" && job.stance != "right")
@@ -227,7 +81,7 @@ void parseCost(const json& value, CostOptions& cost) {
 
 void parseSolver(const json& value, GaitSolverOptions& o) {
   const Object s(value, "solver",
-                 {"nodes", "minimizer", "torque_weight", "control_scale_Nm", "continuity_tolerance",
+                 {"nodes", "minimizer", "torque_weight", "control_scale", "continuity_tolerance",
                   "gradient_tolerance", "function_tolerance", "max_iterations", "max_time_seconds",
                   "max_corrections", "integration_tolerance", "adjoint_tolerance", "restoration"});
   auto num = [](const Object& o, const char* key, double& out) {
@@ -240,7 +94,7 @@ void parseSolver(const json& value, GaitSolverOptions& o) {
   if (s.has("minimizer"))
     o.minimizer = named(s.at("minimizer"), s.pathOf("minimizer"), kMinimizers, minimizerName);
   num(s, "torque_weight", o.torque_weight);
-  num(s, "control_scale_Nm", o.control_scale_Nm);
+  num(s, "control_scale", o.control_scale);
   num(s, "continuity_tolerance", o.continuity_tolerance);
   num(s, "gradient_tolerance", o.gradient_tolerance);
   num(s, "function_tolerance", o.function_tolerance);
@@ -265,7 +119,7 @@ void parseSolver(const json& value, GaitSolverOptions& o) {
 PhysicalConstraints parseConstraints(const json& value) {
   const Object c(value, "constraints",
                  {"normal_force", "friction", "foot_clearance", "torque_limits", "velocity_limits",
-                  "friction_coefficient", "weight", "margin"});
+                  "joint_limits", "friction_coefficient", "weight", "margin"});
   PhysicalConstraints p;
   auto flag = [&](const char* key, bool& out) {
     if (c.has(key)) out = boolean(c.at(key), c.pathOf(key));
@@ -278,6 +132,7 @@ PhysicalConstraints parseConstraints(const json& value) {
   flag("foot_clearance", p.foot_clearance);
   flag("torque_limits", p.torque_limits);
   flag("velocity_limits", p.velocity_limits);
+  flag("joint_limits", p.joint_limits);
   num("friction_coefficient", p.friction_coefficient);
   num("weight", p.weight);
   num("margin", p.margin);
@@ -329,16 +184,17 @@ GaitJob parseJob(const std::string& json_text, const ModelCatalog& catalog) {
   json doc;
   try {
     doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for 1e400
     fail("", std::string("the job is not valid JSON: ") + e.what(), "invalid_json");
   }
   const Object top(doc, "",
                    {"model", "gait", "cost", "solver", "constraints", "samples", "initial_guess"});
   GaitJob job;
-  ParsedModel parsed = parseModel(top.at("model"), catalog);
+  ParsedModel parsed = parseJobModel(top.at("model"), catalog);
   job.model = std::move(parsed.model);
   GaitSpec spec;
   spec.mirror = std::move(parsed.mirror);
+  spec.mirror_negate = std::move(parsed.mirror_negate);
   parseGait(top.at("gait"), spec, job);
   spec.stance = job.stance == "left" ? job.model.left.name : job.model.right.name;
   spec.landing = job.stance == "left" ? job.model.right.name : job.model.left.name;
@@ -372,6 +228,9 @@ GaitJob parseJob(const std::string& json_text, const ModelCatalog& catalog) {
     throwJobError(e, bundled);
   }
   job.model.mirror = mirrorPairs(job.problem, job.model.model->requireContactIndex(kLeftContact));
+  for (int j = 0; j < job.model.model->n_actuated; ++j)
+    if (job.problem.reflection_sign[j] < 0.0)
+      job.model.mirror_negate.push_back(job.model.model->coordinate_names[j]);
   return job;
 }
 
@@ -386,6 +245,8 @@ const char* costTypeName(CostType type) {
   }
   return "unknown";
 }
+
+const char* baseName(FloatingBase base) { return base == FloatingBase::kFree ? "free" : "planar"; }
 
 const char* minimizerName(MinimizerType type) {
   return type == MinimizerType::kLbfgs ? "lbfgs" : "cg";

@@ -7,22 +7,25 @@
 // The job's JSON (api/openapi.yaml, components.schemas.Job); every key except `model` and
 // `gait` is optional, unknown keys are errors. SI units and radians throughout.
 //
-//   model:        {"bundled": NAME}, a model of models/catalog.json (its contacts and mirror
-//                 map come from the catalog), or an inline URDF:
+//   model:        {"bundled": NAME, "base": "planar" | "free" (optional, one of the bases the
+//                 catalog lists, default its first)}, a model of models/catalog.json (its
+//                 contacts and mirror map come from the catalog), or an inline URDF:
 //                 {"urdf": TEXT,
-//                  "base": "planar",                (optional; the only base the problem has)
+//                  "base": "planar" | "free",       (optional, default planar)
 //                  "base_link": NAME,               (optional check: the URDF's root link)
-//                  "gravity": [gx, 0, gz],          (optional [m/s^2], default [0, 0, -9.81])
+//                  "gravity": [gx, gy, gz],         (optional [m/s^2], default [0, 0, -9.81])
 //                  "contacts": {"left":  {"link": NAME, "point": [x, y, z]},   (link frame [m])
 //                               "right": {"link": NAME, "point": [x, y, z]}},
 //                  "mirror": [[LEFT_JOINT, RIGHT_JOINT], ...],
+//                  "mirror_negate": [JOINT, ...],   (optional: joints the reflection negates)
 //                  "name", "coordinates", "actuated": (optional checks against the URDF)}
 //                 A result's `model` object is a valid inline model, so a result can be rerun.
 //   gait:         {"stride": S > 0 [m], "period": T > 0 [s], "stance": "left" | "right",
-//                  "support_ratio": alpha in (0, 1), optional: held there instead of optimised}
+//                  "support_ratio": alpha in (0, 1), optional: held there instead of optimised,
+//                  "lateral_offset": L [m], free base only: y of the landing point}
 //   cost:         {"type": "net_work" | "positive_work" | "torque_squared",
 //                  "smoothing_W": s > 0 [W] (positive work only)}
-//   solver:       {"nodes", "minimizer": "lbfgs" | "cg", "torque_weight", "control_scale_Nm",
+//   solver:       {"nodes", "minimizer": "lbfgs" | "cg", "torque_weight", "control_scale",
 //                  "continuity_tolerance", "gradient_tolerance", "function_tolerance",
 //                  "max_iterations", "max_time_seconds", "max_corrections",
 //                  "integration_tolerance", "adjoint_tolerance",
@@ -30,8 +33,9 @@
 //                                  "max_time_seconds", "velocity_row_scale_s"}}
 //                 (defaults and units: GaitSolverOptions, core/solver/gait_solver.hpp)
 //   constraints:  {"normal_force", "friction", "foot_clearance", "torque_limits",
-//                  "velocity_limits": booleans (default false), "friction_coefficient": mu > 0,
-//                  "weight": >= 0 (core/problem/physical_constraints.hpp)}
+//                  "velocity_limits", "joint_limits": booleans (default false),
+//                  "friction_coefficient": mu > 0, "weight" > 0, "margin" in [0, 1)
+//                  (core/problem/physical_constraints.hpp)}
 //   samples:      samples of the result's trajectory over the step, default 500, in
 //                 [StepSamplerOptions::kMinSamples, kMaxSamples]
 //   initial_guess: a previous result's `solution` ({"z0p", "V", "nodes"}; V may have any
@@ -67,6 +71,8 @@ struct JobModel {
   // the left foot's leg joint first; joints in no pair map to themselves. Read off the
   // problem (mirrorPairs) once it is built.
   std::vector<std::pair<std::string, std::string>> mirror;
+  // Actuated joints whose sign the reflection flips (after the swap), in theta's order.
+  std::vector<std::string> mirror_negate;
 };
 
 struct GaitJob {
@@ -97,5 +103,6 @@ GaitJob parseJob(const std::string& json_text, const ModelCatalog& catalog);
 // The JSON names of the enums, as the job and the result use them.
 const char* costTypeName(CostType type);        // "net_work", ...
 const char* minimizerName(MinimizerType type);  // "lbfgs", "cg"
+const char* baseName(FloatingBase base);        // "planar", "free"
 
 }  // namespace gaitopt::api

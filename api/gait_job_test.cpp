@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <regex>
 
@@ -90,7 +91,7 @@ TEST(GaitJob, EveryOptionIsRead) {
   j["solver"] = {{"nodes", 16},
                  {"minimizer", "cg"},
                  {"torque_weight", 1e-3},
-                 {"control_scale_Nm", 100.0},
+                 {"control_scale", 100.0},
                  {"continuity_tolerance", 1e-7},
                  {"gradient_tolerance", 1e-4},
                  {"function_tolerance", 1e-9},
@@ -119,7 +120,7 @@ TEST(GaitJob, EveryOptionIsRead) {
   EXPECT_EQ(job.solver.nodes, 16);
   EXPECT_EQ(job.solver.minimizer, MinimizerType::kConjugateGradient);
   EXPECT_EQ(job.solver.torque_weight, 1e-3);
-  EXPECT_EQ(job.solver.control_scale_Nm, 100.0);
+  EXPECT_EQ(job.solver.control_scale, 100.0);
   EXPECT_EQ(job.solver.continuity_tolerance, 1e-7);
   EXPECT_EQ(job.solver.gradient_tolerance, 1e-4);
   EXPECT_EQ(job.solver.function_tolerance, 1e-9);
@@ -197,9 +198,10 @@ TEST(GaitJob, OptionalModelChecksAcceptTheTruthAndNameAMismatch) {
   k["model"]["gravity"] = {0.0, 1.0, -9.81};  // out of the plane of a planar base
   expectError(k, "model.gravity", "invalid_model");
   k = j;
+  k["model"]["base"] = "free";  // the coordinates given are the planar base's
+  expectError(k, "model.coordinates", "invalid_model", "base_yaw");
   k["model"].erase("coordinates");
-  k["model"]["base"] = "free";
-  expectError(k, "model.base", "invalid_model", "planar");
+  EXPECT_NO_THROW(parseJob(k.dump(), catalog()));  // the planar runner on a free base
   k["model"]["base"] = "fixed";
   expectError(k, "model.base", "invalid_job", "\"planar\" or \"free\"");
 }
@@ -309,7 +311,9 @@ TEST(GaitJob, BadModelsAreNamed) {
   j["model"]["bundled"] = "quadruped";
   expectError(j, "model.bundled", "unknown_model", "five_link_runner");
   j["model"]["bundled"] = "biped12";
-  expectError(j, "model.bundled", "invalid_model", "planar");
+  EXPECT_NO_THROW(parseJob(j.dump(), catalog()));
+  j["model"]["base"] = "planar";
+  expectError(j, "model.base", "invalid_job", "'biped12' runs on \"free\", not \"planar\"");
   j = bundledJob();
   j["model"]["contacts"] = inlineJob()["model"]["contacts"];
   expectError(j, "model.contacts", "invalid_job", "not allowed with \"bundled\"");
@@ -484,6 +488,122 @@ TEST(GaitJob, InitialGuessIsCheckedAgainstTheModel) {
   k = j;
   k["initial_guess"] = {{"support_ratio", 1.5}};
   expectError(k, "initial_guess.support_ratio", "invalid_job", "(0, 1)");
+}
+
+// The 3D biped given inline, as a user with their own humanoid URDF would.
+json biped12Job() {
+  json j = bundledJob();
+  j["model"] = {{"urdf", readTextFile(GAITOPT_MODELS_DIR "/biped12.urdf")},
+                {"base", "free"},
+                {"contacts",
+                 {{"left", {{"link", "left_foot"}, {"point", {0.0, 0.0, -0.05}}}},
+                  {"right", {{"link", "right_foot"}, {"point", {0.0, 0.0, -0.05}}}}}},
+                {"mirror", json::array()}};
+  for (const char* joint :
+       {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"})
+    j["model"]["mirror"].push_back({std::string("left_") + joint, std::string("right_") + joint});
+  return j;
+}
+
+TEST(GaitJob, FreeBaseJobsParseWithTheirLateralOffset) {
+  const GaitJob inline_job = parseJob(biped12Job().dump(), catalog());
+  EXPECT_EQ(inline_job.model.model->base, FloatingBase::kFree);
+  EXPECT_NEAR(inline_job.problem.lateral_offset, -0.2, 1e-12);  // the right foot lands at y = -0.2
+  json j = biped12Job();
+  j["gait"]["stance"] = "right";
+  EXPECT_NEAR(parseJob(j.dump(), catalog()).problem.lateral_offset, 0.2, 1e-12);
+  j["gait"]["lateral_offset"] = 0.25;
+  EXPECT_EQ(parseJob(j.dump(), catalog()).problem.lateral_offset, 0.25);
+  const GaitJob bundled = parseJob(R"({"model": {"bundled": "biped12"},
+                                       "gait": {"stride": 0.5, "period": 0.5}})",
+                                   catalog());
+  EXPECT_EQ(bundled.problem.mirror, inline_job.problem.mirror);
+  EXPECT_TRUE(bundled.model.mirror_negate.empty());
+  // The five-link runner on the free base: the feet in one plane, L = 0.
+  json five = bundledJob();
+  five["model"]["base"] = "free";
+  const GaitJob planar_on_free = parseJob(five.dump(), catalog());
+  EXPECT_EQ(planar_on_free.model.model->nq, 10);
+  EXPECT_EQ(planar_on_free.problem.lateral_offset, 0.0);
+}
+
+// Bad 3D jobs, each answered with the field at fault and its code.
+TEST(GaitJob, BadFreeBaseJobsNameTheirField) {
+  struct Case {
+    const char* what;
+    std::function<void(json&)> edit;
+    const char* field;
+    const char* code;
+    const char* message;
+  };
+  const std::string biped_urdf = readTextFile(GAITOPT_MODELS_DIR "/biped12.urdf");
+  // The right thigh 2 kg heavier than the left: the mirror map names the right joints but the
+  // robot is not its own mirror image.
+  const std::string lopsided = std::regex_replace(
+      biped_urdf,
+      std::regex(
+          "(<link name=\"right_thigh\">\\s*<inertial>\\s*<origin[^>]*/>\\s*)<mass value=\"8.0\"/>"),
+      "$1<mass value=\"10.0\"/>");
+  ASSERT_NE(lopsided, biped_urdf);
+  const std::vector<Case> cases = {
+      {"both feet on the left leg",
+       [](json& j) { j["model"]["contacts"]["right"]["link"] = "left_shin"; }, "model.contacts",
+       "invalid_model", "two legs"},
+      {"a mirror map the dynamics do not mirror", [&](json& j) { j["model"]["urdf"] = lopsided; },
+       "model.mirror", "invalid_model", "not a reflection of the model"},
+      {"negating joints that the URDF already mirrors",
+       [](json& j) {
+         j["model"]["mirror_negate"] = {"left_hip_roll", "right_hip_roll"};
+       },
+       "model.mirror", "invalid_model", "not a reflection of the model"},
+      {"a negated joint without its mirror joint",
+       [](json& j) { j["model"]["mirror_negate"] = {"left_hip_roll"}; }, "model.mirror_negate",
+       "invalid_model", "both joints of a pair"},
+      {"an unknown negated joint", [](json& j) { j["model"]["mirror_negate"] = {"left_elbow"}; },
+       "model.mirror_negate[0]", "invalid_model", "unknown joint 'left_elbow'"},
+      {"a negated base coordinate", [](json& j) { j["model"]["mirror_negate"] = {"base_y"}; },
+       "model.mirror_negate[0]", "invalid_model", "not an actuated joint"},
+      {"a lateral offset beyond the legs' reach",
+       [](json& j) { j["gait"]["lateral_offset"] = -5.0; }, "gait.lateral_offset", "invalid_job",
+       "within the leg's length"},
+      {"crossed legs", [](json& j) { j["gait"]["lateral_offset"] = 0.2; }, "gait.lateral_offset",
+       "invalid_job", "legs crossed"},
+      {"a lateral offset that is not a number",
+       [](json& j) { j["gait"]["lateral_offset"] = "wide"; }, "gait.lateral_offset", "invalid_job",
+       "must be a number"},
+      {"an unknown base", [](json& j) { j["model"]["base"] = "wheeled"; }, "model.base",
+       "invalid_job", "\"planar\" or \"free\""},
+      {"a warm start at the Euler-angle singularity",
+       [](json& j) {
+         json z0p = json::array();
+         for (int i = 0; i < 15 + 18; ++i) z0p.push_back(0.0);
+         z0p[13] = 1.5;  // base_pitch
+         z0p.push_back(0.7);
+         json V = json::array({std::vector<double>(24, 0.0), std::vector<double>(24, 0.0)});
+         j["initial_guess"] = {{"z0p", z0p}, {"V", V}};
+       },
+       "initial_guess.z0p[13]", "invalid_job", "singularity"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    json j = biped12Job();
+    c.edit(j);
+    expectError(j, c.field, c.code, c.message);
+  }
+  // A lateral offset on a planar base, and one that overflows a double (not JSON's number
+  // range: rejected as it is read, before any field is known).
+  json j = bundledJob();
+  j["gait"]["lateral_offset"] = 0.1;
+  expectError(j, "gait.lateral_offset", "invalid_job", "free base only");
+  std::string text = biped12Job().dump();
+  text.insert(text.find("\"period\""), "\"lateral_offset\": 1e400, ");
+  try {
+    parseJob(text, catalog());
+    ADD_FAILURE() << "no error for a lateral offset of 1e400";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.code(), "invalid_json") << e.what();
+    EXPECT_NE(std::string(e.what()).find("1e400"), std::string::npos) << e.what();
+  }
 }
 
 TEST(GaitJob, ExamplesParse) {

@@ -44,7 +44,7 @@ ContactSpec contact(const json& contacts, const std::string& side, const std::st
 
 }  // namespace
 
-ModelOptions BundledModel::options() const {
+ModelOptions BundledModel::options(FloatingBase base) const {
   ModelOptions o;
   o.base = base;
   o.contacts = {left_foot, right_foot};
@@ -66,12 +66,16 @@ ModelCatalog ModelCatalog::load(const std::string& models_dir) {
     m.name = name;
     m.description = stringMember(entry, "description", name);
     m.urdf_file = models_dir + "/" + stringMember(entry, "urdf", name);
-    const std::string base = stringMember(entry, "base", name);
-    if (base != "planar" && base != "free") {
-      throw ApiError("invalid_catalog", name + ".base",
-                     "'" + name + ".base' must be planar or free");
+    const json& bases = member(entry, "bases", name);
+    if (!bases.is_array() || bases.empty())
+      throw ApiError("invalid_catalog", name + ".bases",
+                     "'" + name + ".bases' must list \"planar\" and/or \"free\"");
+    for (const json& b : bases) {
+      if (b != "planar" && b != "free")
+        throw ApiError("invalid_catalog", name + ".bases",
+                       "'" + name + ".bases' may hold only \"planar\" and \"free\"");
+      m.bases.push_back(b == "planar" ? FloatingBase::kPlanar : FloatingBase::kFree);
     }
-    m.base = base == "planar" ? FloatingBase::kPlanar : FloatingBase::kFree;
     const json& contacts = member(entry, "contacts", name);
     m.left_foot = contact(contacts, "left", name + ".contacts");
     m.right_foot = contact(contacts, "right", name + ".contacts");
@@ -82,6 +86,14 @@ ModelCatalog ModelCatalog::load(const std::string& models_dir) {
                        "mirror entries must be joint names");
       }
       m.mirror.emplace_back(left, right.get<std::string>());
+    }
+    if (entry.contains("mirror_negate")) {
+      const json& negate = entry.at("mirror_negate");
+      if (!negate.is_array() ||
+          !std::all_of(negate.begin(), negate.end(), [](const json& v) { return v.is_string(); }))
+        throw ApiError("invalid_catalog", name + ".mirror_negate",
+                       "'" + name + ".mirror_negate' must be a list of joint names");
+      m.mirror_negate = negate.get<std::vector<std::string>>();
     }
     catalog.models_.push_back(std::move(m));
   }
@@ -99,9 +111,10 @@ std::string ModelCatalog::urdf(const BundledModel& entry) const {
   return readTextFile(entry.urdf_file);
 }
 
-std::shared_ptr<const Model> ModelCatalog::build(const BundledModel& entry) const {
+std::shared_ptr<const Model> ModelCatalog::build(const BundledModel& entry,
+                                                 FloatingBase base) const {
   try {
-    return parseUrdf(urdf(entry), entry.options());
+    return parseUrdf(urdf(entry), entry.options(base));
   } catch (const ModelError& e) {
     throw ApiError("invalid_model", entry.name, "bundled model '" + entry.name + "': " + e.what());
   }

@@ -1,5 +1,5 @@
-// The bundled models: models/catalog.json names each URDF with its floating base, its two
-// point feet and its left/right mirror map of joints.
+// The bundled models: models/catalog.json names each URDF with the floating bases it runs on
+// (the default first), its two point feet and its left/right mirror map of joints.
 #pragma once
 
 #include <memory>
@@ -15,14 +15,16 @@ namespace gaitopt::api {
 struct BundledModel {
   std::string name;
   std::string description;
-  std::string urdf_file;  // path of the URDF, absolute
-  FloatingBase base = FloatingBase::kPlanar;
-  ContactSpec left_foot;  // point in the link's frame [m]
+  std::string urdf_file;            // path of the URDF, absolute
+  std::vector<FloatingBase> bases;  // the bases it runs on, the default first
+  ContactSpec left_foot;            // point in the link's frame [m]
   ContactSpec right_foot;
   std::vector<std::pair<std::string, std::string>> mirror;  // left joint -> right joint
+  std::vector<std::string> mirror_negate;  // joints the reflection negates (docs/models.md)
 
-  // The model options the catalog entry implies (both feet as contacts, default gravity).
-  ModelOptions options() const;
+  // The model options the catalog entry implies on `base` (both feet as contacts, default
+  // gravity).
+  ModelOptions options(FloatingBase base) const;
 };
 
 class ModelCatalog {
@@ -37,7 +39,7 @@ class ModelCatalog {
   // The entry's URDF text and the Model built from it (throws ApiError, with the ModelError's
   // message, when the URDF does not build).
   std::string urdf(const BundledModel& entry) const;
-  std::shared_ptr<const Model> build(const BundledModel& entry) const;
+  std::shared_ptr<const Model> build(const BundledModel& entry, FloatingBase base) const;
 
  private:
   std::vector<BundledModel> models_;

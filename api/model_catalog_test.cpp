@@ -13,7 +13,7 @@ TEST(ModelCatalog, BundledModelsBuildWithTheirFeetAndMirrorMaps) {
   const ModelCatalog catalog = ModelCatalog::load(GAITOPT_MODELS_DIR);
   ASSERT_EQ(catalog.models().size(), 2u);
   for (const BundledModel& entry : catalog.models()) {
-    const auto model = catalog.build(entry);
+    const auto model = catalog.build(entry, entry.bases.front());
     EXPECT_EQ(model->name, entry.name);
     EXPECT_GE(model->contactIndex(entry.left_foot.name), 0);
     EXPECT_GE(model->contactIndex(entry.right_foot.name), 0);
@@ -28,8 +28,9 @@ TEST(ModelCatalog, BundledModelsBuildWithTheirFeetAndMirrorMaps) {
     }
     EXPECT_EQ(static_cast<int>(seen.size()), model->n_actuated) << entry.name;
   }
-  EXPECT_EQ(catalog.find("five_link_runner")->base, FloatingBase::kPlanar);
-  EXPECT_EQ(catalog.find("biped12")->base, FloatingBase::kFree);
+  EXPECT_EQ(catalog.find("five_link_runner")->bases,
+            (std::vector<FloatingBase>{FloatingBase::kPlanar, FloatingBase::kFree}));
+  EXPECT_EQ(catalog.find("biped12")->bases, std::vector<FloatingBase>{FloatingBase::kFree});
   EXPECT_EQ(catalog.find("quadruped"), nullptr);
 }
 
@@ -47,9 +48,11 @@ TEST(ModelCatalog, BrokenCatalogNamesTheProblem) {
     }
   };
   expectError("{", (dir / "catalog.json").string());
-  expectError(R"({"m": {"description": "d", "urdf": "m.urdf", "base": "wheeled"}})", "m.base");
-  expectError(R"({"m": {"description": "d", "urdf": "m.urdf", "base": "planar", "contacts": {}}})",
-              "m.contacts.left");
+  expectError(R"({"m": {"description": "d", "urdf": "m.urdf", "bases": ["wheeled"]}})", "m.bases");
+  expectError(R"({"m": {"description": "d", "urdf": "m.urdf", "bases": []}})", "m.bases");
+  expectError(
+      R"({"m": {"description": "d", "urdf": "m.urdf", "bases": ["planar"], "contacts": {}}})",
+      "m.contacts.left");
   std::filesystem::remove_all(dir);
   try {
     ModelCatalog::load(dir.string());

@@ -1,5 +1,7 @@
 #include "api/model_json.hpp"
 
+#include "api/gait_job.hpp"
+
 namespace gaitopt::api {
 namespace {
 
@@ -8,11 +10,14 @@ nlohmann::json vector3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()};
 }  // namespace
 
 nlohmann::json describeModel(const ModelCatalog& catalog, const BundledModel& entry) {
-  const auto model = catalog.build(entry);
+  const auto model = catalog.build(entry, entry.bases.front());
   nlohmann::json out;
   out["name"] = entry.name;
   out["description"] = entry.description;
-  out["base"] = "planar";
+  out["base"] = baseName(entry.bases.front());
+  nlohmann::json bases = nlohmann::json::array();
+  for (const FloatingBase b : entry.bases) bases.push_back(baseName(b));
+  out["bases"] = bases;
   out["base_link"] = model->base_link;
   out["mass_kg"] = model->total_mass;
   out["coordinates"] = model->coordinate_names;
@@ -24,6 +29,7 @@ nlohmann::json describeModel(const ModelCatalog& catalog, const BundledModel& en
   nlohmann::json mirror = nlohmann::json::array();
   for (const auto& [l, r] : entry.mirror) mirror.push_back({l, r});
   out["mirror"] = mirror;
+  out["mirror_negate"] = entry.mirror_negate;
   out["gravity"] = vector3(model->gravity_W);
   return out;
 }

@@ -12,7 +12,8 @@ info:
     name: MIT
     identifier: MIT
   description: >
-    Minimum-energy periodic running gaits for planar bipeds, by the method of Fujimoto (2007),
+    Minimum-energy periodic running gaits for bipeds on a planar or a free (3D) floating base,
+    by the method of Fujimoto (2007),
     Minimum Energy Trajectory Planning for Biped Robots. Every error has the one shape of the
     Error schema. A method that a path below does not list is answered with 405
     (method_not_allowed) and an Allow header naming the methods it lists; a path not below
@@ -502,16 +503,22 @@ components:
         next_cursor: {type: [string, 'null']}
     ModelDescription:
       type: object
-      required: [name, description, base, base_link, mass_kg, coordinates, actuated, contacts,
-                 mirror, gravity]
+      required: [name, description, base, bases, base_link, mass_kg, coordinates, actuated,
+                 contacts, mirror, mirror_negate, gravity]
       properties:
         name: {type: string}
         description: {type: string}
-        base: {const: planar}
+        base: {type: string, enum: [planar, free], description: the default base}
+        bases:
+          description: every base the model runs on, the default first
+          type: array
+          items: {type: string, enum: [planar, free]}
         base_link: {type: string}
         mass_kg: {type: number, exclusiveMinimum: 0}
         coordinates:
-          description: Names of q, actuated joints first, then base_pitch, base_x, base_z.
+          description: >
+            Names of q on the default base, actuated joints first, then base_pitch, base_x,
+            base_z (planar) or base_yaw, base_pitch, base_roll, base_x, base_y, base_z (free).
           type: array
           items: {type: string}
         actuated:
@@ -530,6 +537,10 @@ components:
             items: {type: string}
             minItems: 2
             maxItems: 2
+        mirror_negate:
+          description: joints the left/right reflection negates (after the swap)
+          type: array
+          items: {type: string}
         gravity: {$ref: '#/components/schemas/Vector3'}
     Error:
       description: >
@@ -577,7 +588,13 @@ components:
           additionalProperties: false
           required: [stride, period]
           properties:
-            stride: {type: number, exclusiveMinimum: 0, description: 'S [m]: the landing foot touches down at (S, 0)'}
+            stride: {type: number, exclusiveMinimum: 0, description: 'S [m]: the landing foot touches down at (S, 0) (planar) or (S, lateral_offset, 0) (free)'}
+            lateral_offset:
+              type: number
+              description: >
+                Free base only: y of the landing point [m], finite, within the leg's length of
+                the stance foot and on the landing foot's own side. Default: the lateral distance
+                of the two feet with every coordinate zero (straight running along x).
             period: {type: number, exclusiveMinimum: 0, description: 'T [s]: one step, landing to landing'}
             stance: {type: string, enum: [left, right], default: left, description: the support foot of the step}
             support_ratio:
@@ -638,21 +655,26 @@ components:
         bundled:
           type: string
           description: >
-            A model of models/catalog.json with a planar base (five_link_runner); its URDF,
-            feet and mirror map come from the catalog, so no other key is allowed.
+            A model of models/catalog.json (GET /v1/models); its URDF, feet and mirror map
+            come from the catalog, so no other key but `base` is allowed.
+        base:
+          type: string
+          enum: [planar, free]
+          description: one of the bases the catalog lists for the model (default its first)
 
     InlineModel:
       description: >
         A robot given as URDF text. The root link becomes the base link on a planar floating
-        base (base_pitch, base_x, base_z); every revolute, continuous and prismatic joint is
-        actuated. A root link named 'world' (a fixed-base URDF) is rejected. A result's
-        `model` object is a valid InlineModel.
+        base (base_pitch, base_x, base_z) or a free one (base_yaw, base_pitch, base_roll,
+        base_x, base_y, base_z; ZYX Euler angles); every revolute, continuous and prismatic
+        joint is actuated. A root link named 'world' (a fixed-base URDF) is rejected. A
+        result's `model` object is a valid InlineModel.
       type: object
       additionalProperties: false
       required: [urdf, contacts, mirror]
       properties:
         urdf: {type: string, description: the URDF XML text}
-        base: {type: string, enum: [planar], default: planar}
+        base: {type: string, enum: [planar, free], default: planar}
         base_link: {type: string, description: 'optional check: the URDF root link'}
         name: {type: string, description: "optional check: the URDF robot's name"}
         coordinates:
@@ -678,13 +700,22 @@ components:
             The left/right mirror map K (eq. 11): [left joint, right joint] pairs of actuated
             joints, a one-to-one swap; a pair repeated in reverse is the same pair. It must map
             joint k (from the base) of the left foot's leg onto joint k of the right foot's
-            leg; joints in no pair map to themselves.
+            leg; joints in no pair map to themselves. The map, with mirror_negate, must be a
+            reflection of the model's dynamics through the x-z plane (checked at two
+            configurations, to 1e-3 of the inertia matrix, the bias and the leg length).
           type: array
           items:
             type: array
             items: {type: string}
             minItems: 2
             maxItems: 2
+        mirror_negate:
+          description: >
+            Actuated joints whose sign flips under the reflection, after the swap: joints whose
+            axis both sides of the URDF give alike (e.g. both hip-roll axes along +x); both
+            joints of a pair, or neither.
+          type: array
+          items: {type: string}
 
     Contact:
       description: a point foot fixed on a link
@@ -705,7 +736,7 @@ components:
         nodes: {type: integer, minimum: 2, maximum: 400, default: 10, description: M control nodes per phase}
         minimizer: {type: string, enum: [lbfgs, cg], default: lbfgs}
         torque_weight: {type: number, minimum: 0, default: 1.0e-4, description: 'torque-squared regularisation [J/(N m)^2 per unit reflected time]'}
-        control_scale_Nm: {type: number, minimum: 0, default: 0, description: 'torque scale of the metric [N m]; 0: automatic'}
+        control_scale: {type: number, minimum: 0, default: 0, description: 'joint-acceleration scale of the metric [rad/s^2]; 0: 4 / T^2'}
         continuity_tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-6, description: 'on the take-off residual |c| (rad, m, rad/s, m/s)'}
         gradient_tolerance: {type: number, minimum: 0, default: 1.0e-5, description: relative to the initial projected gradient}
         function_tolerance: {type: number, minimum: 0, default: 1.0e-10}
@@ -733,13 +764,14 @@ components:
       additionalProperties: false
       properties:
         normal_force: {type: boolean, default: false, description: 'the normal ground force >= 0 in support'}
-        friction: {type: boolean, default: false, description: '|fx| <= mu fz in support'}
+        friction: {type: boolean, default: false, description: '|f_t| <= mu fz in support: |fx| planar, sqrt(fx^2 + fy^2) on a free base'}
         foot_clearance: {type: boolean, default: false, description: 'swing foot at or above the ground'}
         torque_limits: {type: boolean, default: false, description: '|tau| <= the URDF effort limits'}
         velocity_limits: {type: boolean, default: false, description: '|qd| <= the URDF velocity limits'}
+        joint_limits: {type: boolean, default: false, description: 'lower <= theta <= upper, the URDF position limits'}
         friction_coefficient: {type: number, exclusiveMinimum: 0, default: 1.0}
         weight: {type: number, exclusiveMinimum: 0, default: 1000, description: '[W], on the dimensionless squared violations'}
-        margin: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0, description: 'bounds tightened by this fraction (not the flight foot heights)'}
+        margin: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0, description: 'bounds tightened by this fraction (of a limit, of m g, of the leg length, of a joint range; not the flight foot heights)'}
 
     Vector3:
       type: array
@@ -750,10 +782,11 @@ components:
     Solution:
       description: >
         The solver's iterate, to warm-start another job on the same model: z0p = (theta, phi)
-        at t = 0 (ns = N + 1 entries), the pre-landing velocities qd at t = T (nq), and the
-        support ratio alpha; V, M rows (uniform nodes of the reflected time tau in [0, 1]) of
-        2N torques [N m]: the support-phase torques, then the flight-phase ones (eq. 17). V is
-        resampled to solver.nodes when M differs.
+        at t = 0 (ns = N + 1 entries planar, N + 3 free), the pre-landing velocities qd at t = T
+        (nq), and the support ratio alpha; V, M rows (uniform nodes of the reflected time tau
+        in [0, 1]) of 2N joint accelerations [rad/s^2]: the support phase's, then the flight
+        phase's (the controls; the torques follow from the hybrid dynamics). V is resampled to
+        solver.nodes when M differs.
       type: object
       additionalProperties: false
       required: [z0p, V]
@@ -844,14 +877,16 @@ components:
           properties:
             name: {type: string}
             urdf: {type: string, description: the URDF text used}
-            base: {type: string, enum: [planar]}
+            base: {type: string, enum: [planar, free]}
             base_link: {type: string}
             coordinates:
               type: array
               items: {type: string}
               description: >
                 names of q in order: every movable URDF joint (depth-first from the base link,
-                siblings by name), then base_pitch, base_x, base_z
+                siblings by name), then base_pitch, base_x, base_z (planar) or base_yaw,
+                base_pitch, base_roll, base_x, base_y, base_z (free: R_WB = Rz(yaw) Ry(pitch)
+                Rx(roll); qd holds the Euler-angle rates)
             actuated: {type: array, items: {type: string}}
             contacts:
               type: object
@@ -862,6 +897,10 @@ components:
               type: array
               items: {type: array, items: {type: string}, minItems: 2, maxItems: 2}
               description: a pure joint-name swap, each pair in both directions
+            mirror_negate:
+              type: array
+              items: {type: string}
+              description: 'joints the reflection negates, after the swap (free base, or when not empty)'
             gravity: {$ref: '#/components/schemas/Vector3'}
         gait:
           type: object
@@ -871,12 +910,17 @@ components:
             support_ratio: {type: number, description: 'alpha: take-off at t = alpha T'}
             support_ratio_held: {type: boolean, description: 'true: the job held alpha (gait.support_ratio), false: optimised'}
             stance: {type: string, enum: [left, right]}
+            lateral_offset: {type: number, description: 'free base: y of the landing point [m]'}
         trajectory:
           description: >
             Support samples from t = 0 (just after landing) to alpha T, then flight samples from
             alpha T to T (just before the next landing): the take-off instant appears twice. In
             support the stance foot is at the world origin and the base position follows from
-            it; the landing foot touches (S, 0) at t = T.
+            it; the landing foot touches (S, 0) (planar) or (S, lateral_offset, 0) (free) at
+            t = T. World axes: x forward, y left, z up. The next step starts from the reflection
+            of this one's end: joints swapped per mirror and negated per mirror_negate,
+            base_x -> base_x - stride, base_y -> -(base_y - lateral_offset), base_yaw and
+            base_roll negated; q(0) = Reflect(q(T)), qd(0) = Reflect(impact.post_qd).
           type: object
           properties:
             t: {type: array, items: {type: number}, description: '[s]'}
@@ -890,16 +934,16 @@ components:
               type: array
               items:
                 oneOf:
-                  - {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+                  - {type: array, items: {type: number}, minItems: 2, maxItems: 3}
                   - {type: 'null'}
-              description: '[fx, fz] [N] of the ground on the stance foot; null in flight'
+              description: '[fx, fz] (planar) or [fx, fy, fz] (free) [N] of the ground on the stance foot, world axes, so that H qdd + b = S^T tau + J_c^T grf; null in flight'
         impact:
           description: the perfectly inelastic landing at t = T, in this step's labels
           type: object
           properties:
             pre_qd: {type: array, items: {type: number}}
             post_qd: {type: array, items: {type: number}}
-            impulse: {type: array, items: {type: number}, description: '[Fx, Fz] [N s] of the ground on the landing foot'}
+            impulse: {type: array, items: {type: number}, description: '[Fx, Fz] or [Fx, Fy, Fz] [N s] of the ground on the landing foot'}
             energy_loss_J: {type: number}
         metrics:
           type: object

@@ -29,7 +29,7 @@ const char* basePath(ProblemField field) {
     case F::kTorqueWeight:
       return "solver.torque_weight";
     case F::kControlScale:
-      return "solver.control_scale_Nm";
+      return "solver.control_scale";
     case F::kContinuityTolerance:
       return "solver.continuity_tolerance";
     case F::kGradientTolerance:

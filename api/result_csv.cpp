@@ -37,7 +37,9 @@ std::string resultCsv(const std::string& result_json) {
     };
     for (const char* prefix : {"q.", "qd.", "qdd."}) columns(prefix, coordinates);
     for (const char* prefix : {"tau.", "power."}) columns(prefix, actuated);
-    out += ",grf.x,grf.z\n";
+    const bool free_base = r.at(kModel).value(kBase, "planar") == "free";
+    out += free_base ? ",grf.x,grf.y,grf.z\n" : ",grf.x,grf.z\n";
+    const std::string no_force = free_base ? ",,," : ",,";
     const std::size_t n = tr.at(kT).size();
     for (std::size_t i = 0; i < n; ++i) {
       appendNumber(out, tr.at(kT).at(i).get<double>());
@@ -45,7 +47,7 @@ std::string resultCsv(const std::string& result_json) {
       for (const char* key : {kQ, kQd, kQdd, kTau, kPower}) appendRow(out, tr.at(key).at(i));
       const auto& grf = tr.at(kGrf).at(i);
       if (grf.is_null()) {
-        out += ",,";
+        out += no_force;
       } else {
         appendRow(out, grf);
       }

@@ -60,7 +60,7 @@ Json modelJson(const GaitJob& job) {
   Json out;
   out[kName] = m.name;
   out[kUrdf] = job.model.urdf;
-  out[kBase] = "planar";
+  out[kBase] = baseName(m.base);
   out[kBaseLink] = m.base_link;
   out[kCoordinates] = m.coordinate_names;
   out[kActuated] = std::vector<std::string>(m.coordinate_names.begin(),
@@ -75,6 +75,9 @@ Json modelJson(const GaitJob& job) {
   for (const auto& [l, r] : job.model.mirror) mirror.push_back(Json::array({l, r}));
   for (const auto& [l, r] : job.model.mirror) mirror.push_back(Json::array({r, l}));
   out[kMirror] = mirror;
+  // A planar result keeps its format: the list appears there only when some joint is negated.
+  if (m.base == FloatingBase::kFree || !job.model.mirror_negate.empty())
+    out[kMirrorNegate] = job.model.mirror_negate;
   out[kGravity] = point(m.gravity_W, "model.gravity");
   return out;
 }
@@ -144,7 +147,7 @@ Json settingsJson(const GaitJob& job) {
   solver["nodes"] = o.nodes;
   solver["minimizer"] = minimizerName(o.minimizer);
   solver["torque_weight"] = number(o.torque_weight, "job.solver.torque_weight");
-  solver["control_scale_Nm"] = number(o.control_scale_Nm, "job.solver.control_scale_Nm");
+  solver["control_scale"] = number(o.control_scale, "job.solver.control_scale");
   solver["continuity_tolerance"] =
       number(o.continuity_tolerance, "job.solver.continuity_tolerance");
   solver["gradient_tolerance"] = number(o.gradient_tolerance, "job.solver.gradient_tolerance");
@@ -277,11 +280,14 @@ std::string writeResultJson(const GaitJob& job, const StepResult& step,
   const Model& model = *problem.model;
   Json doc;
   doc[kModel] = modelJson(job);
-  doc[kGait] = {{kStride, number(step.stride, "gait.stride")},
-                {kPeriod, number(step.period, "gait.period")},
-                {kSupportRatio, number(step.support_ratio, "gait.support_ratio")},
-                {kSupportRatioHeld, job.solver.fixed_support_ratio.has_value()},
-                {kStance, job.stance}};
+  Json gait = {{kStride, number(step.stride, "gait.stride")},
+               {kPeriod, number(step.period, "gait.period")},
+               {kSupportRatio, number(step.support_ratio, "gait.support_ratio")},
+               {kSupportRatioHeld, job.solver.fixed_support_ratio.has_value()},
+               {kStance, job.stance}};
+  if (model.base == FloatingBase::kFree)
+    gait[kLateralOffset] = number(problem.lateral_offset, "gait.lateral_offset");
+  doc[kGait] = gait;
   doc[kTrajectory] = trajectoryJson(step, model);
 
   const StepImpact& im = step.impact;

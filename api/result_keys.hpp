@@ -28,6 +28,7 @@ inline constexpr const char* kContacts = "contacts";
 inline constexpr const char* kLink = "link";
 inline constexpr const char* kPoint = "point";
 inline constexpr const char* kMirror = "mirror";
+inline constexpr const char* kMirrorNegate = "mirror_negate";
 inline constexpr const char* kGravity = "gravity";
 
 // gait
@@ -36,6 +37,7 @@ inline constexpr const char* kPeriod = "period";
 inline constexpr const char* kSupportRatio = "support_ratio";
 inline constexpr const char* kSupportRatioHeld = "support_ratio_held";
 inline constexpr const char* kStance = "stance";
+inline constexpr const char* kLateralOffset = "lateral_offset";
 
 // trajectory: one array entry per sample
 inline constexpr const char* kT = "t";

@@ -1,21 +1,13 @@
 #include "api/step_figures.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <functional>
-#include <stdexcept>
 
+#include "api/step_drawings.hpp"
 #include "api/svg_plot.hpp"
-#include "core/dynamics/kinematics.hpp"
-#include "core/dynamics/workspace.hpp"
 
 namespace gaitopt::api {
 namespace {
-
-const char* kRightColor = "#c0392b";  // right leg: solid, as in the reference
-const char* kLeftColor = "#1f5fa8";   // left leg: dashed
-const char* kBodyColor = "#222222";
 
 // A panel's joints: a left/right pair, or one joint alone.
 struct JointGroup {
@@ -100,20 +92,22 @@ Figure jointFigure(const std::string& title, const std::string& quantity,
   return f;
 }
 
-Figure groundForceFigure(const std::string& title, const StepResult& step) {
+Figure groundForceFigure(const std::string& title, const Model& model, const StepResult& step) {
   Figure f = timeFigure(title, step);
-  const char* names[] = {"tangential fx", "normal fz"};
-  for (int r = 0; r < 2; ++r) {
+  const char* axes = "xyz";
+  for (int r = 0; r < model.contact_dim(); ++r) {
+    const int axis = model.contactAxis(r);
     Panel p;
-    p.title = std::string("ground force on the stance foot, ") + names[r];
+    p.title = std::string("ground force on the stance foot, ") +
+              (axis == 2 ? "normal fz" : std::string("tangential f") + axes[axis]);
     p.y_label = "force [N]";
     Series s;
-    s.label = r == 0 ? "fx" : "fz";
+    s.label = std::string("f") + axes[axis];
     s.color = kBodyColor;
     for (const StepSample& sample : step.samples) {
-      if (sample.phase != StepPhase::kSupport || sample.grf.size() < 2) continue;
+      if (sample.phase != StepPhase::kSupport || sample.grf.size() != model.contact_dim()) continue;
       s.x.push_back(sample.t);
-      s.y.push_back(sample.grf(sample.grf.size() == 3 ? 2 * r : r));
+      s.y.push_back(sample.grf(r));
     }
     p.series.push_back(s);
     markPhases(p, step);
@@ -143,157 +137,6 @@ Figure baseFigure(const std::string& title, const Model& model, const StepResult
   }
   f.panel_height = 150;
   return f;
-}
-
-// The segments of the stick figure at q, in world x-z [m], with the leg each belongs to.
-struct Segment {
-  Eigen::Vector2d a, b;
-  int side;  // 0 left, 1 right, 2 neither
-};
-
-struct StickFigure {
-  std::vector<Segment> segments;
-  std::vector<Eigen::Vector2d> joints;
-  Eigen::Vector2d feet[2];
-  double min_x = 0, max_x = 0, max_z = 0;
-};
-
-class StickFigureBuilder {
- public:
-  explicit StickFigureBuilder(const Model& model) : model_(model), ws_(model) {
-    const int nb = static_cast<int>(model.bodies.size());
-    side_.assign(nb, 2);
-    for (int side = 0; side < 2 && side < static_cast<int>(model.contacts.size()); ++side) {
-      for (int b = model.contacts[side].body; b >= 0; b = model.bodies[b].parent) {
-        if (model.bodies[b].link_name == model.base_link) break;
-        side_[b] = side;
-      }
-    }
-  }
-
-  StickFigure at(const Eigen::VectorXd& q) {
-    forwardKinematics(model_, ws_, q);
-    StickFigure f;
-    auto world = [&](int b, const Eigen::Vector3d& p) {
-      const auto& M = ws_.tree.worldMbody[b];
-      const Eigen::Vector3d w = M.R * p + M.p;
-      return Eigen::Vector2d(w.x(), w.z());
-    };
-    const int nb = static_cast<int>(model_.bodies.size());
-    for (int b = 0; b < nb; ++b) {
-      const Body& body = model_.bodies[b];
-      if (!real(b)) continue;
-      const Eigen::Vector2d o = world(b, Eigen::Vector3d::Zero());
-      f.joints.push_back(o);
-      bool drawn = false;
-      auto add = [&](const Eigen::Vector2d& end, int side) {
-        f.segments.push_back({o, end, side});
-        drawn = drawn || (end - o).norm() > 1e-3;
-      };
-      for (int c = 0; c < nb; ++c) {
-        if (model_.bodies[c].parent == b && real(c))
-          add(world(c, Eigen::Vector3d::Zero()), side_[b]);
-      }
-      for (const ContactPoint& cp : model_.contacts) {
-        if (cp.body == b) add(world(b, cp.point_B), side_[b]);
-      }
-      // A body that reaches nowhere (a torso with both hips at its origin): a rod through its
-      // centre of mass, twice as long.
-      const Eigen::Vector3d com = body.inertia_B.com();
-      if (!drawn && com.norm() > 1e-3) add(world(b, 2.0 * com), side_[b]);
-    }
-    for (int side = 0; side < 2 && side < static_cast<int>(model_.contacts.size()); ++side)
-      f.feet[side] = world(model_.contacts[side].body, model_.contacts[side].point_B);
-    f.min_x = f.max_x = f.joints.empty() ? 0.0 : f.joints[0].x();
-    for (const Segment& s : f.segments) {
-      for (const Eigen::Vector2d& p : {s.a, s.b}) {
-        f.min_x = std::min(f.min_x, p.x());
-        f.max_x = std::max(f.max_x, p.x());
-        f.max_z = std::max(f.max_z, p.y());
-      }
-    }
-    return f;
-  }
-
- private:
-  bool real(int b) const {
-    return model_.bodies[b].actuated || model_.bodies[b].link_name == model_.base_link;
-  }
-  const Model& model_;
-  Workspace ws_;
-  std::vector<int> side_;
-};
-
-void drawStick(Canvas& c, const StickFigure& f, double dx, double dz, double opacity) {
-  const char* colors[] = {kLeftColor, kRightColor, kBodyColor};
-  for (const Segment& s : f.segments) {
-    c.line(s.a.x() + dx, s.a.y() + dz, s.b.x() + dx, s.b.y() + dz, colors[s.side], 3.0, s.side == 0,
-           opacity);
-  }
-  for (const Eigen::Vector2d& j : f.joints)
-    c.circle(j.x() + dx, j.y() + dz, 2.5, kBodyColor, opacity);
-}
-
-std::string snapshotsSvg(const std::string& title, const GaitProblem& problem,
-                         const StepResult& step) {
-  const Model& model = *problem.model;
-  StickFigureBuilder builder(model);
-  // Frames evenly spread in time, the take-off instant among them.
-  const int frames = 9;
-  std::vector<const StepSample*> picked;
-  for (int k = 0; k < frames; ++k) {
-    const double t = step.period * k / (frames - 1);
-    const StepSample* best = &step.samples.front();
-    for (const StepSample& s : step.samples)
-      if (std::abs(s.t - t) < std::abs(best->t - t)) best = &s;
-    if (picked.empty() || picked.back() != best) picked.push_back(best);
-  }
-  std::vector<StickFigure> figs;
-  for (const StepSample* s : picked) figs.push_back(builder.at(s->q));
-
-  // Row 1: the true positions superimposed. Row 2: the same frames moved apart.
-  const double gap = 0.12;
-  std::vector<double> shift(figs.size(), 0.0);
-  for (std::size_t k = 1; k < figs.size(); ++k)
-    shift[k] = std::max(shift[k - 1], figs[k - 1].max_x + shift[k - 1] + gap - figs[k].min_x);
-  double height = 0.0, x0 = 0.0, x1 = problem.stride;
-  for (std::size_t k = 0; k < figs.size(); ++k) {
-    height = std::max(height, figs[k].max_z);
-    x0 = std::min(x0, figs[k].min_x);
-    x1 = std::max(x1, figs[k].max_x + shift[k]);
-  }
-  const double row = height + 0.45;  // the second row's ground is this far below the first's
-  const double scale = std::clamp(900.0 / (x1 - x0 + 0.4), 80.0, 220.0);
-  Canvas c(x0 - 0.2, x1 + 0.2, -row - 0.2, height + 0.35, scale, 20);
-
-  c.text(0.5 * (x0 + x1), height + 0.3, title, 16, "middle");
-  c.text(x0 - 0.15, height + 0.12, "true positions, superimposed (darker: later)", 12, "start");
-  c.text(x0 - 0.15, height - row + 0.12,
-         "the same frames moved apart (right leg solid red, left leg dashed blue)", 12, "start");
-  for (double z : {0.0, -row}) {
-    c.line(x0 - 0.2, z, x1 + 0.2, z, "#777777", 1.5);
-  }
-  // Row 1.
-  for (std::size_t k = 0; k < figs.size(); ++k) {
-    const double opacity =
-        0.25 + 0.75 * static_cast<double>(k) / std::max<std::size_t>(1, figs.size() - 1);
-    drawStick(c, figs[k], 0.0, 0.0, opacity);
-  }
-  c.circle(0.0, 0.0, 4, "#000000");
-  c.text(0.0, 0.0, "stance foot", 10, "middle", 14);
-  c.circle(problem.stride, 0.0, 4, "#000000");
-  c.text(problem.stride, 0.0, "landing at S", 10, "middle", 14);
-  // Row 2.
-  for (std::size_t k = 0; k < figs.size(); ++k) {
-    drawStick(c, figs[k], shift[k], -row, 1.0);
-    char label[64];
-    std::snprintf(label, sizeof(label), "t = %.3f s", picked[k]->t);
-    const double mid = 0.5 * (figs[k].min_x + figs[k].max_x) + shift[k];
-    c.text(mid, -row, label, 10, "middle", 14);
-    c.text(mid, -row, picked[k]->phase == StepPhase::kSupport ? "support" : "flight", 10, "middle",
-           26);
-  }
-  return c.svg();
 }
 
 }  // namespace
@@ -336,9 +179,15 @@ std::vector<StepFigure> stepFigures(const GaitProblem& problem, const StepResult
       {"joint_powers.svg",
        renderSvg(jointFigure("Joint powers: " + title, "power", "W", "W", model, step, groups,
                              [](const StepSample& s, int j) { return s.power(j); }))});
-  out.push_back({"ground_force.svg", renderSvg(groundForceFigure("Ground force: " + title, step))});
+  out.push_back(
+      {"ground_force.svg", renderSvg(groundForceFigure("Ground force: " + title, model, step))});
   out.push_back({"base_motion.svg", renderSvg(baseFigure("Base motion: " + title, model, step))});
-  out.push_back({"snapshots.svg", snapshotsSvg("Snapshots: " + title, problem, step)});
+  out.push_back({"snapshots.svg", snapshotsSvg("Snapshots: " + title, problem, step, 0)});
+  if (model.base == FloatingBase::kFree) {
+    out.push_back({"snapshots_front.svg",
+                   snapshotsSvg("Snapshots from the front: " + title, problem, step, 1)});
+    out.push_back({"footprints.svg", footprintsSvg("Footprints: " + title, problem, step)});
+  }
   return out;
 }
 

@@ -1,7 +1,10 @@
 // SVG figures of a solved step in the manner of the reference's Fig. 3-7: joint angles,
 // velocities, torques and powers over t in [0, T] (one panel per left/right joint pair, right
-// leg solid, left leg dashed, flight shaded, take-off marked), the ground force and the base
-// motion, and stick-figure snapshots drawn from forward kinematics.
+// leg solid, left leg dashed, flight shaded, take-off marked), the ground force (each of its
+// world components) and the base's coordinates (all six on a free base), and stick-figure
+// snapshots drawn from forward kinematics from the side (x-z); on a free base also from the
+// front (y-z, snapshots_front.svg) and the footprints and paths from above over two steps
+// (footprints.svg).
 #pragma once
 
 #include <string>

@@ -92,5 +92,48 @@ TEST(StepFigures, EveryFigureIsAWellFormedSvgWithOnePanelPerJointPair) {
   for (const StepFigure& f : figures) EXPECT_GT(f.svg.size(), 1000u) << f.file;
 }
 
+// On a free base: fx, fy, fz panels, the six base coordinates, and the front view and the
+// footprints besides the side view.
+TEST(StepFigures, AFreeBaseStepAlsoGetsTheFrontViewAndTheFootprints) {
+  const api::ModelCatalog catalog = api::ModelCatalog::load(GAITOPT_MODELS_DIR);
+  const api::GaitJob job = api::parseJob(
+      R"({"model": {"bundled": "biped12"}, "gait": {"stride": 0.5, "period": 0.5}})", catalog);
+  const GaitProblem& problem = job.problem;
+  const Model& model = *problem.model;
+  StepResult step;
+  step.stride = step.period = 0.5;
+  step.support_ratio = 0.6;
+  step.takeoff_time = 0.3;
+  for (int k = 0; k <= 60; ++k) {
+    StepSample s;
+    s.t = k <= 30 ? 0.01 * k : 0.01 * (k - 1);
+    s.phase = k <= 30 ? StepPhase::kSupport : StepPhase::kFlight;
+    s.q = Eigen::VectorXd::Zero(model.nq);
+    s.q(model.coordinateIndex("base_x")) = -0.2 + s.t;
+    s.q(model.coordinateIndex("base_y")) = -0.1;
+    s.q(model.coordinateIndex("base_z")) = 0.8;
+    s.qd = s.qdd = Eigen::VectorXd::Zero(model.nq);
+    s.tau = s.power = Eigen::VectorXd::Zero(model.n_actuated);
+    if (s.phase == StepPhase::kSupport) s.grf = Eigen::Vector3d(20.0, -5.0, 600.0);
+    step.samples.push_back(s);
+  }
+  const auto figures = stepFigures(problem, step, job.model.mirror, "3d");
+  ASSERT_EQ(figures.size(), 9u);
+  EXPECT_EQ(figures[7].file, "snapshots_front.svg");
+  EXPECT_EQ(figures[8].file, "footprints.svg");
+  EXPECT_NE(figures[7].svg.find("front view (y-z"), std::string::npos);
+  EXPECT_NE(figures[8].svg.find("next landing (2 S, 0)"), std::string::npos);
+  EXPECT_NE(figures[4].svg.find("tangential fy"), std::string::npos);
+  EXPECT_NE(figures[5].svg.find(">base_roll</text>"), std::string::npos);
+  // Six joint pairs: hip_yaw ... ankle_roll, one panel each.
+  EXPECT_NE(figures[0].svg.find(">hip_roll</text>"), std::string::npos);
+  EXPECT_NE(figures[0].svg.find(">ankle_roll</text>"), std::string::npos);
+  for (const StepFigure& f : figures) {
+    SCOPED_TRACE(f.file);
+    EXPECT_EQ(f.svg.find("nan"), std::string::npos);
+    EXPECT_EQ(f.svg.substr(f.svg.size() - 7), "</svg>\n");
+  }
+}
+
 }  // namespace
 }  // namespace gaitopt::api

@@ -14,9 +14,6 @@ namespace {
 using json = nlohmann::ordered_json;
 namespace keys = result_keys;
 
-// The free base's landing point's y in the result's gait (absent from planar results).
-constexpr const char* kLateralOffset = "lateral_offset";
-
 [[noreturn]] void invalid(const std::string& path, const std::string& problem) {
   throw ApiError("invalid_result", path, path + ": " + problem);
 }
@@ -146,9 +143,10 @@ std::string stepPosesJson(const GaitJob& job, const std::string& result_json) {
   gait_out[keys::kSupportRatio] = member(gait, keys::kSupportRatio, "gait");
   gait_out[keys::kStance] = member(gait, keys::kStance, "gait");
   // A planar step lands at y = 0; a free-base result names its own offset.
-  const json& lateral = gait.contains(kLateralOffset) ? gait.at(kLateralOffset) : json(0.0);
+  const json& lateral =
+      gait.contains(keys::kLateralOffset) ? gait.at(keys::kLateralOffset) : json(0.0);
   if (!lateral.is_number()) invalid("gait.lateral_offset", "not a number");
-  gait_out[kLateralOffset] = lateral;
+  gait_out[keys::kLateralOffset] = lateral;
 
   json out;
   out["base"] = model.base == FloatingBase::kFree ? "free" : "planar";

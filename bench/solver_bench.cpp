@@ -1,6 +1,7 @@
-// One whole solve of the faithful example (the reference's five-link runner, S = 0.5 m,
-// T = 0.5 s, net work, tests/support/test_models.hpp) from the default initial guess with
-// default GaitSolverOptions, once per minimiser (L-BFGS, conjugate gradient).
+// Whole solves from the default initial guess with default GaitSolverOptions: the faithful
+// example (the reference's five-link runner, S = 0.5 m, T = 0.5 s, net work,
+// tests/support/test_models.hpp) once per minimiser (L-BFGS, conjugate gradient), and the same
+// step on the 3D biped12 on its free base (examples/biped12_running.json) with L-BFGS.
 //
 // A solve takes minutes, so each benchmark runs exactly one iteration and one repetition
 // (Iterations(1) ignores --benchmark_min_time, Repetitions(1) --benchmark_repetitions, both of
@@ -25,8 +26,8 @@
 namespace gaitopt {
 namespace {
 
-void solveFiveLinkRunning(benchmark::State& state, MinimizerType minimizer) {
-  const GaitProblem problem = testing::fiveLinkRunningProblem();
+void solveRunning(benchmark::State& state, GaitProblem (*makeProblem)(), MinimizerType minimizer) {
+  const GaitProblem problem = makeProblem();
   GaitSolverOptions options;
   options.minimizer = minimizer;
   GaitSolverSummary summary;
@@ -70,8 +71,8 @@ void solveFiveLinkRunning(benchmark::State& state, MinimizerType minimizer) {
   c["restoration_s"] = Counter(summary.restoration_seconds);
 }
 
-void registerSolve(const char* name, MinimizerType minimizer) {
-  benchmark::RegisterBenchmark(name, solveFiveLinkRunning, minimizer)
+void registerSolve(const char* name, GaitProblem (*makeProblem)(), MinimizerType minimizer) {
+  benchmark::RegisterBenchmark(name, solveRunning, makeProblem, minimizer)
       ->Iterations(1)
       ->Repetitions(1)
       ->Unit(benchmark::kSecond)
@@ -84,8 +85,15 @@ void registerSolve(const char* name, MinimizerType minimizer) {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  gaitopt::registerSolve("BM_FiveLinkRunning_Solve/lbfgs", gaitopt::MinimizerType::kLbfgs);
-  gaitopt::registerSolve("BM_FiveLinkRunning_Solve/cg", gaitopt::MinimizerType::kConjugateGradient);
+  using gaitopt::MinimizerType;
+  using gaitopt::testing::biped12RunningProblem;
+  using gaitopt::testing::fiveLinkRunningProblem;
+  gaitopt::registerSolve("BM_FiveLinkRunning_Solve/lbfgs", fiveLinkRunningProblem,
+                         MinimizerType::kLbfgs);
+  gaitopt::registerSolve("BM_FiveLinkRunning_Solve/cg", fiveLinkRunningProblem,
+                         MinimizerType::kConjugateGradient);
+  gaitopt::registerSolve("BM_Biped12Running_Solve/lbfgs", biped12RunningProblem,
+                         MinimizerType::kLbfgs);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

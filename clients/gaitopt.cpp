@@ -303,7 +303,9 @@ int check(const std::string& job_file, const std::string& models_dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"gaitopt: minimum-energy periodic running gaits for planar bipeds (Fujimoto 2007)"};
+  CLI::App app{
+      "gaitopt: minimum-energy periodic running gaits for bipeds described in URDF (Fujimoto "
+      "2007)"};
   app.require_subcommand(1);
   app.fallthrough();
   SolveArgs args;

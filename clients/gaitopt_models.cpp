@@ -3,16 +3,19 @@
 #include <cstdio>
 #include <iostream>
 
+#include "api/gait_job.hpp"
 #include "api/model_catalog.hpp"
 
 namespace {
 
 void print(const gaitopt::api::ModelCatalog& catalog, const gaitopt::api::BundledModel& entry) {
-  const auto model = catalog.build(entry);
+  const auto model = catalog.build(entry, entry.bases.front());
   std::printf("%s: %s\n", entry.name.c_str(), entry.description.c_str());
   std::printf("  urdf         %s\n", entry.urdf_file.c_str());
-  std::printf("  base         %s (base link %s)\n",
-              entry.base == gaitopt::FloatingBase::kPlanar ? "planar" : "free",
+  std::string bases;
+  for (const gaitopt::FloatingBase b : entry.bases)
+    bases += (bases.empty() ? "" : ", ") + std::string(gaitopt::api::baseName(b));
+  std::printf("  bases        %s (the first is the default; base link %s)\n", bases.c_str(),
               model->base_link.c_str());
   std::printf("  mass         %.3f kg\n", model->total_mass);
   std::printf("  coordinates ");
@@ -28,6 +31,7 @@ void print(const gaitopt::api::ModelCatalog& catalog, const gaitopt::api::Bundle
   std::printf("  mirror      ");
   for (const auto& [left, right] : entry.mirror)
     std::printf(" %s<->%s", left.c_str(), right.c_str());
+  for (const std::string& joint : entry.mirror_negate) std::printf(" -%s", joint.c_str());
   std::printf("\n");
 }
 

@@ -24,6 +24,8 @@ TrajectoryPlayer::TrajectoryPlayer(const gaitopt::GaitTrajectory& g)
     mirror_[l] = r;
     mirror_[r] = l;
   }
+  sign_.assign(na, 1.0);
+  for (const std::string& name : g.mirror_negate()) sign_[index(name)] = -1.0;
   for (const gaitopt::TrajectorySample& s : g.samples()) {
     if (s.q().size() < na || s.qd().size() < na)
       throw std::invalid_argument("a sample has fewer coordinates than actuated joints");
@@ -56,10 +58,12 @@ void TrajectoryPlayer::at(double time, SetPoint& sp) const {
   sp.position.resize(na);
   sp.velocity.resize(na);
   for (std::size_t j = 0; j < na; ++j) {
-    // Step k plays joint j as its mirror joint on odd steps.
+    // Step k plays joint j as its mirror joint on odd steps, negated where the reflection
+    // negates it.
     const std::size_t src = swapped ? static_cast<std::size_t>(mirror_[j]) : j;
-    const double p0 = q_[i][src], p1 = q_[i + 1][src];
-    const double v0 = qd_[i][src], v1 = qd_[i + 1][src];
+    const double sign = swapped ? sign_[j] : 1.0;
+    const double p0 = sign * q_[i][src], p1 = sign * q_[i + 1][src];
+    const double v0 = sign * qd_[i][src], v1 = sign * qd_[i + 1][src];
     sp.position[j] = h00 * p0 + h10 * h * v0 + h01 * p1 + h11 * h * v1;
     sp.velocity[j] = h > 0.0 ? (d00 * p0 + d10 * h * v0 + d01 * p1 + d11 * h * v1) / h : v0;
   }

@@ -3,10 +3,11 @@
 //
 // Within a step, positions and velocities of the actuated joints are interpolated between the
 // samples by cubic Hermite polynomials on q and qd (C1 within each phase). At each step
-// boundary the legs swap roles: step k plays the step with each left/right joint pair of the
-// mirror map exchanged when k is odd, since the periodic step of the reference ends with the
-// coordinate swap (eq. 22). Positions are continuous across a boundary because the solved step
-// is periodic (q(0) = K q(T)); velocities jump there, as the landing impact makes them.
+// boundary the legs swap roles: step k plays the reflected step when k is odd, each
+// left/right joint pair of the mirror map exchanged and the mirror_negate joints negated, since
+// the periodic step ends with the reflection (eq. 22 in 3D). Positions are continuous across a
+// boundary because the solved step is periodic (q(0) = Reflect(q(T))); velocities jump there,
+// as the landing impact makes them.
 #pragma once
 
 #include <string>
@@ -27,7 +28,7 @@ struct SetPoint {
 class TrajectoryPlayer {
  public:
   // Throws std::invalid_argument for a trajectory without samples, a non-positive period, or a
-  // mirror pair naming a joint that is not actuated.
+  // mirror pair or negated joint naming a joint that is not actuated.
   explicit TrajectoryPlayer(const gaitopt::GaitTrajectory& trajectory);
 
   // The set-point at `time` >= 0 [s], into `sp`: its vectors are sized on the first call and
@@ -40,7 +41,8 @@ class TrajectoryPlayer {
   double period_;
   std::string stance_;
   std::vector<std::string> joints_;
-  std::vector<int> mirror_;  // actuated index -> its mirror joint's index
+  std::vector<int> mirror_;   // actuated index -> its mirror joint's index
+  std::vector<double> sign_;  // -1 for the joints the reflection negates
   std::vector<double> t_;
   std::vector<std::vector<double>> q_, qd_;  // actuated joints per sample
 };

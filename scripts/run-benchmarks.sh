@@ -4,7 +4,7 @@
 # gaitoptd under HTTP load with its solvers busy (scripts/bench-http.sh, wrk on loopback).
 # Usage: scripts/run-benchmarks.sh BUILD_DIR [extra Google Benchmark flags...]
 # A short --benchmark_min_time keeps dynamics_bench under ~2 minutes; solver_bench runs each
-# solve exactly once whatever the flags (about a minute each). Exits non-zero if any program
+# solve exactly once whatever the flags (half a minute to a few minutes each). Exits non-zero if any program
 # fails or none is found.
 set -euo pipefail
 

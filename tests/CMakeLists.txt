@@ -47,18 +47,49 @@ if(GAITOPT_BUILD_TESTS)
                    LIBS gaitopt_test_support)
 endif()
 
+# The 3D biped's net-work example end to end (about 2 minutes).
+if(GAITOPT_BUILD_TESTS)
+  gaitopt_add_test(biped12_running_test SOURCES biped12_running_test.cpp
+                   LIBS gaitopt_api gaitopt_test_support)
+  target_compile_definitions(biped12_running_test
+                             PRIVATE GAITOPT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+endif()
+
+# The planar base as the free base's special case (two solves, about a minute).
+if(GAITOPT_BUILD_TESTS)
+  gaitopt_add_test(free_base_planar_test SOURCES free_base_planar_test.cpp
+                   LIBS gaitopt_api gaitopt_test_support)
+endif()
+
+# The five-link runner across strides and periods from the default guess: make test runs the
+# Subset (3 solves), make test-long all 12 (the binary itself).
+if(GAITOPT_BUILD_TESTS)
+  add_executable(five_link_grid_test five_link_grid_test.cpp)
+  target_link_libraries(five_link_grid_test PRIVATE gaitopt_test_support GTest::gtest
+                        GTest::gtest_main)
+  target_compile_definitions(five_link_grid_test PRIVATE GAITOPT_MODELS_DIR="${GAITOPT_MODELS_DIR}")
+  add_test(NAME five_link_grid_subset COMMAND five_link_grid_test --gtest_filter=Subset/*)
+  set_tests_properties(five_link_grid_subset PROPERTIES TIMEOUT 900)
+endif()
+
 # Mesh refinement of the faithful problem: M = 25, 50, 100 (about a minute).
 if(GAITOPT_BUILD_TESTS)
   gaitopt_add_test(mesh_independence_test SOURCES mesh_independence_test.cpp
                    LIBS gaitopt_test_support)
 endif()
 
-# The physical example job end to end (parsed by api/, solved, sampled; 1-2 minutes).
+# The physical example jobs end to end (parsed by api/, solved, sampled): ctest runs the
+# five-link runner's (several minutes), make test-long the 3D biped's (the binary itself).
 if(GAITOPT_BUILD_TESTS)
-  gaitopt_add_test(physical_example_test SOURCES physical_example_test.cpp
-                   LIBS gaitopt_api gaitopt_test_support)
+  add_executable(physical_example_test physical_example_test.cpp)
+  target_link_libraries(physical_example_test PRIVATE gaitopt_api gaitopt_test_support
+                        GTest::gtest GTest::gtest_main)
   target_compile_definitions(physical_example_test
-                             PRIVATE GAITOPT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+                             PRIVATE GAITOPT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+                                     GAITOPT_MODELS_DIR="${GAITOPT_MODELS_DIR}")
+  add_test(NAME physical_example_five_link
+           COMMAND physical_example_test --gtest_filter=Examples/PhysicalExample.*/FiveLink)
+  set_tests_properties(physical_example_five_link PROPERTIES TIMEOUT 1500)
 endif()
 
 # gaitoptd end to end: the real server and solver in child processes, the store across kill -9

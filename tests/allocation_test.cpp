@@ -11,6 +11,7 @@
 #include "core/dynamics/crba.hpp"
 #include "core/dynamics/energy.hpp"
 #include "core/dynamics/flight_dynamics.hpp"
+#include "core/dynamics/hybrid_dynamics.hpp"
 #include "core/dynamics/impact_map.hpp"
 #include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/rnea.hpp"
@@ -119,6 +120,25 @@ TEST_P(Allocation, HotPathsAllocateNothing) {
                                                       support);
             }),
             0);
+  FlightHybrid flight_hybrid(*model);
+  SupportHybrid support_hybrid(*model);
+  EXPECT_EQ(
+      allocationsPerCall([&] { ok &= flightHybridDynamics(*model, ws, x, xd, n, flight_hybrid); }),
+      0);
+  EXPECT_EQ(allocationsPerCall([&] {
+              ok &= flightHybridDynamicsDerivatives(*model, ws, x, xd, n, flight_hybrid);
+            }),
+            0);
+  EXPECT_EQ(allocationsPerCall([&] {
+              ok &=
+                  supportHybridDynamics(*model, ws, 0, x.head(ns), xd.head(ns), n, support_hybrid);
+            }),
+            0);
+  EXPECT_EQ(allocationsPerCall([&] {
+              ok &= supportHybridDynamicsDerivatives(*model, ws, 0, x.head(ns), xd.head(ns), n,
+                                                     support_hybrid);
+            }),
+            0);
   EXPECT_EQ(allocationsPerCall([&] { ok &= impactMap(*model, ws, 1, x, xd, impact); }), 0);
   EXPECT_EQ(allocationsPerCall([&] { ok &= impactMapDerivatives(*model, ws, 1, x, xd, impact); }),
             0);
@@ -143,23 +163,25 @@ TEST(Allocation, BolzaRightHandSidesAllocateNothing) {
   z.segment(p.xf(), p.nq) << 0.2, 0.4, -0.2, 0.4, 0.0, 0.3, 0.9;
   z.segment(p.xfd(), p.nq) << 1.0, -1.0, 1.0, -1.0, 0.2, 1.0, -0.5;
   z(p.alpha()) = 0.6;
-  Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(p.nv(), -200.0, 200.0);  // past the limits
+  // Joint accelerations that drive the torques past the limits.
+  Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(p.nv(), -400.0, 400.0);
   Eigen::VectorXd f(p.nz), dz(p.nz), dv(p.nv());
   Eigen::MatrixXd A(p.nz, p.nz), B(p.nz, p.nv());
   PhysicalConstraints all;
   all.normal_force = all.friction = all.foot_clearance = all.torque_limits = all.velocity_limits =
-      true;
+      all.joint_limits = true;
   PhysicalPenalty penalty(p, all);
   CostOptions positive;
   positive.type = CostType::kPositiveWork;
   bool ok = true;
   double value = 0.0;
-  EXPECT_EQ(allocationsPerCall([&] { ok &= bolzaDynamics(p, ws, z, v, f, &A, &B); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { ok &= phaseDynamics(p, ws, z, v, false); }), 0);
   EXPECT_EQ(allocationsPerCall([&] { ok &= bolzaDynamics(p, ws, z, v, f, nullptr, nullptr); }), 0);
-  EXPECT_EQ(allocationsPerCall([&] { value += netWorkIntegrand(p, z, v, &dz, &dv); }), 0);
-  EXPECT_EQ(allocationsPerCall([&] { value += runningCost(p, positive, z, v, &dz, &dv); }), 0);
-  EXPECT_EQ(allocationsPerCall([&] { ok &= penalty.integrand(ws, z, v, false, value, &dz, &dv); }),
-            0);
+  EXPECT_EQ(allocationsPerCall([&] { ok &= bolzaDynamics(p, ws, z, v, f, &A, &B); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { value += netWorkIntegrand(p, ws, z, &dz, &dv); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { value += runningCost(p, positive, ws, z, &dz, &dv); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { value += torqueRegularisation(p, 1e-4, ws, &dz, &dv); }), 0);
+  EXPECT_EQ(allocationsPerCall([&] { ok &= penalty.integrand(ws, z, value, &dz, &dv); }), 0);
   EXPECT_TRUE(ok);
   EXPECT_GT(value, 0.0);  // the penalty saw violations, so its gradient branches ran
 }

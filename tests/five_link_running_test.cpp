@@ -52,6 +52,10 @@ TEST_P(FiveLinkRunning, ConvergesFromTheDefaultGuessToAValidPeriodicStep) {
     testing::checkEnergyAndMetrics(p, r);
   }
   {
+    SCOPED_TRACE("work-energy balance per phase");
+    testing::checkWorkEnergyPerPhase(p, r);
+  }
+  {
     SCOPED_TRACE("validity report");
     testing::checkValidityReport(p, r, StepSamplerOptions{}.friction_coefficient);
   }

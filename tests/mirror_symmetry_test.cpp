@@ -31,7 +31,7 @@ Eigen::MatrixXd reflection(const Model& model, const api::BundledModel& entry) {
 TEST(MirrorSymmetry, ReflectedStateHasReflectedInverseDynamics) {
   const api::ModelCatalog catalog = api::ModelCatalog::load(GAITOPT_MODELS_DIR);
   for (const api::BundledModel& entry : catalog.models()) {
-    const auto model = catalog.build(entry);
+    const auto model = catalog.build(entry, entry.bases.front());
     Workspace ws(*model);
     const Eigen::MatrixXd P = reflection(*model, entry);
     std::mt19937 rng(51);

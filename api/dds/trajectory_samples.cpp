@@ -49,6 +49,7 @@ gaitopt::GaitTrajectory gaitTrajectory(const std::string& job_id, const std::str
     g.job_id(job_id);
     const json& model = r.at(kModel);
     g.model_name(model.at(kName).get<std::string>());
+    g.base(model.at(kBase).get<std::string>());
     g.coordinate_names(model.at(kCoordinates).get<std::vector<std::string>>());
     g.actuated_joint_names(model.at(kActuated).get<std::vector<std::string>>());
     const json& gait = r.at(kGait);
@@ -56,6 +57,9 @@ gaitopt::GaitTrajectory gaitTrajectory(const std::string& job_id, const std::str
     g.stride(gait.at(kStride).get<double>());
     g.period(gait.at(kPeriod).get<double>());
     g.support_ratio(gait.at(kSupportRatio).get<double>());
+    g.lateral_offset(gait.value(kLateralOffset, 0.0));
+    if (model.contains(kMirrorNegate))
+      g.mirror_negate(model.at(kMirrorNegate).get<std::vector<std::string>>());
     // The result lists each pair in both directions; the sample carries each pair once.
     for (const json& pair : model.at(kMirror)) {
       const std::string a = pair.at(0), b = pair.at(1);

@@ -1,34 +1,41 @@
 #include "core/problem/bolza_dynamics.hpp"
 
+#include "core/problem/running_cost.hpp"
+
 namespace gaitopt {
+
+bool phaseDynamics(const GaitProblem& p, ProblemWorkspace& ws,
+                   const Eigen::Ref<const Eigen::VectorXd>& z,
+                   const Eigen::Ref<const Eigen::VectorXd>& v, bool derivatives) {
+  const Model& model = *p.model;
+  const int na = model.n_actuated;
+  const auto xs = z.segment(p.xs(), p.ns);
+  const auto xsd = z.segment(p.xsd(), p.ns);
+  const auto xf = z.segment(p.xf(), p.nq);
+  const auto xfd = z.segment(p.xfd(), p.nq);
+  const auto u_s = v.head(na);
+  const auto u_f = v.tail(na);
+  return derivatives
+             ? supportHybridDynamicsDerivatives(model, ws.dynamics, p.stance, xs, xsd, u_s,
+                                                ws.support) &&
+                   flightHybridDynamicsDerivatives(model, ws.dynamics, xf, xfd, u_f, ws.flight)
+             : supportHybridDynamics(model, ws.dynamics, p.stance, xs, xsd, u_s, ws.support) &&
+                   flightHybridDynamics(model, ws.dynamics, xf, xfd, u_f, ws.flight);
+}
 
 bool bolzaDynamics(const GaitProblem& p, ProblemWorkspace& ws,
                    const Eigen::Ref<const Eigen::VectorXd>& z,
                    const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> f,
                    Eigen::MatrixXd* df_dz, Eigen::MatrixXd* df_dv) {
-  const Model& model = *p.model;
-  const int na = model.n_actuated;
+  const int na = p.model->n_actuated;
   const int ns = p.ns;
   const int nq = p.nq;
   const double alpha = z(p.alpha());
   const double Ts = alpha * p.period;          // support time scale, eq. 14
   const double Tf = (alpha - 1.0) * p.period;  // flight time scale (backward), eq. 15
-  const auto xs = z.segment(p.xs(), ns);
   const auto xsd = z.segment(p.xsd(), ns);
-  const auto xf = z.segment(p.xf(), nq);
   const auto xfd = z.segment(p.xfd(), nq);
-  const auto n_s = v.head(na);
-  const auto n_f = v.tail(na);
-
-  const bool derivatives = df_dz != nullptr || df_dv != nullptr;
-  const bool ok =
-      derivatives
-          ? supportForwardDynamicsDerivatives(model, ws.dynamics, p.stance, xs, xsd, n_s,
-                                              ws.support) &&
-                flightForwardDynamicsDerivatives(model, ws.dynamics, xf, xfd, n_f, ws.flight)
-          : supportForwardDynamics(model, ws.dynamics, p.stance, xs, xsd, n_s, ws.support) &&
-                flightForwardDynamics(model, ws.dynamics, xf, xfd, n_f, ws.flight);
-  if (!ok) return false;
+  if (!phaseDynamics(p, ws, z, v, df_dz != nullptr || df_dv != nullptr)) return false;
   const auto fs = ws.support.xdd.head(ns);
   const Eigen::VectorXd& ff = ws.flight.xdd;  // a reference: a copy would allocate per call
   f.segment(p.xs(), ns) = Ts * xsd;
@@ -52,40 +59,36 @@ bool bolzaDynamics(const GaitProblem& p, ProblemWorkspace& ws,
     A.col(p.alpha()).segment(p.xfd(), nq) = p.period * ff;
   }
   if (df_dv != nullptr) {
-    // eq. 40
+    // eq. 40, with the joint accelerations as controls
     Eigen::MatrixXd& B = *df_dv;
     B.setZero();
-    B.block(p.xsd(), 0, ns, na) = Ts * ws.support.dxdd_dn;
-    B.block(p.xfd(), na, nq, na) = Tf * ws.flight.dxdd_dn;
+    B.block(p.xsd(), 0, ns, na) = Ts * ws.support.dxdd_du;
+    B.block(p.xfd(), na, nq, na) = Tf * ws.flight.dxdd_du;
   }
   return f.allFinite();
 }
 
-double netWorkIntegrand(const GaitProblem& p, const Eigen::Ref<const Eigen::VectorXd>& z,
-                        const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* df0_dz,
-                        Eigen::VectorXd* df0_dv) {
+void chainThroughTorques(const GaitProblem& p, ProblemWorkspace& ws, Eigen::VectorXd* dz,
+                         Eigen::VectorXd* dv) {
   const int na = p.model->n_actuated;
-  const double alpha = z(p.alpha());
-  const double T = p.period;
-  const auto thd_s = z.segment(p.xsd(), na);
-  const auto thd_f = z.segment(p.xfd(), na);
-  const auto n_s = v.head(na);
-  const auto n_f = v.tail(na);
-  const double power_s = thd_s.dot(n_s);
-  const double power_f = thd_f.dot(n_f);
-  if (df0_dz != nullptr) {
-    // eq. 41
-    df0_dz->setZero();
-    df0_dz->segment(p.xsd(), na) = alpha * T * n_s;
-    df0_dz->segment(p.xfd(), na) = (1.0 - alpha) * T * n_f;
-    (*df0_dz)(p.alpha()) = T * (power_s - power_f);
+  const auto gs = ws.torque_slope.head(na);
+  const auto gf = ws.torque_slope.tail(na);
+  if (dz != nullptr) {
+    dz->segment(p.xs(), p.ns).noalias() += ws.support.dn_dxs.transpose() * gs;
+    dz->segment(p.xsd(), p.ns).noalias() += ws.support.dn_dxsd.transpose() * gs;
+    dz->segment(p.xf(), p.nq).noalias() += ws.flight.dn_dx.transpose() * gf;
+    dz->segment(p.xfd(), p.nq).noalias() += ws.flight.dn_dxd.transpose() * gf;
   }
-  if (df0_dv != nullptr) {
-    // eq. 42
-    df0_dv->head(na) = alpha * T * thd_s;
-    df0_dv->tail(na) = (1.0 - alpha) * T * thd_f;
+  if (dv != nullptr) {
+    dv->head(na).noalias() += ws.support.dn_du.transpose() * gs;
+    dv->tail(na).noalias() += ws.flight.dn_du.transpose() * gf;
   }
-  return T * (alpha * power_s + (1.0 - alpha) * power_f);
+}
+
+double netWorkIntegrand(const GaitProblem& p, ProblemWorkspace& ws,
+                        const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::VectorXd* df0_dz,
+                        Eigen::VectorXd* df0_dv) {
+  return runningCost(p, CostOptions{CostType::kNetWork, 1.0}, ws, z, df0_dz, df0_dv);
 }
 
 }  // namespace gaitopt

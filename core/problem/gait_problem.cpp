@@ -2,7 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
+#include "core/dynamics/contact_kinematics.hpp"
+#include "core/dynamics/crba.hpp"
+#include "core/dynamics/kinematics.hpp"
+#include "core/dynamics/rnea.hpp"
+#include "core/dynamics/workspace.hpp"
 #include "core/model/model_error.hpp"
 
 namespace gaitopt {
@@ -80,6 +86,128 @@ void checkLegs(const Model& model, int stance, int landing, const std::vector<in
   }
 }
 
+// Reflect's signs (nq): the negated joints, then the base's.
+std::vector<double> reflectionSigns(const Model& model, const GaitSpec& spec,
+                                    const std::vector<int>& map) {
+  const int na = model.n_actuated;
+  std::vector<double> sign(model.nq, 1.0);
+  for (int i = 0; i < static_cast<int>(spec.mirror_negate.size()); ++i) {
+    const std::string& name = spec.mirror_negate[i];
+    const int j = model.coordinateIndex(name);
+    if (j < 0) throw ProblemError(ProblemField::kMirrorNegate, "unknown joint '" + name + "'", i);
+    if (j >= na)
+      throw ProblemError(ProblemField::kMirrorNegate, "'" + name + "' is not an actuated joint", i);
+    if (sign[j] < 0.0)
+      throw ProblemError(ProblemField::kMirrorNegate, "'" + name + "' is named twice", i);
+    sign[j] = -1.0;
+  }
+  for (int j = 0; j < na; ++j) {
+    if (sign[j] != sign[map[j]])
+      throw ProblemError(ProblemField::kMirrorNegate,
+                         "'" + model.coordinate_names[sign[j] < 0.0 ? j : map[j]] +
+                             "' is negated but its mirror joint '" +
+                             model.coordinate_names[sign[j] < 0.0 ? map[j] : j] +
+                             "' is not: a reflection negates both joints of a pair or neither");
+  }
+  // Through the world x-z plane: yaw and roll change sign, pitch does not; y does.
+  for (const char* name : {"base_yaw", "base_roll", "base_y"}) {
+    const int j = model.coordinateIndex(name);
+    if (j >= 0) sign[j] = -1.0;
+  }
+  return sign;
+}
+
+// The depth of the stance foot below the base at zero coordinates [m]: the leg's length.
+double legLength(const Model& model, Workspace& ws, int stance) {
+  forwardKinematics(model, ws, Eigen::VectorXd::Zero(model.nq));
+  return std::abs(contactPosition(model, ws.tree, stance).z());
+}
+
+// L: the job's, checked, or the zero pose's lateral distance between the feet.
+double lateralOffset(const GaitProblem& p, const GaitSpec& spec, Workspace& ws) {
+  const Model& model = *p.model;
+  if (model.base == FloatingBase::kPlanar) {
+    if (spec.lateral_offset)
+      throw ProblemError(ProblemField::kLateralOffset,
+                         "applies to a free base only (a planar step has no lateral motion)");
+    return 0.0;
+  }
+  forwardKinematics(model, ws, Eigen::VectorXd::Zero(model.nq));
+  const double natural = contactPosition(model, ws.tree, p.landing).y() -
+                         contactPosition(model, ws.tree, p.stance).y();
+  if (!spec.lateral_offset) return natural;
+  const double L = *spec.lateral_offset;
+  const double leg = legLength(model, ws, p.stance);
+  char bound[160];
+  std::snprintf(bound, sizeof(bound),
+                "must be finite and within the leg's length of the stance foot (|L| <= %.3g m)",
+                leg);
+  if (!std::isfinite(L) || std::abs(L) > leg)
+    throw ProblemError(ProblemField::kLateralOffset, bound);
+  if (L * natural < 0.0)
+    throw ProblemError(ProblemField::kLateralOffset,
+                       "puts the landing foot on the stance foot's side of the other leg (legs "
+                       "crossed): its sign must be that of the feet's lateral distance, " +
+                           std::to_string(natural) + " m");
+  return L;
+}
+
+// Reflect is a symmetry of the model: at reflected configurations the feet are each other's
+// mirror images and the equations of motion are the reflected ones. Checked at two fixed
+// generic configurations, to 1e-3 of each quantity's scale (URDFs from CAD are symmetric
+// to a few digits, a wrong pair or a missing negation is off by the whole quantity).
+void checkReflection(const GaitProblem& p, Workspace& ws) {
+  const Model& model = *p.model;
+  const int nq = model.nq;
+  const double leg = std::max(legLength(model, ws, p.stance), 1e-3);
+  Eigen::VectorXd q(nq), qd(nq), rq(nq), rqd(nq);
+  for (int trial = 0; trial < 2; ++trial) {
+    for (int i = 0; i < nq; ++i) {
+      q(i) = 0.4 * std::sin(2.3 * i + 1.1 + trial);  // generic, away from pitch = +-pi/2
+      qd(i) = std::cos(1.3 * i + 0.2 + trial);
+    }
+    reflectRows(p, nq, q, rq);
+    reflectRows(p, nq, qd, rqd);
+    // Feet: the stance foot at the reflection of the landing foot and back (y negated).
+    forwardKinematics(model, ws, q);
+    Eigen::Vector3d feet[2] = {contactPosition(model, ws.tree, p.stance),
+                               contactPosition(model, ws.tree, p.landing)};
+    forwardKinematics(model, ws, rq);
+    const Eigen::Vector3d reflected[2] = {contactPosition(model, ws.tree, p.landing),
+                                          contactPosition(model, ws.tree, p.stance)};
+    double foot_error = 0.0;
+    for (int k = 0; k < 2; ++k) {
+      feet[k].y() = model.base == FloatingBase::kFree ? -feet[k].y() : feet[k].y();
+      foot_error = std::max(foot_error, (feet[k] - reflected[k]).norm());
+    }
+    // Dynamics: H(Pq) = P H(q) P^T and b(Pq, P qd) = P b(q, qd).
+    const Eigen::MatrixXd H = crba(model, ws, q);
+    Eigen::MatrixXd PH(nq, nq), PHP(nq, nq);
+    reflectRows(p, nq, H, PH);
+    reflectRows(p, nq, PH.transpose(), PHP);
+    const Eigen::VectorXd b = nonLinearEffects(model, ws, q, qd);
+    Eigen::VectorXd Pb(nq);
+    reflectRows(p, nq, b, Pb);
+    const double H_error = (crba(model, ws, rq) - PHP).cwiseAbs().maxCoeff() /
+                           std::max(1e-12, H.cwiseAbs().maxCoeff());
+    const double b_error = (nonLinearEffects(model, ws, rq, rqd) - Pb).cwiseAbs().maxCoeff() /
+                           std::max(1e-12, b.cwiseAbs().maxCoeff());
+    if (foot_error > 1e-3 * leg || H_error > 1e-3 || b_error > 1e-3) {
+      char what[200];
+      std::snprintf(what, sizeof(what),
+                    "is not a reflection of the model: at a reflected configuration the feet "
+                    "are %.3g m from each other's mirror images and the inertia matrix and bias "
+                    "differ by %.2g and %.2g of their size",
+                    foot_error, H_error, b_error);
+      throw ProblemError(ProblemField::kMirror,
+                         std::string(what) +
+                             " (pair each joint with its mirror joint; joints "
+                             "whose axes both URDF sides give alike belong in "
+                             "mirror_negate)");
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<int> legJoints(const Model& model, int contact) {
@@ -92,9 +220,6 @@ std::vector<int> legJoints(const Model& model, int contact) {
 }
 
 GaitProblem makeGaitProblem(std::shared_ptr<const Model> model, const GaitSpec& spec) {
-  if (model->base != FloatingBase::kPlanar) {
-    throw ProblemError(ProblemField::kBase, "the running problem needs a planar floating base");
-  }
   if (!(spec.stride > 0.0) || !std::isfinite(spec.stride))
     throw ProblemError(ProblemField::kStride, "must be > 0 [m]");
   if (!(spec.period > 0.0) || !std::isfinite(spec.period))
@@ -108,13 +233,32 @@ GaitProblem makeGaitProblem(std::shared_ptr<const Model> model, const GaitSpec& 
   }
   p.mirror = mirrorMap(*model, spec);
   checkLegs(*model, p.stance, p.landing, p.mirror);
+  p.reflection_sign = reflectionSigns(*model, spec, p.mirror);
   p.stride = spec.stride;
   p.period = spec.period;
   p.ns = model->n_support();
   p.nq = model->nq;
   p.nz = 2 * p.ns + 2 * p.nq + 1;
   p.model = std::move(model);
+  Workspace ws(*p.model);
+  p.lateral_offset = lateralOffset(p, spec, ws);
+  checkReflection(p, ws);
   return p;
+}
+
+Eigen::VectorXd reflectVelocities(const GaitProblem& p, const Eigen::VectorXd& qd) {
+  Eigen::VectorXd out(p.nq);
+  reflectRows(p, p.nq, qd, out);
+  return out;
+}
+
+Eigen::VectorXd reflectCoordinates(const GaitProblem& p, const Eigen::VectorXd& q) {
+  Eigen::VectorXd out = reflectVelocities(p, q);
+  const Model& model = *p.model;
+  // The landing point (S, L, 0) becomes the origin: x - S, and -(y - L) = -y + L.
+  out(model.coordinateIndex("base_x")) -= p.stride;
+  if (const int y = model.coordinateIndex("base_y"); y >= 0) out(y) += p.lateral_offset;
+  return out;
 }
 
 }  // namespace gaitopt

@@ -7,6 +7,7 @@
 #include "core/dynamics/contact_kinematics.hpp"
 #include "core/dynamics/energy.hpp"
 #include "core/dynamics/kinematics.hpp"
+#include "core/dynamics/support_dynamics.hpp"
 #include "core/model/model_error.hpp"
 #include "core/model/urdf_parser.hpp"
 #include "core/problem/bolza_dynamics.hpp"
@@ -98,7 +99,7 @@ TEST(GaitProblem, BadProblemsNameTheItem) {
   // Repeated and reversed pairs are the same map.
   s.mirror = {{"right_hip", "left_hip"}, {"left_knee", "right_knee"}, {"left_hip", "right_hip"}};
   EXPECT_EQ(rejected(s), "no error");
-  EXPECT_EQ(rejected(good, testing::biped12()), item(F::kBase));
+  EXPECT_EQ(rejected(good, testing::biped12()), item(F::kMirror, 0, 0));  // no 'left_hip' there
 }
 
 TEST(GaitProblem, FeetOnOneLegAreRejected) {
@@ -194,23 +195,49 @@ TEST(BolzaDynamics, JacobiansMatchFiniteDifferences) {
   EXPECT_NEAR(f(p.xf()), p.period * (z(p.alpha()) - 1.0) * z(p.xfd()), 1e-14);
 }
 
-// eq. 41-42 against central differences of eq. 18.
-TEST(NetWorkIntegrand, GradientsMatchFiniteDifferences) {
-  const GaitProblem p = testing::fiveLinkRunningProblem();
-  std::mt19937 rng(64);
-  const Eigen::VectorXd z = randomZ(p, rng);
-  const Eigen::VectorXd v = testing::randomVector(p.nv(), 40.0, rng);
+// An integrand of the torques as a function of (z, v): the hybrid dynamics first.
+
+// Gradients of an integrand w.r.t. z and v against central differences, relative error below
+// `bound`.
+template <typename Integrand>
+void expectGradients(const GaitProblem& p, const Eigen::VectorXd& z, const Eigen::VectorXd& v,
+                     Integrand&& integrand, double bound) {
+  ProblemWorkspace ws(p);
   Eigen::VectorXd gz(p.nz), gv(p.nv());
-  netWorkIntegrand(p, z, v, &gz, &gv);
-  auto f0 = [&](const Eigen::VectorXd& zz, const Eigen::VectorXd& vv) {
-    return Eigen::VectorXd::Constant(1, netWorkIntegrand(p, zz, vv, nullptr, nullptr));
+  ASSERT_TRUE(phaseDynamics(p, ws, z, v, true));
+  integrand(ws, z, &gz, &gv);
+  auto f = [&](const Eigen::VectorXd& zz, const Eigen::VectorXd& vv) {
+    EXPECT_TRUE(phaseDynamics(p, ws, zz, vv, false));
+    return Eigen::VectorXd::Constant(1, integrand(ws, zz, nullptr, nullptr));
   };
   EXPECT_LT(relativeError(gz.transpose(),
-                          centralDifference([&](const Eigen::VectorXd& y) { return f0(y, v); }, z)),
-            1e-8);
+                          centralDifference([&](const Eigen::VectorXd& y) { return f(y, v); }, z)),
+            bound);
   EXPECT_LT(relativeError(gv.transpose(),
-                          centralDifference([&](const Eigen::VectorXd& y) { return f0(z, y); }, v)),
-            1e-8);
+                          centralDifference([&](const Eigen::VectorXd& y) { return f(z, y); }, v)),
+            bound);
+}
+
+// eq. 41-42, with the torques of the hybrid dynamics, against central differences of eq. 18 on
+// both bases; the torque regularisation likewise.
+TEST(NetWorkIntegrand, GradientsMatchFiniteDifferences) {
+  for (const GaitProblem& p :
+       {testing::fiveLinkRunningProblem(), testing::biped12RunningProblem()}) {
+    SCOPED_TRACE(p.model->name);
+    std::mt19937 rng(64);
+    const Eigen::VectorXd z = randomZ(p, rng);
+    const Eigen::VectorXd v = testing::randomVector(p.nv(), 40.0, rng);
+    expectGradients(
+        p, z, v,
+        [&](ProblemWorkspace& ws, const Eigen::VectorXd& zz, Eigen::VectorXd* dz,
+            Eigen::VectorXd* dv) { return netWorkIntegrand(p, ws, zz, dz, dv); },
+        1e-7);
+    expectGradients(
+        p, z, v,
+        [&](ProblemWorkspace& ws, const Eigen::VectorXd&, Eigen::VectorXd* dz,
+            Eigen::VectorXd* dv) { return torqueRegularisation(p, 1e-3, ws, dz, dv); },
+        1e-7);
+  }
 }
 
 // Every cost's gradients against central differences; positive work tends to the positive
@@ -222,33 +249,28 @@ TEST(RunningCost, GradientsMatchFiniteDifferences) {
   const Eigen::VectorXd v = testing::randomVector(p.nv(), 40.0, rng);
   for (CostType type : {CostType::kNetWork, CostType::kPositiveWork, CostType::kTorqueSquared}) {
     const CostOptions cost{type, 1.0};
-    Eigen::VectorXd gz(p.nz), gv(p.nv());
-    runningCost(p, cost, z, v, &gz, &gv);
-    auto f = [&](const Eigen::VectorXd& zz, const Eigen::VectorXd& vv) {
-      return Eigen::VectorXd::Constant(1, runningCost(p, cost, zz, vv, nullptr, nullptr));
-    };
-    EXPECT_LT(
-        relativeError(gz.transpose(),
-                      centralDifference([&](const Eigen::VectorXd& y) { return f(y, v); }, z)),
-        1e-7);
-    EXPECT_LT(
-        relativeError(gv.transpose(),
-                      centralDifference([&](const Eigen::VectorXd& y) { return f(z, y); }, v)),
+    expectGradients(
+        p, z, v,
+        [&](ProblemWorkspace& ws, const Eigen::VectorXd& zz, Eigen::VectorXd* dz,
+            Eigen::VectorXd* dv) { return runningCost(p, cost, ws, zz, dz, dv); },
         1e-7);
   }
-  EXPECT_EQ(runningCost(p, {CostType::kNetWork, 1.0}, z, v, nullptr, nullptr),
-            netWorkIntegrand(p, z, v, nullptr, nullptr));
+  ProblemWorkspace ws(p);
+  ASSERT_TRUE(phaseDynamics(p, ws, z, v, false));
+  EXPECT_EQ(runningCost(p, {CostType::kNetWork, 1.0}, ws, z, nullptr, nullptr),
+            netWorkIntegrand(p, ws, z, nullptr, nullptr));
   // Positive work with a vanishing smoothing: alpha T sum max(0, P_s) + (1 - alpha) T sum max(0,
-  // P_f).
+  // P_f), the powers of the hybrid dynamics' torques.
   const int na = p.model->n_actuated;
   const double alpha = z(p.alpha());
   double exact = 0.0;
   for (int i = 0; i < na; ++i) {
-    exact += alpha * p.period * std::max(0.0, z(p.xsd() + i) * v(i));
-    exact += (1.0 - alpha) * p.period * std::max(0.0, z(p.xfd() + i) * v(na + i));
+    exact += alpha * p.period * std::max(0.0, z(p.xsd() + i) * ws.support.n(i));
+    exact += (1.0 - alpha) * p.period * std::max(0.0, z(p.xfd() + i) * ws.flight.n(i));
   }
-  EXPECT_NEAR(runningCost(p, {CostType::kPositiveWork, 1e-9}, z, v, nullptr, nullptr), exact, 1e-8);
-  EXPECT_GE(runningCost(p, {CostType::kPositiveWork, 1.0}, z, v, nullptr, nullptr), exact);
+  EXPECT_NEAR(runningCost(p, {CostType::kPositiveWork, 1e-9}, ws, z, nullptr, nullptr), exact,
+              1e-8);
+  EXPECT_GE(runningCost(p, {CostType::kPositiveWork, 1.0}, ws, z, nullptr, nullptr), exact);
 }
 
 // The take-off residual vanishes for a flight state equal to the completed support state, and

@@ -9,9 +9,10 @@
 
 namespace gaitopt {
 
-// z0 (nz) from z0' (nz0): the flight configuration at t = T is the mirrored support posture
-// (eq. 22-23) with the base placed so that the landing foot is at (S, 0) (eq. 24); the support
-// velocity is the mirrored post-impact velocity of a perfectly inelastic landing (eq. 25).
+// z0 (nz) from z0' (nz0): the flight configuration at t = T is the reflected support posture
+// (eq. 22-23) with the base placed so that the landing foot is at (S, L, 0) (eq. 24); the
+// support velocity is the reflected post-impact velocity of a perfectly inelastic landing
+// (eq. 25). Reflect is defined in core/problem/gait_problem.hpp.
 // With dz0_dz0p (nz x nz0) non-null, also its Jacobian. Returns false when the dynamics fail.
 [[nodiscard]] bool landingState(const GaitProblem& problem, ProblemWorkspace& ws,
                                 const Eigen::Ref<const Eigen::VectorXd>& z0p,

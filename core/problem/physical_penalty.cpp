@@ -1,10 +1,12 @@
 #include "core/problem/physical_penalty.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/dynamics/contact_kinematics.hpp"
 #include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/support_dynamics.hpp"
+#include "core/problem/bolza_dynamics.hpp"
 
 namespace gaitopt {
 
@@ -26,6 +28,11 @@ void validatePhysicalConstraints(const PhysicalConstraints& c, const Model& mode
     throw ProblemError(F::kTorqueLimits, "no actuated joint of the URDF gives an effort limit");
   if (c.velocity_limits && !anyLimit(&JointLimits::velocity))
     throw ProblemError(F::kVelocityLimits, "no actuated joint of the URDF gives a velocity limit");
+  const bool any_range = std::any_of(model.bodies.begin(), model.bodies.end(), [](const Body& b) {
+    return b.actuated && b.limits.has_position_limits && b.limits.upper > b.limits.lower;
+  });
+  if (c.joint_limits && !any_range)
+    throw ProblemError(F::kJointLimits, "no actuated joint of the URDF gives position limits");
 }
 
 PhysicalPenalty::PhysicalPenalty(const GaitProblem& problem, const PhysicalConstraints& constraints)
@@ -38,7 +45,7 @@ PhysicalPenalty::PhysicalPenalty(const GaitProblem& problem, const PhysicalConst
   const Model& model = *problem.model;
   const double weight_N = model.total_mass * model.gravity_W.norm();
   force_scale_ = weight_N > 0.0 ? weight_N : 1.0;
-  // The leg length as GaitSolverOptions::control_scale_Nm takes it.
+  // The leg length: the stance foot's depth below the base at zero coordinates.
   Workspace ws(model);
   forwardKinematics(model, ws, Eigen::VectorXd::Zero(model.nq));
   const double leg = std::abs(contactPosition(model, ws.tree, problem.stance).z());
@@ -53,11 +60,12 @@ PhysicalPenalty::PhysicalPenalty(const GaitProblem& problem, const PhysicalConst
     const JointLimits& limits = model.bodies[model.body_of_coordinate[i]].limits;
     if (limits.effort > 0.0) efforts_.push_back({i, limits.effort});
     if (limits.velocity > 0.0) velocities_.push_back({i, limits.velocity});
+    if (limits.has_position_limits && limits.upper > limits.lower)
+      ranges_.push_back({i, limits.lower, limits.upper});
   }
 }
 
 bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& z,
-                                const Eigen::Ref<const Eigen::VectorXd>& v, bool support_ready,
                                 double& value, Eigen::VectorXd* dz, Eigen::VectorXd* dv) {
   const GaitProblem& p = problem_;
   const Model& model = *p.model;
@@ -69,7 +77,6 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
   if (dz != nullptr) dz->setZero();
   if (dv != nullptr) dv->setZero();
   if (!c.any()) return true;
-  const bool gradient = dz != nullptr || dv != nullptr;
   const double alpha = z(p.alpha());
   const double duration[2] = {alpha * p.period, (1.0 - alpha) * p.period};  // support, flight
   double squares[2] = {0.0, 0.0};  // sum_k max(0, g_k)^2 per phase
@@ -82,8 +89,10 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
     return 2.0 * g * c.weight * duration[phase];
   };
   // Bounds on the rates theta_d (both phases) and the torques n (both phases): two one-sided
-  // terms per limited joint.
+  // terms per limited joint; the torques' gradient goes through the hybrid dynamics.
   const int rate_offset[2] = {p.xsd(), p.xfd()};
+  const Eigen::VectorXd* torques[2] = {&ws.support.n, &ws.flight.n};
+  ws.torque_slope.setZero();
   for (int phase = 0; phase < 2; ++phase) {
     if (c.velocity_limits) {
       for (const Limit& limit : velocities_) {
@@ -96,26 +105,30 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
     }
     if (c.torque_limits) {
       for (const Limit& limit : efforts_) {
-        const int index = phase * na + limit.joint;
+        const double torque = (*torques[phase])(limit.joint);
         for (const double sign : {1.0, -1.0}) {
-          const double factor = term(phase, sign * v(index) / limit.bound - 1.0);
-          if (factor != 0.0 && dv != nullptr) (*dv)(index) += factor * sign / limit.bound;
+          const double factor = term(phase, sign * torque / limit.bound - 1.0);
+          ws.torque_slope(phase * na + limit.joint) += factor * sign / limit.bound;
         }
+      }
+    }
+    if (c.joint_limits) {
+      const int offset = phase == 0 ? p.xs() : p.xf();
+      for (const Range& range : ranges_) {
+        const int index = offset + range.joint;
+        const double r = range.upper - range.lower;
+        const double upper = term(phase, (z(index) - range.upper) / r);
+        const double lower = term(phase, (range.lower - z(index)) / r);
+        if (dz != nullptr) (*dz)(index) += (upper - lower) / r;
       }
     }
   }
 
+  if (dz != nullptr || dv != nullptr) chainThroughTorques(p, ws, dz, dv);
+
   // Support: the ground force on the stance foot.
   if (c.normal_force || c.friction) {
-    const auto xs = z.segment(p.xs(), ns);
-    const auto xsd = z.segment(p.xsd(), ns);
-    const auto n_s = v.head(na);
-    if (!support_ready && !(gradient ? supportForwardDynamicsDerivatives(
-                                           model, ws.dynamics, p.stance, xs, xsd, n_s, ws.support)
-                                     : supportForwardDynamics(model, ws.dynamics, p.stance, xs, xsd,
-                                                              n_s, ws.support)))
-      return false;
-    const SupportDynamics& s = ws.support;
+    const SupportHybrid& s = ws.support;
     const int rz = normal_row_;
     const double F = force_scale_;
     // dg = (a dfz + b dft) / F for the violation g = (a fz + b ft) / F of rows rz and rt.
@@ -132,18 +145,25 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
         }
       }
       if (dv != nullptr) {
-        dv->head(na) += ka * s.dgrf_dn.row(rz).transpose();
-        if (b != 0.0) dv->head(na) += kb * s.dgrf_dn.row(rt).transpose();
+        dv->head(na) += ka * s.dgrf_du.row(rz).transpose();
+        if (b != 0.0) dv->head(na) += kb * s.dgrf_du.row(rt).transpose();
       }
     };
     const double fz = s.grf(rz);
     if (c.normal_force) addForce(term(0, -fz / F), -1.0, rz, 0.0);
-    if (c.friction) {
-      const double mu = c.friction_coefficient;
-      for (const int rt : tangent_rows_) {
-        for (const double sign : {1.0, -1.0})
-          addForce(term(0, (sign * s.grf(rt) - mu * fz) / F), -mu, rt, sign);
-      }
+    const double mu = c.friction_coefficient;
+    if (c.friction && tangent_rows_.size() == 1) {
+      const int rt = tangent_rows_[0];
+      for (const double sign : {1.0, -1.0})
+        addForce(term(0, (sign * s.grf(rt) - mu * fz) / F), -mu, rt, sign);
+    } else if (c.friction) {
+      // The circular cone, smoothed at f_t = 0: its gradient there is that of -mu fz.
+      const int rx = tangent_rows_[0], ry = tangent_rows_[1];
+      const double d = 1e-3 * F;
+      const double ft = std::sqrt(s.grf(rx) * s.grf(rx) + s.grf(ry) * s.grf(ry) + d * d);
+      const double factor = term(0, (ft - mu * fz) / F);
+      addForce(factor, -mu, rx, s.grf(rx) / ft);
+      addForce(factor, 0.0, ry, s.grf(ry) / ft);
     }
   }
 

@@ -23,23 +23,25 @@ using testing::relativeError;
 
 // A state that violates every condition in both phases: in support the stance (left) knee is
 // bent and the swing leg straight, so the swing foot is below the ground, the rates exceed
-// 20 rad/s and the torques 150 N m, and the ground pulls the foot down and back (fz < 0,
-// |fx| > mu |fz|); in flight the base is 0.4 m high on 0.6 m legs, with rates and torques over
-// the limits again.
+// 20 rad/s, the right knee is bent backwards past its lower limit of 0, and with the controls
+// below the torques exceed 150 N m and the ground pulls the foot down and back (fz < 0,
+// |fx| > mu |fz|); in flight the base is 0.4 m high on 0.6 m legs, with rates, knee angles and
+// torques over the limits again.
 Eigen::VectorXd violatingState(const GaitProblem& p) {
   Eigen::VectorXd z(p.nz);
-  z.segment(p.xs(), p.ns) << 0.3, 1.2, -0.2, 0.05, 0.1;
+  z.segment(p.xs(), p.ns) << 0.3, 1.2, -0.2, -0.05, 0.1;
   z.segment(p.xsd(), p.ns) << 25.0, -3.0, 2.0, -24.0, 1.0;
-  z.segment(p.xf(), p.nq) << 0.4, 0.3, -0.4, 0.3, 0.05, 0.1, 0.4;
+  z.segment(p.xf(), p.nq) << 0.4, -0.3, -0.4, 0.3, 0.05, 0.1, 0.4;
   z.segment(p.xfd(), p.nq) << -22.0, 3.0, 21.0, -1.0, 0.5, 1.0, -0.5;
   z(p.alpha()) = 0.4;
   return z;
 }
 
+// Joint accelerations [rad/s^2] whose torques exceed the limits in both phases.
 Eigen::VectorXd violatingControls(const GaitProblem& p) {
   Eigen::VectorXd v(p.nv());
-  v << 200.0, 300.0, 50.0, 10.0,   // support
-      -170.0, 30.0, 160.0, -20.0;  // flight
+  v << 400.0, 600.0, 100.0, 20.0,   // support
+      -700.0, 100.0, 600.0, -80.0;  // flight
   return v;
 }
 
@@ -56,20 +58,31 @@ Eigen::VectorXd validState(const GaitProblem& p) {
 
 PhysicalConstraints allOn() {
   PhysicalConstraints c;
-  c.normal_force = c.friction = c.foot_clearance = c.torque_limits = c.velocity_limits = true;
+  c.normal_force = c.friction = c.foot_clearance = c.torque_limits = c.velocity_limits =
+      c.joint_limits = true;
   c.friction_coefficient = 0.5;
   return c;
 }
 
+// The integrand at (z, v): the phases' hybrid dynamics first, as the adjoint computes them.
 double penalty(PhysicalPenalty& penalty, ProblemWorkspace& ws, const Eigen::VectorXd& z,
                const Eigen::VectorXd& v, Eigen::VectorXd* dz = nullptr,
                Eigen::VectorXd* dv = nullptr) {
   double value = 0.0;
-  EXPECT_TRUE(penalty.integrand(ws, z, v, false, value, dz, dv));
+  EXPECT_TRUE(phaseDynamics(penalty.problem(), ws, z, v, dz != nullptr || dv != nullptr));
+  EXPECT_TRUE(penalty.integrand(ws, z, value, dz, dv));
   return value;
 }
 
-enum class Kind { kNormalForce, kFriction, kFootClearance, kTorqueLimits, kVelocityLimits, kAll };
+enum class Kind {
+  kNormalForce,
+  kFriction,
+  kFootClearance,
+  kTorqueLimits,
+  kVelocityLimits,
+  kJointLimits,
+  kAll
+};
 
 PhysicalConstraints only(Kind kind) {
   if (kind == Kind::kAll) return allOn();
@@ -80,6 +93,7 @@ PhysicalConstraints only(Kind kind) {
   c.foot_clearance = kind == Kind::kFootClearance;
   c.torque_limits = kind == Kind::kTorqueLimits;
   c.velocity_limits = kind == Kind::kVelocityLimits;
+  c.joint_limits = kind == Kind::kJointLimits;
   return c;
 }
 
@@ -132,38 +146,55 @@ TEST_P(PhysicalPenaltyKind, GradientsMatchFiniteDifferences) {
   expectExactGradients(physical, ws, z, v);
 }
 
-// Friction where the foot is pressed down (fz > 0) but slides: |fx| > mu fz, the normal-force
-// condition holding.
+// Friction where the foot is pressed down (fz > 0) but slides: |f_t| > mu fz, the normal-force
+// condition holding; on the planar base (|fx|, two one-sided terms) and on the free base (the
+// circular cone).
 TEST(PhysicalPenalty, FrictionGradientsMatchFiniteDifferencesWithTheFootPressedDown) {
-  const GaitProblem p = testing::fiveLinkRunningProblem();
-  ProblemWorkspace ws(p);
-  Eigen::VectorXd z = violatingState(p);
-  z.segment(p.xsd(), p.ns).setZero();
-  Eigen::VectorXd v = Eigen::VectorXd::Zero(p.nv());
-  v(0) = 300.0;  // the stance hip
-  const int na = p.model->n_actuated;
-  ASSERT_TRUE(supportForwardDynamics(*p.model, ws.dynamics, p.stance, z.segment(p.xs(), p.ns),
-                                     z.segment(p.xsd(), p.ns), v.head(na), ws.support));
-  const double fx = ws.support.grf(0), fz = ws.support.grf(1);
-  std::printf("grf = (%.3f, %.3f) N\n", fx, fz);
-  ASSERT_GT(fz, 0.0);
-  ASSERT_GT(std::abs(fx), 0.5 * fz);
-  PhysicalPenalty friction(p, only(Kind::kFriction));
-  expectExactGradients(friction, ws, z, v);
-  PhysicalPenalty normal(p, only(Kind::kNormalForce));
-  EXPECT_EQ(penalty(normal, ws, z, v), 0.0);
+  for (const GaitProblem& p :
+       {testing::fiveLinkRunningProblem(), testing::biped12RunningProblem()}) {
+    SCOPED_TRACE(p.model->name);
+    ProblemWorkspace ws(p);
+    const int na = p.model->n_actuated;
+    const int rz = p.model->contact_dim() - 1;
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(p.nz);
+    z.segment(p.xs(), na) = Eigen::VectorXd::LinSpaced(na, 0.3, -0.2);
+    z(p.alpha()) = 0.4;
+    // The stance hip's swing acceleration that makes the foot slide, the first that does.
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(p.nv());
+    bool sliding = false;
+    for (int k = 1; k <= 40 && !sliding; ++k) {
+      v.head(na).setConstant(k % 2 == 1 ? 25.0 * k : -25.0 * k);
+      ASSERT_TRUE(phaseDynamics(p, ws, z, v, false));
+      const double fz = ws.support.grf(rz);
+      sliding = fz > 0.0 && ws.support.grf.head(rz).norm() > 0.6 * fz;
+    }
+    ASSERT_TRUE(sliding);
+    std::printf("grf = (%s) N\n",
+                [&] {
+                  std::string out;
+                  for (int r = 0; r <= rz; ++r)
+                    out += (r ? ", " : "") + std::to_string(ws.support.grf(r));
+                  return out;
+                }()
+                    .c_str());
+    PhysicalPenalty friction(p, only(Kind::kFriction));
+    expectExactGradients(friction, ws, z, v);
+    PhysicalPenalty normal(p, only(Kind::kNormalForce));
+    EXPECT_EQ(penalty(normal, ws, z, v), 0.0);
+  }
 }
 
 std::string kindName(const ::testing::TestParamInfo<Kind>& info) {
   static const char* const names[] = {"NormalForce",  "Friction",       "FootClearance",
-                                      "TorqueLimits", "VelocityLimits", "All"};
+                                      "TorqueLimits", "VelocityLimits", "JointLimits",
+                                      "All"};
   return names[static_cast<int>(info.param)];
 }
 
 INSTANTIATE_TEST_SUITE_P(EachKind, PhysicalPenaltyKind,
                          ::testing::Values(Kind::kNormalForce, Kind::kFriction,
                                            Kind::kFootClearance, Kind::kTorqueLimits,
-                                           Kind::kVelocityLimits, Kind::kAll),
+                                           Kind::kVelocityLimits, Kind::kJointLimits, Kind::kAll),
                          kindName);
 
 TEST(PhysicalPenalty, ZeroWhenEveryConditionIsOff) {
@@ -188,56 +219,101 @@ TEST(PhysicalPenalty, ZeroWhenNothingIsViolated) {
   EXPECT_EQ(dz.cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(dv.cwiseAbs().maxCoeff(), 0.0);
   // The state is valid with a margin, not by accident of a zero weight.
-  ASSERT_TRUE(supportForwardDynamics(*p.model, ws.dynamics, p.stance, z.segment(p.xs(), p.ns),
-                                     z.segment(p.xsd(), p.ns), v.head(p.model->n_actuated),
-                                     ws.support));
+  ASSERT_TRUE(phaseDynamics(p, ws, z, v, false));
   std::printf("valid state: grf = (%.3f, %.3f) N\n", ws.support.grf(0), ws.support.grf(1));
   EXPECT_GT(ws.support.grf(1), 0.1 * physical.forceScale());
   EXPECT_LT(std::abs(ws.support.grf(0)), 0.5 * ws.support.grf(1));
 }
 
-// The definition on one violated torque bound: P = weight alpha T (n / e - 1)^2 per unit tau.
-TEST(PhysicalPenalty, MatchesItsDefinitionOnOneTorqueBound) {
+// The definition on the torque bounds, from the hybrid dynamics' torques themselves:
+// P = weight (alpha T sum_j max(0, |n_s,j| / e - 1)^2 + (1 - alpha) T sum_j ... n_f,j ...).
+TEST(PhysicalPenalty, MatchesItsDefinitionOnTheTorqueBounds) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   ProblemWorkspace ws(p);
   PhysicalConstraints c;
   c.torque_limits = true;
   c.weight = 7.0;
   PhysicalPenalty physical(p, c);
-  Eigen::VectorXd v = Eigen::VectorXd::Zero(p.nv());
-  v(1) = -180.0;  // support, left knee; its effort limit is 150 N m
   const Eigen::VectorXd z = validState(p);
-  const double expected = 7.0 * 0.4 * p.period * (180.0 / 150.0 - 1.0) * (180.0 / 150.0 - 1.0);
-  EXPECT_NEAR(penalty(physical, ws, z, v), expected, 1e-12 * expected);
+  const Eigen::VectorXd v = violatingControls(p);
+  const double value = penalty(physical, ws, z, v);
+  const double alpha = z(p.alpha());
+  double expected = 0.0;
+  int violated = 0;
+  for (int j = 0; j < p.model->n_actuated; ++j) {
+    for (const auto& [n, weight] : {std::pair{ws.support.n(j), alpha * p.period},
+                                    std::pair{ws.flight.n(j), (1 - alpha) * p.period}}) {
+      const double g = std::abs(n) / 150.0 - 1.0;
+      if (g > 0.0) expected += 7.0 * weight * g * g, ++violated;
+    }
+  }
+  EXPECT_GT(violated, 0);
+  EXPECT_NEAR(value, expected, 1e-12 * expected);
   EXPECT_NEAR(physical.forceScale(), 60.0 * 9.81, 1e-9);
   EXPECT_NEAR(physical.heightScale(), 0.6, 1e-12);
 }
 
-// The margin tightens a bound: a torque 5 % inside its limit is violated by 5 % at a 10 %
-// margin, and the gradient stays exact.
+// The definition on a joint position bound: P = weight alpha T ((theta - upper) / range)^2 for
+// the support phase's right knee, bent backwards by 0.05 rad past its lower limit 0 (range
+// 2.5 rad), and the margin tightening it by 10 % of the range.
+TEST(PhysicalPenalty, MatchesItsDefinitionOnAJointPositionBound) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  ProblemWorkspace ws(p);
+  PhysicalConstraints c;
+  c.joint_limits = true;
+  c.weight = 7.0;
+  Eigen::VectorXd z = validState(p);
+  z(p.xs() + 1) = 0.5;    // the left knee well inside its range
+  z(p.xs() + 3) = -0.05;  // the right knee past its lower limit
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(p.nv());
+  PhysicalPenalty without(p, c);
+  const double g = 0.05 / 2.5;
+  EXPECT_NEAR(penalty(without, ws, z, v), 7.0 * 0.4 * p.period * g * g, 1e-12);
+  c.margin = 0.1;
+  PhysicalPenalty with(p, c);
+  // Every other bound stays inside its tightened range: only the right knee's lower one counts.
+  EXPECT_NEAR(penalty(with, ws, z, v), 7.0 * 0.4 * p.period * (g + 0.1) * (g + 0.1), 1e-12);
+}
+
+// The margin tightens a bound: torques a little inside their limits are violated at a 10 %
+// margin by the documented amount, and the gradient stays exact.
 TEST(PhysicalPenalty, MarginTightensTheBounds) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   ProblemWorkspace ws(p);
   PhysicalConstraints c;
   c.torque_limits = true;
   c.weight = 7.0;
-  Eigen::VectorXd v = Eigen::VectorXd::Zero(p.nv());
-  v(1) = -142.5;  // support, left knee: 0.95 of its effort limit of 150 N m
   const Eigen::VectorXd z = validState(p);
+  // Scaled controls whose largest torque is 95 % of the limit (bisection on the scale).
+  auto largestTorque = [&](double scale) {
+    EXPECT_TRUE(phaseDynamics(p, ws, z, scale * violatingControls(p), false));
+    return std::max(ws.support.n.cwiseAbs().maxCoeff(), ws.flight.n.cwiseAbs().maxCoeff());
+  };
+  double low = 0.0, high = 1.0;
+  for (int k = 0; k < 60; ++k)
+    (largestTorque(0.5 * (low + high)) < 0.95 * 150.0 ? low : high) = 0.5 * (low + high);
+  const Eigen::VectorXd v = low * violatingControls(p);
   PhysicalPenalty without(p, c);
-  EXPECT_EQ(penalty(without, ws, z, v), 0.0);
+  ASSERT_EQ(penalty(without, ws, z, v), 0.0);
+  ASSERT_NEAR(largestTorque(low), 0.95 * 150.0, 1e-6);
   c.margin = 0.1;
   PhysicalPenalty with(p, c);
-  const double expected = 7.0 * 0.4 * p.period * 0.05 * 0.05;
-  Eigen::VectorXd dz(p.nz), dv(p.nv());
-  EXPECT_NEAR(penalty(with, ws, z, v, &dz, &dv), expected, 1e-12);
-  // d/dn of 7 alpha T (-n / 150 - 1 + 0.1)^2 at n = -142.5.
-  EXPECT_NEAR(dv(1), 2.0 * 7.0 * 0.4 * p.period * 0.05 * (-1.0 / 150.0), 1e-12);
+  const double alpha = z(p.alpha());
+  double expected = 0.0;
+  for (int j = 0; j < p.model->n_actuated; ++j) {
+    for (const auto& [n, weight] : {std::pair{ws.support.n(j), alpha * p.period},
+                                    std::pair{ws.flight.n(j), (1 - alpha) * p.period}}) {
+      const double g = std::abs(n) / 150.0 - 1.0 + 0.1;
+      if (g > 0.0) expected += 7.0 * weight * g * g;
+    }
+  }
+  EXPECT_NEAR(penalty(with, ws, z, v), expected, 1e-12 * expected);
+  expectExactGradients(with, ws, z, v);
 }
 
-// With the support dynamics of bolzaDynamics in the workspace the integrand reuses them and
-// gives the same numbers as when it computes them itself.
-TEST(PhysicalPenalty, ReusesTheSupportDynamicsOfBolzaDynamics) {
+// bolzaDynamics leaves in the workspace the phases' dynamics the integrand reads: after it, the
+// integrand gives the same numbers as after phaseDynamics alone.
+TEST(PhysicalPenalty, ReadsThePhasesBolzaDynamicsLeaves) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   ProblemWorkspace ws(p);
   PhysicalPenalty physical(p, allOn());
@@ -249,7 +325,7 @@ TEST(PhysicalPenalty, ReusesTheSupportDynamicsOfBolzaDynamics) {
   Eigen::MatrixXd A(p.nz, p.nz), B(p.nz, p.nv());
   ASSERT_TRUE(bolzaDynamics(p, ws, z, v, f, &A, &B));
   double reused = 0.0;
-  ASSERT_TRUE(physical.integrand(ws, z, v, true, reused, &dz_reused, &dv_reused));
+  ASSERT_TRUE(physical.integrand(ws, z, reused, &dz_reused, &dv_reused));
   EXPECT_EQ(own, reused);
   EXPECT_EQ(dz_own, dz_reused);
   EXPECT_EQ(dv_own, dv_reused);

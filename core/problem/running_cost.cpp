@@ -20,21 +20,21 @@ double jointPowerCost(const CostOptions& cost, double power, double* slope) {
 
 }  // namespace
 
-double runningCost(const GaitProblem& p, const CostOptions& cost,
-                   const Eigen::Ref<const Eigen::VectorXd>& z,
-                   const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::VectorXd* dz,
+double runningCost(const GaitProblem& p, const CostOptions& cost, ProblemWorkspace& ws,
+                   const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::VectorXd* dz,
                    Eigen::VectorXd* dv) {
-  if (cost.type == CostType::kNetWork) return netWorkIntegrand(p, z, v, dz, dv);
   const int na = p.model->n_actuated;
   const double alpha = z(p.alpha());
   const double weight[2] = {alpha * p.period, (1.0 - alpha) * p.period};
   const int rate_offset[2] = {p.xsd(), p.xfd()};
+  const Eigen::VectorXd* torques[2] = {&ws.support.n, &ws.flight.n};
   if (dz != nullptr) dz->setZero();
+  if (dv != nullptr) dv->setZero();
   double phase_cost[2] = {0.0, 0.0};
   for (int phase = 0; phase < 2; ++phase) {
     for (int i = 0; i < na; ++i) {
       const double rate = z(rate_offset[phase] + i);
-      const double torque = v(phase * na + i);
+      const double torque = (*torques[phase])(i);
       double d_rate, d_torque;
       if (cost.type == CostType::kTorqueSquared) {
         phase_cost[phase] += torque * torque;
@@ -47,11 +47,23 @@ double runningCost(const GaitProblem& p, const CostOptions& cost,
         d_torque = slope * rate;
       }
       if (dz != nullptr) (*dz)(rate_offset[phase] + i) = weight[phase] * d_rate;
-      if (dv != nullptr) (*dv)(phase * na + i) = weight[phase] * d_torque;
+      ws.torque_slope(phase * na + i) = weight[phase] * d_torque;
     }
   }
   if (dz != nullptr) (*dz)(p.alpha()) = p.period * (phase_cost[0] - phase_cost[1]);
+  if (dz != nullptr || dv != nullptr) chainThroughTorques(p, ws, dz, dv);
   return weight[0] * phase_cost[0] + weight[1] * phase_cost[1];
+}
+
+double torqueRegularisation(const GaitProblem& p, double rho, ProblemWorkspace& ws,
+                            Eigen::VectorXd* dz, Eigen::VectorXd* dv) {
+  const int na = p.model->n_actuated;
+  if (dz != nullptr) dz->setZero();
+  if (dv != nullptr) dv->setZero();
+  ws.torque_slope.head(na) = 2.0 * rho * ws.support.n;
+  ws.torque_slope.tail(na) = 2.0 * rho * ws.flight.n;
+  if (dz != nullptr || dv != nullptr) chainThroughTorques(p, ws, dz, dv);
+  return rho * (ws.support.n.squaredNorm() + ws.flight.n.squaredNorm());
 }
 
 }  // namespace gaitopt

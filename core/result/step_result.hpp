@@ -1,8 +1,8 @@
 // One solved running step as plain data: the step densely sampled in
 // real time t in [0, T], the impact at t = T, the actuator metrics and the physical-validity
 // report. Computed from the problem and a solution by sampleStep (core/result/step_sampler).
-// SI units and radians throughout; world x forward, z up; the stance foot at the origin in
-// support, the landing foot lands at (S, 0) at t = T.
+// SI units and radians throughout; world x forward, y left, z up; the stance foot at the origin
+// in support, the landing foot lands at (S, L, 0) at t = T (planar: (S, 0)).
 #pragma once
 
 #include <Eigen/Core>
@@ -17,14 +17,15 @@ enum class StepPhase { kSupport, kFlight };
 struct StepSample {
   double t = 0.0;  // [s], 0 just after landing, T just before the next landing
   StepPhase phase = StepPhase::kSupport;
-  Eigen::VectorXd q;      // all nq coordinates x: the joints in URDF order, then base_pitch [rad],
-                          // base_x, base_z [m]
-  Eigen::VectorXd qd;     // d q / dt [rad/s, m/s]
+  Eigen::VectorXd q;      // all nq coordinates x: the joints, then the base (planar: base_pitch
+                          // [rad], base_x, base_z [m]; free: base_yaw, base_pitch, base_roll
+                          // [rad], base_x, base_y, base_z [m])
+  Eigen::VectorXd qd;     // d q / dt [rad/s, m/s] (Euler-angle rates on a free base)
   Eigen::VectorXd qdd;    // d2 q / dt2, the dynamics at (q, qd, tau), never interpolated
   Eigen::VectorXd tau;    // actuated joint torques (N) [N m]
   Eigen::VectorXd power;  // per actuated joint: qd_j tau_j [W]
-  // Support only: the ground's force on the stance foot in world axes [fx, fz] [N], so that
-  // H qdd + b = S^T tau + J_c^T grf. Empty in flight.
+  // Support only: the ground's force on the stance foot in world axes, [fx, fz] planar or
+  // [fx, fy, fz] free [N], so that H qdd + b = S^T tau + J_c^T grf. Empty in flight.
   Eigen::VectorXd grf;
 };
 
@@ -32,7 +33,7 @@ struct StepSample {
 struct StepImpact {
   Eigen::VectorXd pre_qd;      // nq, just before landing
   Eigen::VectorXd post_qd;     // nq, just after (landing foot at rest)
-  Eigen::VectorXd impulse;     // [Fx, Fz] of the ground on the landing foot [N s]
+  Eigen::VectorXd impulse;     // [Fx, (Fy,) Fz] of the ground on the landing foot [N s]
   double energy_loss_J = 0.0;  // KE(pre) - KE(post) >= 0
 };
 
@@ -72,9 +73,9 @@ struct ValidityCheck {
 };
 
 struct StepValidity {
-  // min normal GRF in support (>= 0), max |fx / fz| in support (<= friction limit), min
-  // swing-foot height in support and min foot heights in flight (>= 0), joint torques and
-  // velocities against the URDF limits.
+  // min normal GRF in support (>= 0), max |f_t| / fz in support (<= friction limit), min
+  // swing-foot height in support and min foot heights in flight (>= 0), joint torques,
+  // velocities and positions against the URDF limits.
   std::vector<ValidityCheck> checks;
   bool ok() const {
     for (const ValidityCheck& c : checks)

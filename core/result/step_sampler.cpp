@@ -8,9 +8,8 @@
 #include <vector>
 
 #include "core/dynamics/energy.hpp"
-#include "core/dynamics/flight_dynamics.hpp"
+#include "core/dynamics/hybrid_dynamics.hpp"
 #include "core/dynamics/impact_map.hpp"
-#include "core/dynamics/support_dynamics.hpp"
 #include "core/problem/bolza_dynamics.hpp"
 #include "core/problem/control_nodes.hpp"
 #include "core/problem/landing_state.hpp"
@@ -72,9 +71,13 @@ int quadrature(sunrealtype tau, N_Vector y, N_Vector qdot, void* user) {
   const int na = p.model->n_actuated;
   const double alpha = z(p.alpha());
   interpolateControls(d.V, tau, d.v);
-  q(0) = netWorkIntegrand(p, z, d.v, nullptr, nullptr);
-  q.tail(na) = p.period * (alpha * z.segment(p.xsd(), na).cwiseProduct(d.v.head(na)) +
-                           (1.0 - alpha) * z.segment(p.xfd(), na).cwiseProduct(d.v.tail(na)));
+  if (!phaseDynamics(p, d.ws, z, d.v, false)) {
+    d.noteDynamicsFailure(tau);
+    return 1;
+  }
+  q(0) = netWorkIntegrand(p, d.ws, z, nullptr, nullptr);
+  q.tail(na) = p.period * (alpha * z.segment(p.xsd(), na).cwiseProduct(d.ws.support.n) +
+                           (1.0 - alpha) * z.segment(p.xfd(), na).cwiseProduct(d.ws.flight.n));
   return q.allFinite() ? 0 : 1;
 }
 
@@ -247,13 +250,13 @@ StepResult sampleStep(const GaitProblem& problem, const GaitSolution& solution,
     s.t = Ts * tau;  // exactly Ts at take-off (tau = 1)
     s.phase = StepPhase::kSupport;
     requireDynamics(
-        supportForwardDynamics(model, ws.dynamics, problem.stance, z.segment(problem.xs(), ns),
-                               z.segment(problem.xsd(), ns), v.head(na), ws.support),
+        supportHybridDynamics(model, ws.dynamics, problem.stance, z.segment(problem.xs(), ns),
+                              z.segment(problem.xsd(), ns), v.head(na), ws.support),
         "support", s.t);
     s.q = ws.support.x;
     s.qd = ws.support.xd;
     s.qdd = ws.support.xdd;
-    s.tau = v.head(na);
+    s.tau = ws.support.n;
     s.power = s.qd.head(na).cwiseProduct(s.tau);
     s.grf = ws.support.grf;
     result.samples.push_back(std::move(s));
@@ -269,12 +272,12 @@ StepResult sampleStep(const GaitProblem& problem, const GaitSolution& solution,
     s.phase = StepPhase::kFlight;
     const auto x = z.segment(problem.xf(), nq);
     const auto xd = z.segment(problem.xfd(), nq);
-    requireDynamics(flightForwardDynamics(model, ws.dynamics, x, xd, v.tail(na), ws.flight),
+    requireDynamics(flightHybridDynamics(model, ws.dynamics, x, xd, v.tail(na), ws.flight),
                     "flight", s.t);
     s.q = x;
     s.qd = xd;
     s.qdd = ws.flight.xdd;
-    s.tau = v.tail(na);
+    s.tau = ws.flight.n;
     s.power = s.qd.head(na).cwiseProduct(s.tau);
     result.samples.push_back(std::move(s));
   }

@@ -53,7 +53,7 @@ const PeriodicStep& periodicStep() {
     AdjointOptions options;
     options.rtol = options.atol = options.rtol_adjoint = options.atol_adjoint = 1e-10;
     AdjointGradient adjoint(s.problem, 10, options);
-    GaitObjective objective(adjoint, 150.0);
+    GaitObjective objective(adjoint, 16.0);  // the solver's default, 4 / T^2 [rad/s^2]
     const GaitSolution guess = handGuess(s.problem);
     Eigen::VectorXd y = objective.pack(guess.z0p, guess.V);
     RestorationOptions ro;

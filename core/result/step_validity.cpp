@@ -110,6 +110,18 @@ StepValidity checkValidity(const GaitProblem& problem, const StepResult& result,
           peak.check(torque ? "max_abs_joint_torque" : "max_abs_joint_velocity", limit));
     }
   }
+  // Position limits, both sides, where the URDF gives them.
+  for (int j = 0; j < na; ++j) {
+    const JointLimits& limits = model.bodies[model.body_of_coordinate[j]].limits;
+    if (!limits.has_position_limits || !(limits.upper > limits.lower)) continue;
+    Extreme low(true), high(false);
+    for (const StepSample& s : result.samples) {
+      low.add(s.q(j), s.t, model.coordinate_names[j]);
+      high.add(s.q(j), s.t, model.coordinate_names[j]);
+    }
+    validity.checks.push_back(low.check("min_joint_position", limits.lower));
+    validity.checks.push_back(high.check("max_joint_position", limits.upper));
+  }
   return validity;
 }
 

@@ -6,9 +6,9 @@
 // Checks, in this order (limits in the check's units):
 //  - "min_normal_force_N": min of the ground's normal force fz on the stance foot in support;
 //    ok when >= 0.
-//  - "max_friction_ratio": max |f_t| / fz in support (f_t the tangential rows of grf, planar
-//    |fx|), over the samples with fz > 0 only: a sample with fz <= 0 has no finite ratio and
-//    is left to the normal-force check (the detail gives their number); ok when <= mu.
+//  - "max_friction_ratio": max |f_t| / fz in support (|f_t| = |fx| planar, sqrt(fx^2 + fy^2)
+//    on a free base), over the samples with fz > 0 only: a sample with fz <= 0 has no finite ratio
+//    and is left to the normal-force check (the detail gives their number); ok when <= mu.
 //  - "min_swing_foot_height_m": min height of the landing foot in support; ok when >= -1e-9.
 //  - "min_foot_height_flight_m": min height of both feet in flight, detail the lower foot; ok
 //    when >= -(1e-9 + g) m, g the height of the stance foot at take-off in the flight state:
@@ -19,6 +19,9 @@
 //    over all samples, ok when <= the limit; detail the joint.
 //  - per actuated joint with a URDF velocity limit, "max_abs_joint_velocity" [rad/s or m/s]:
 //    max |qd|, the same way.
+//  - per actuated joint with URDF position limits, "min_joint_position" and
+//    "max_joint_position" [rad or m]: the smallest and largest theta_j over all samples, ok when
+//    >= lower and <= upper; detail the joint.
 //  Joints without a given limit (JointLimits 0) have no torque or velocity check: their peaks
 //  are in StepMetrics::joints all the same.
 // The limits are those of the check (a min check holds when worst >= limit, a max check when

@@ -88,15 +88,13 @@ void AdjointGradient::Impl::hatIntegrals(int column,
   }
 }
 
-AdjointStatus AdjointGradient::Impl::gradientFromColumn0(
-    const Eigen::Ref<const Eigen::MatrixXd>& controlsV, Eigen::VectorXd& grad_z0p,
-    Eigen::MatrixXd& grad_V) {
+AdjointStatus AdjointGradient::Impl::gradientFromColumn0(Eigen::VectorXd& grad_z0p,
+                                                         Eigen::MatrixXd& grad_V) {
   const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(yB.get()), nz, ncol);
   grad_z0p.resize(p.nz0());
   grad_V.resize(M, nv);
   grad_z0p.noalias() = D.transpose() * lambda0.col(0);  // eq. 33
   hatIntegrals(0, grad_V);                              // eq. 34
-  if (opt.torque_weight != 0.0) grad_V.noalias() += 2.0 * opt.torque_weight * mass * controlsV;
   if (!grad_z0p.allFinite() || !grad_V.allFinite()) return failure("non-finite gradient", 0);
   return {};
 }

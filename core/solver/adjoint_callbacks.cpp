@@ -27,16 +27,21 @@ bool AdjointGradient::Impl::linearise(double t, const Eigen::Map<Eigen::VectorXd
     return false;
   }
   const bool with_cost = first_column == 0;  // only the gradient's column has a source
-  if (with_cost) runningCost(p, opt.cost, z, v, &df0dz, &df0dv);
-  if (with_cost && physical.active()) {
-    // bolzaDynamics above left the support dynamics and their derivatives at (z, v) in ws.
-    double value = 0.0;
-    if (!physical.integrand(ws, z, v, true, value, &dPdz, &dPdv)) {
-      noteDynamicsFailure(t);
-      return false;
-    }
+  if (with_cost) {
+    // bolzaDynamics above left both phases' dynamics and their derivatives at (z, v) in ws.
+    runningCost(p, opt.cost, ws, z, &df0dz, &df0dv);
+    torqueRegularisation(p, opt.torque_weight, ws, &dPdz, &dPdv);
     df0dz += dPdz;
     df0dv += dPdv;
+    if (physical.active()) {
+      double value = 0.0;
+      if (!physical.integrand(ws, z, value, &dPdz, &dPdv)) {
+        noteDynamicsFailure(t);
+        return false;
+      }
+      df0dz += dPdz;
+      df0dv += dPdv;
+    }
   }
   if (!A.allFinite() || !B.allFinite() ||
       (with_cost && (!df0dz.allFinite() || !df0dv.allFinite()))) {
@@ -76,24 +81,31 @@ int AdjointGradient::Impl::rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* 
   return 0;
 }
 
+// The quadratures (running cost, net work, torque regularisation[, physical penalty]). CVODES
+// evaluates them at the corrected state, where rhs has not been called: the phases' dynamics
+// are computed here.
 int AdjointGradient::Impl::quadrature(sunrealtype t, N_Vector yv, N_Vector qdot, void* data) {
   auto* self = static_cast<Impl*>(data);
   const Eigen::Map<Eigen::VectorXd> z = view(yv);
   self->controls(t);
-  const double cost = runningCost(self->p, self->opt.cost, z, self->v, nullptr, nullptr);
-  const double f0 = netWorkIntegrand(self->p, z, self->v, nullptr, nullptr);
-  // CVODES evaluates the quadrature at the corrected state, where rhs has not been called:
-  // the penalty computes its ground force itself.
-  double penalty = 0.0;
-  if (self->physical.active() &&
-      !self->physical.integrand(self->ws, z, self->v, false, penalty, nullptr, nullptr)) {
+  if (!phaseDynamics(self->p, self->ws, z, self->v, false)) {
     self->noteDynamicsFailure(t);
     return 1;
   }
-  N_VGetArrayPointer(qdot)[0] = cost;
-  N_VGetArrayPointer(qdot)[1] = f0;
-  if (self->physical.active()) N_VGetArrayPointer(qdot)[2] = penalty;
-  return std::isfinite(cost) && std::isfinite(f0) && std::isfinite(penalty) ? 0 : 1;
+  double* q = N_VGetArrayPointer(qdot);
+  q[0] = runningCost(self->p, self->opt.cost, self->ws, z, nullptr, nullptr);
+  q[1] = netWorkIntegrand(self->p, self->ws, z, nullptr, nullptr);
+  q[2] = torqueRegularisation(self->p, self->opt.torque_weight, self->ws, nullptr, nullptr);
+  double penalty = 0.0;
+  if (self->physical.active() &&
+      !self->physical.integrand(self->ws, z, penalty, nullptr, nullptr)) {
+    self->noteDynamicsFailure(t);
+    return 1;
+  }
+  if (self->physical.active()) q[3] = penalty;
+  return std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(penalty)
+             ? 0
+             : 1;
 }
 
 int AdjointGradient::Impl::jacobian(sunrealtype t, N_Vector yv, N_Vector /*fy*/, SUNMatrix Jm,

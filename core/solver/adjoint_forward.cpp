@@ -71,15 +71,13 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
 
   z1 = view(y.get());
   takeoffResidual(p, ws, z1, c, gradient ? &dc : nullptr);
-  value.running_cost = N_VGetArrayPointer(q.get())[0];
-  value.net_work = N_VGetArrayPointer(q.get())[1];
-  value.physical_penalty = physical.active() ? N_VGetArrayPointer(q.get())[2] : 0.0;
+  const double* integrals = N_VGetArrayPointer(q.get());
+  value.running_cost = integrals[0];
+  value.net_work = integrals[1];
+  value.regularisation = integrals[2];
+  value.physical_penalty = physical.active() ? integrals[3] : 0.0;
   value.residual_norm = c.norm();
   value.penalty = opt.penalty_weight * c.squaredNorm();  // g of eq. 20
-  value.regularisation = 0.0;
-  for (int j = 0; j < nv; ++j)
-    value.regularisation += V.col(j).dot(mass * V.col(j));  // exact for piecewise linear v
-  value.regularisation *= opt.torque_weight;
   value.objective =
       value.penalty + value.running_cost + value.regularisation + value.physical_penalty;
   if (!std::isfinite(value.objective)) return failure("non-finite objective", 0);

@@ -38,13 +38,13 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       c(Eigen::VectorXd::Zero(2 * p.nq)),
       dc(Eigen::MatrixXd::Zero(2 * p.nq, p.nz)),
       node_moments(Eigen::MatrixXd::Zero(2 * p.nv() * ncol, nodes)),
-      mass(hatMassMatrix(nodes)),
       scratch_V(Eigen::MatrixXd::Zero(nodes, p.nv())),
       ctx(sundials::makeContext()),
       y(sundials::makeVector(nz, ctx.get())),
-      // (running cost, net work[, physical penalty]): the third only when a condition is on,
-      // so that the error test, an RMS over the quadratures, is unchanged without it.
-      q(sundials::makeVector(physical.active() ? 3 : 2, ctx.get())),
+      // (running cost, net work, regularisation[, physical penalty]): the fourth only when a
+      // condition is on, so that the error test, an RMS over the quadratures, is unchanged
+      // without it.
+      q(sundials::makeVector(physical.active() ? 4 : 3, ctx.get())),
       yB(sundials::makeVector(static_cast<long>(nz) * ncol, ctx.get())),
       qB(sundials::makeVector(2L * nv * ncol, ctx.get())),
       J(sundials::makeDenseMatrix(nz, nz, ctx.get())),
@@ -106,7 +106,7 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
   if (!status.ok) return status;
   status = m.backward(0, 1, m.opt.rtol_adjoint);
   if (!status.ok) return status;
-  return m.gradientFromColumn0(V, grad_z0p, grad_V);
+  return m.gradientFromColumn0(grad_z0p, grad_V);
 }
 
 AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
@@ -119,7 +119,7 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
   if (!status.ok) return status;
   status = m.backward(0, m.ncol, m.opt.rtol_adjoint);
   if (!status.ok) return status;
-  status = m.gradientFromColumn0(V, grad_z0p, grad_V);
+  status = m.gradientFromColumn0(grad_z0p, grad_V);
   if (!status.ok) return status;
   return m.jacobianFromColumns(dc_dz0p, dc_dV);
 }

@@ -4,11 +4,13 @@
 // quadratures give the gradient with respect to the controls.
 //
 // Controls: per phase, piecewise linear on a uniform grid of M nodes tau_k = k / (M - 1); the
-// (M x 2N) matrix V holds node k in row k, columns v = (n_s, n_f) [N m] (eq. 17).
+// (M x 2N) matrix V holds node k in row k, columns v = (u_s, u_f), the joint accelerations
+// [rad/s^2] whose torques n = (n_s, n_f) [N m] the hybrid dynamics give
+// (core/problem/bolza_dynamics.hpp).
 //
 // Objective:
 //   J(z0', V) = W ||c(z1)||^2 + int_0^1 (L(z, v) + P(z, v)) dtau
-//               + rho int_0^1 ||v||^2 dtau,
+//               + rho int_0^1 ||n||^2 dtau,
 // z solving dz/dtau = f(z, v) (eq. 19) from z(0) = z0(z0') (eq. 22-25), c the take-off
 // residual (eq. 20), L the running cost (core/problem/running_cost.hpp; the net work f0 of
 // eq. 18 by default, whose integral is the step's net actuator work [J], eq. 9), P the
@@ -36,7 +38,7 @@ namespace gaitopt {
 struct AdjointOptions {
   CostOptions cost;             // the running cost (net work by default)
   double penalty_weight = 1e3;  // W of eq. 20 [J per unit of squared residual]
-  double torque_weight = 0.0;   // rho [J / (N m)^2]: torque-squared regularisation
+  double torque_weight = 0.0;   // rho [J / (N m)^2 per unit tau]: torque-squared regularisation
   // Physical-validity conditions held by a penalty in the running cost (none by default;
   // core/problem/physical_penalty.hpp).
   PhysicalConstraints physical;

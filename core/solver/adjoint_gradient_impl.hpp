@@ -33,8 +33,7 @@ struct AdjointGradient::Impl {
   void hatIntegrals(int column, Eigen::Ref<Eigen::MatrixXd> node_integrals) const;
   // After backward(): dJ/dz0' (eq. 33) and dJ/dV (eq. 34) from column 0, and dc/dz0' and dc/dV
   // (V's entries column-major) from columns 1..nc.
-  AdjointStatus gradientFromColumn0(const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
-                                    Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
+  AdjointStatus gradientFromColumn0(Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
   AdjointStatus jacobianFromColumns(Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
 
   // ---- adjoint_callbacks.cpp ----
@@ -79,7 +78,7 @@ struct AdjointGradient::Impl {
   Eigen::VectorXd f_scratch;  // the f that bolzaDynamics writes when its Jacobians are wanted
   Eigen::MatrixXd A, B;
   Eigen::VectorXd df0dz, df0dv;
-  Eigen::VectorXd dPdz, dPdv;  // the physical penalty's share of them
+  Eigen::VectorXd dPdz, dPdv;  // the regularisation's and physical penalty's shares of them
   bool cache_valid = false;
   double cache_t = 0.0;
   Eigen::VectorXd cache_z;
@@ -88,7 +87,6 @@ struct AdjointGradient::Impl {
   Eigen::VectorXd c;
   Eigen::MatrixXd dc;
   Eigen::MatrixXd node_moments;  // qB at node k in column k (2 nv ncol x M)
-  Eigen::MatrixXd mass;          // of the hat functions (M x M)
   Eigen::MatrixXd scratch_V;     // M x nv
 
   bool cancelled = false;

@@ -15,7 +15,7 @@
 namespace gaitopt {
 namespace {
 
-// Small smooth torques on the nodes, of the given amplitude [N m].
+// Small smooth joint accelerations on the nodes, of the given amplitude [rad/s^2].
 Eigen::MatrixXd testControls(const GaitProblem& p, int M, double amplitude = 5.0) {
   Eigen::MatrixXd V(M, p.nv());
   for (int k = 0; k < M; ++k) {
@@ -43,9 +43,13 @@ struct GradientCase {
   CostType cost = CostType::kNetWork;
   PhysicalConstraints physical = {};                        // none by default
   double takeoff_weight = AdjointOptions{}.penalty_weight;  // W
-  double control_amplitude = 5.0;                           // of testControls [N m]
+  double control_amplitude = 5.0;                           // of testControls [rad/s^2]
   double fd_step = 1e-5;  // relative FD step (truncation error O(h^2) far below 1e-5)
   int nodes = 10;         // M
+  double adjoint_tolerance = AdjointOptions{}.rtol_adjoint;  // rtol = atol of the costate
+  // Control directions by Richardson extrapolation of central differences at h and 2h
+  // (truncation O(h^4)), so that a larger step keeps the integrator's noise down.
+  bool richardson = false;
   // Control directions: white noise over the nodes, or smooth (three sine modes in tau).
   bool smooth_directions = false;
   GaitProblem problem = testing::fiveLinkRunningProblem();
@@ -59,6 +63,7 @@ void checkGradient(const GradientCase& test) {
   options.cost.type = test.cost;
   options.physical = test.physical;
   options.penalty_weight = test.takeoff_weight;
+  options.rtol_adjoint = options.atol_adjoint = test.adjoint_tolerance;
   AdjointGradient solver(p, M, options);
   // The finite differences need tighter tolerances than the adjoint: an adaptive integrator's
   // error is not smooth in the inputs, and the open-loop unstable step amplifies it (at 1e-10
@@ -115,9 +120,12 @@ void checkGradient(const GradientCase& test) {
       }
     }
     const double h = hrel * std::max(1.0, V.cwiseAbs().maxCoeff()) / dir.cwiseAbs().maxCoeff();
-    const double fd =
-        (objective(fd_solver, z0p, V + h * dir) - objective(fd_solver, z0p, V - h * dir)) /
-        (2.0 * h);
+    auto central = [&](double step) {
+      return (objective(fd_solver, z0p, V + step * dir) -
+              objective(fd_solver, z0p, V - step * dir)) /
+             (2.0 * step);
+    };
+    const double fd = test.richardson ? (4.0 * central(h) - central(2.0 * h)) / 3.0 : central(h);
     const double adjoint = (g_V.array() * dir.array()).sum();
     const double err = std::abs(adjoint - fd) / std::abs(fd);
     worst = std::max(worst, err);
@@ -138,7 +146,18 @@ TEST(AdjointGradient, MatchesFiniteDifferencesOnAFineMesh) {
   GradientCase test;
   test.nodes = 100;
   test.smooth_directions = true;
+  test.fd_step = 1e-4;
+  test.richardson = true;
   checkGradient(test);
+}
+
+// The 3D biped on its free base: every component of z0' (the Euler angles, the lateral
+// velocity) and smooth control directions, with the torque regularisation of the solver's
+// default on.
+TEST(AdjointGradient, MatchesFiniteDifferencesOnTheThreeDimensionalBiped) {
+  checkGradient({.torque_weight = 1e-4,
+                 .smooth_directions = true,
+                 .problem = testing::biped12RunningProblem()});
 }
 
 TEST(AdjointGradient, MatchesFiniteDifferencesWithTorqueRegularisation) {
@@ -155,25 +174,46 @@ TEST(AdjointGradient, MatchesFiniteDifferencesForTorqueSquared) {
 
 PhysicalConstraints allPhysicalConstraints() {
   PhysicalConstraints c;
-  c.normal_force = c.friction = c.foot_clearance = c.torque_limits = c.velocity_limits = true;
+  c.normal_force = c.friction = c.foot_clearance = c.torque_limits = c.velocity_limits =
+      c.joint_limits = true;
   c.friction_coefficient = 0.3;
   return c;
 }
 
-// The torque amplitude of the physical-constraint tests [N m]: at 5 N m the stance foot's
-// normal force stays positive over the whole step, at 20 N m it pulls on the ground for a while.
+// The control amplitude of the physical-constraint tests [rad/s^2]: large enough for every
+// condition to be violated somewhere on the step at the test point.
 constexpr double kPhysicalAmplitude = 20.0;
 
-// The five-link problem with every actuated joint's URDF limits lowered to 15 N m and 10 rad/s,
-// so that the test controls and the test point's motion violate them.
+// The five-link problem with every actuated joint's URDF limits lowered to 15 N m, 2 rad/s and
+// [-0.25, 0.25] rad, so that the test controls and the test point's motion violate them.
 GaitProblem lowLimitProblem() {
   auto model = std::make_shared<Model>(*testing::fiveLinkRunner());
   for (Body& body : model->bodies) {
     if (!body.actuated) continue;
     body.limits.effort = 15.0;
-    body.limits.velocity = 10.0;
+    body.limits.velocity = 2.0;
+    body.limits.lower = -0.25;
+    body.limits.upper = 0.25;
   }
   return makeGaitProblem(model, testing::fiveLinkRunningSpec());
+}
+
+// The biped's limits lowered likewise (its friction cone is the circular one).
+GaitProblem lowLimitBiped() {
+  auto model = std::make_shared<Model>(*testing::biped12());
+  for (Body& body : model->bodies) {
+    if (!body.actuated) continue;
+    body.limits.effort = 8.0;
+    body.limits.velocity = 2.0;
+    body.limits.lower = -0.2;
+    body.limits.upper = 0.2;
+  }
+  GaitSpec spec = testing::fiveLinkRunningSpec();
+  spec.mirror.clear();
+  for (const char* joint :
+       {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"})
+    spec.mirror.emplace_back(std::string("left_") + joint, std::string("right_") + joint);
+  return makeGaitProblem(model, spec);
 }
 
 // Every physical condition is violated somewhere on the step at the test point: each alone
@@ -183,14 +223,14 @@ TEST(AdjointGradient, PhysicalConstraintsAreViolatedAtTheTestPoint) {
   const Eigen::VectorXd z0p = testing::runningTestPoint(p);
   const Eigen::MatrixXd V = testControls(p, 10, kPhysicalAmplitude);
   const PhysicalConstraints all = allPhysicalConstraints();
-  const char* names[] = {"normal force", "friction", "foot clearance", "torque limits",
-                         "velocity limits"};
+  const char* names[] = {"normal force",  "friction",        "foot clearance",
+                         "torque limits", "velocity limits", "joint limits"};
   bool PhysicalConstraints::*flags[] = {
-      &PhysicalConstraints::normal_force, &PhysicalConstraints::friction,
-      &PhysicalConstraints::foot_clearance, &PhysicalConstraints::torque_limits,
-      &PhysicalConstraints::velocity_limits};
+      &PhysicalConstraints::normal_force,    &PhysicalConstraints::friction,
+      &PhysicalConstraints::foot_clearance,  &PhysicalConstraints::torque_limits,
+      &PhysicalConstraints::velocity_limits, &PhysicalConstraints::joint_limits};
   double sum = 0.0;
-  for (int kind = 0; kind < 5; ++kind) {
+  for (int kind = 0; kind < 6; ++kind) {
     AdjointOptions options;
     options.physical.friction_coefficient = all.friction_coefficient;
     options.physical.*flags[kind] = true;
@@ -234,6 +274,16 @@ TEST(AdjointGradient, MatchesFiniteDifferencesWithPhysicalConstraints) {
                  .control_amplitude = kPhysicalAmplitude,
                  .fd_step = 1e-4,
                  .problem = lowLimitProblem()});
+}
+
+// The same on the free base: the circular friction cone and every limit of the 3D biped.
+TEST(AdjointGradient, MatchesFiniteDifferencesOfThePhysicalPenaltyOnTheThreeDimensionalBiped) {
+  checkGradient({.physical = allPhysicalConstraints(),
+                 .takeoff_weight = 0.0,
+                 .control_amplitude = kPhysicalAmplitude,
+                 .fd_step = 1e-4,
+                 .smooth_directions = true,
+                 .problem = lowLimitBiped()});
 }
 
 TEST(AdjointGradient, MatchesFiniteDifferencesOfThePhysicalPenaltyAlone) {

@@ -10,12 +10,12 @@ namespace {
 constexpr double kMaxLogit = 30.0;
 }  // namespace
 
-GaitObjective::GaitObjective(AdjointGradient& gradient, double control_scale_Nm,
+GaitObjective::GaitObjective(AdjointGradient& gradient, double control_scale,
                              bool hold_support_ratio)
     : adjoint_(gradient),
       p_(gradient.problem()),
       M_(gradient.nodes()),
-      control_scale_(control_scale_Nm),
+      control_scale_(control_scale),
       hold_support_ratio_(hold_support_ratio),
       z0p_(Eigen::VectorXd::Zero(p_.nz0())),
       grad_z0p_(Eigen::VectorXd::Zero(p_.nz0())),

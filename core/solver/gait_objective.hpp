@@ -4,11 +4,10 @@
 //
 // alpha = 1 / (1 + exp(-a)) keeps the support ratio strictly inside (0, 1) for every a. The
 // metric is Euclidean on z0' and the lumped (trapezoid) L2 mass of the hat functions on the
-// controls divided by the square of a torque scale, so inner products, and with them the
-// iterations, do not depend on M. The scale [N m] balances a unit of torque against a unit of
-// z0' (rad, m/s): a torque changes the take-off state a hundred times less per unit than a
-// posture does, and without the scale the minimisers and the restoration leave the torques
-// almost untouched.
+// controls divided by the square of an acceleration scale, so inner products, and with them
+// the iterations, do not depend on M. The scale [rad/s^2] balances a unit of the controls (joint
+// accelerations) against a unit of z0' (rad, m/s): by default 4 / T^2, the acceleration that
+// moves a joint by about 1 rad over a support phase.
 #pragma once
 
 #include <Eigen/Core>
@@ -20,10 +19,10 @@ namespace gaitopt {
 
 class GaitObjective : public Objective {
  public:
-  // control_scale_Nm > 0: the torque scale of the metric. hold_support_ratio: alpha stays at
-  // its value in the starting point (its derivatives are reported as zero).
-  GaitObjective(AdjointGradient& gradient, double control_scale_Nm,
-                bool hold_support_ratio = false);
+  // control_scale > 0 [rad/s^2]: the joint-acceleration scale of the metric.
+  // hold_support_ratio: alpha stays at its value in the starting point (its derivatives are
+  // reported as zero).
+  GaitObjective(AdjointGradient& gradient, double control_scale, bool hold_support_ratio = false);
 
   // y from z0' (nz0, alpha in (0, 1)) and V (M x 2N), and back.
   Eigen::VectorXd pack(const Eigen::VectorXd& z0p, const Eigen::MatrixXd& V) const;
@@ -55,7 +54,7 @@ class GaitObjective : public Objective {
   AdjointGradient& adjoint_;
   const GaitProblem& p_;
   int M_;
-  double control_scale_;
+  double control_scale_;  // [rad/s^2]
   bool hold_support_ratio_;
   Eigen::VectorXd z0p_, grad_z0p_;
   Eigen::MatrixXd V_, grad_V_, dc_dz0p_, dc_dV_;

@@ -63,16 +63,6 @@ class TimedObjective : public Objective {
   bool deadline_ = false;
 };
 
-double defaultControlScale(const GaitProblem& p) {
-  const Model& model = *p.model;
-  Workspace ws(model);
-  forwardKinematics(model, ws, Eigen::VectorXd::Zero(model.nq));
-  const double leg = std::abs(contactPosition(model, ws.tree, p.stance).z());
-  double mass = 0.0;
-  for (const Body& body : model.bodies) mass += body.inertia_B.m;
-  return 0.25 * mass * model.gravity_W.norm() * leg;
-}
-
 }  // namespace
 
 const char* toString(SolverTermination termination) {
@@ -99,8 +89,8 @@ void GaitSolverOptions::validate(const Model& model) const {
     if (!ok) throw ProblemError(field, problem);
   };
   require(nodes >= 2 && nodes <= kMaxNodes, F::kNodes, "must be in [2, 400]");
-  require(control_scale_Nm >= 0.0 && std::isfinite(control_scale_Nm), F::kControlScale,
-          "must be finite and >= 0 (0: automatic)");
+  require(control_scale >= 0.0 && std::isfinite(control_scale), F::kControlScale,
+          "must be finite and >= 0 [rad/s^2] (0: 4 / T^2)");
   require(!fixed_support_ratio || (*fixed_support_ratio > 0.0 && *fixed_support_ratio < 1.0),
           F::kSupportRatio, "must lie strictly inside (0, 1)");
   require(torque_weight >= 0.0 && std::isfinite(torque_weight), F::kTorqueWeight,
@@ -192,7 +182,7 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
   AdjointGradient adjoint(problem, options.nodes, adjoint_options);
   GaitObjective objective(
       adjoint,
-      options.control_scale_Nm > 0.0 ? options.control_scale_Nm : defaultControlScale(problem),
+      options.control_scale > 0.0 ? options.control_scale : 4.0 / (problem.period * problem.period),
       hold_support_ratio);
   PeriodicObjectiveOptions periodic_options;
   periodic_options.tolerance = 0.1 * options.continuity_tolerance;

@@ -45,17 +45,17 @@ struct GaitSolverOptions {
   static constexpr int kMaxNodes = 400;
   MinimizerType minimizer = MinimizerType::kLbfgs;
   CostOptions cost;  // net work (eq. 9) by default
-  // rho [J/(N m)^2 per unit tau]: torque-squared regularisation; it makes the singular net-work
-  // problem well posed. The energy is always reported without it.
+  // rho [J/(N m)^2 per unit tau]: torque-squared regularisation of the hybrid dynamics'
+  // torques; it makes the singular net-work problem well posed. The energy is always reported
+  // without it.
   double torque_weight = 1e-4;
   // The support ratio alpha: empty to optimise it (the reference's z0'), or a value in (0, 1)
   // at which it is held (the duty factor a controller engineer may prescribe).
   std::optional<double> fixed_support_ratio;
   // Physical-validity conditions enforced as penalties (core/problem/physical_constraints).
   PhysicalConstraints physical;
-  // Torque scale of the metric [N m] (GaitObjective); 0: a quarter of the robot's weight times
-  // its leg length (the stance foot's depth below the base at zero joint angles).
-  double control_scale_Nm = 0.0;
+  // Joint-acceleration scale of the metric [rad/s^2] (GaitObjective); 0: 4 / T^2.
+  double control_scale = 0.0;
   double continuity_tolerance = 1e-6;  // on ||c|| (rad, m, rad/s, m/s)
   int max_iterations = 1000;           // minimiser iterations
   double gradient_tolerance = 1e-2;    // relative to the initial projected gradient

@@ -100,7 +100,28 @@ TEST(InitialGuess, PostureAndFlightAreAsDocumented) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   const GaitSolution g = defaultInitialGuess(p, 7, 0.6);
   ASSERT_EQ(g.z0p.size(), p.nz0());
-  EXPECT_EQ(g.V, Eigen::MatrixXd::Zero(7, p.nv()));
+  // The flight controls: the smoothstep swing's accelerations delta (6 - 12 t / T) / T^2 at the
+  // nodes' times t = T - (1 - alpha) T tau_k, delta the reflected posture minus the posture.
+  ProblemWorkspace ws(p);
+  Eigen::VectorXd z0(p.nz);
+  ASSERT_TRUE(landingState(p, ws, g.z0p, z0, nullptr));
+  const int na = p.model->n_actuated;
+  const Eigen::VectorXd delta = z0.segment(p.xf(), na) - z0.segment(p.xs(), na);
+  for (int k = 0; k < 7; ++k) {
+    const double t = 0.5 - 0.4 * 0.5 * k / 6.0;
+    EXPECT_LT((g.V.row(k).tail(na).transpose() - delta * (6.0 - 12.0 * t / 0.5) / 0.25).norm(),
+              1e-12);
+  }
+  // The support controls: the same swing at t = alpha T tau_k, plus the second derivative of
+  // v0 t exp(-t / d), v0 the post-impact joint rates and d = alpha T / 3.
+  const Eigen::VectorXd v0 = z0.segment(p.xsd(), na);
+  const double d = 0.6 * 0.5 / 3.0;
+  for (int k = 0; k < 7; ++k) {
+    const double t = 0.6 * 0.5 * k / 6.0;
+    const Eigen::VectorXd expected =
+        delta * (6.0 - 12.0 * t / 0.5) / 0.25 + v0 * (t / d - 2.0) / d * std::exp(-t / d);
+    EXPECT_LT((g.V.row(k).head(na).transpose() - expected).norm(), 1e-12 * (1 + expected.norm()));
+  }
   EXPECT_DOUBLE_EQ(g.z0p(p.nz0() - 1), 0.6);
   EXPECT_DOUBLE_EQ(g.z0p(p.ns + 5), 1.0);                        // S / T [m/s]
   EXPECT_NEAR(g.z0p(p.ns + 6), -0.5 * 9.81 * 0.4 * 0.5, 1e-12);  // g (1 - alpha) T / 2
@@ -119,7 +140,7 @@ TEST(ContinuityRestoration, ReachesAPeriodicStepWhoseWorkEqualsTheImpactLoss) {
   AdjointOptions options;
   options.rtol = options.atol = options.rtol_adjoint = options.atol_adjoint = 1e-10;
   AdjointGradient adjoint(p, M, options);
-  GaitObjective objective(adjoint, 150.0);
+  GaitObjective objective(adjoint, 16.0);  // the solver's default scale, 4 / T^2 [rad/s^2]
   const GaitSolution guess = nearGuess(p, M);
   Eigen::VectorXd y = objective.pack(guess.z0p, guess.V);
   RestorationOptions ro;

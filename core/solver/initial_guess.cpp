@@ -3,13 +3,49 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "core/dynamics/contact_kinematics.hpp"
 #include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/workspace.hpp"
+#include "core/problem/landing_state.hpp"
+#include "core/problem/problem_workspace.hpp"
 
 namespace gaitopt {
+namespace {
+
+// The controls of the guess, joint accelerations, follow one smooth swing that carries the
+// landing posture theta_0 to its reflection K theta_0 over the step:
+//   theta(t) = theta_0 + (K theta_0 - theta_0) s(t / T) + v0 t exp(-t / decay) (support only),
+// s(u) = 3 u^2 - 2 u^3, v0 the joints' velocity just after the impact and decay = alpha T / 3:
+// the joints start where the impact sends them and meet the swing again well before take-off.
+// Both phases then agree on the joints at take-off, and what the restoration has to make
+// periodic is the unactuated base's motion alone (the body pivoting about its foot, drifting
+// in flight).
+void swingAccelerations(const GaitProblem& p, GaitSolution& guess) {
+  const int na = p.model->n_actuated;
+  const int M = static_cast<int>(guess.V.rows());
+  const double alpha = guess.z0p(p.nz0() - 1);
+  const double T = p.period;
+  ProblemWorkspace ws(p);
+  Eigen::VectorXd z0(p.nz);
+  if (!landingState(p, ws, guess.z0p, z0, nullptr)) return;
+  const Eigen::VectorXd delta = z0.segment(p.xf(), na) - z0.segment(p.xs(), na);
+  const Eigen::VectorXd v0 = z0.segment(p.xsd(), na);
+  const double decay = alpha * T / 3.0;
+  for (int k = 0; k < M; ++k) {
+    const double tau = static_cast<double>(k) / (M - 1);
+    const double ts = alpha * T * tau;              // support: forward from the landing
+    const double tf = T - (1.0 - alpha) * T * tau;  // flight: backward from the next one
+    auto swing = [&](double t) { return delta * ((6.0 - 12.0 * t / T) / (T * T)); };
+    guess.V.row(k).head(na) =
+        (swing(ts) + v0 * ((ts / decay - 2.0) / decay * std::exp(-ts / decay))).transpose();
+    guess.V.row(k).tail(na) = swing(tf).transpose();
+  }
+}
+
+}  // namespace
 
 GaitSolution defaultInitialGuess(const GaitProblem& p, int nodes, double support_ratio) {
   if (nodes < 2) throw std::invalid_argument("defaultInitialGuess: at least 2 nodes");
@@ -33,9 +69,12 @@ GaitSolution defaultInitialGuess(const GaitProblem& p, int nodes, double support
   const double height = contactPosition(model, ws.tree, p.stance).z();
   const double d = 0.5 * p.stride * support_ratio;
 
-  // Minimum-norm Newton steps on the four foot coordinates (x, z of both feet, base frame).
+  // Minimum-norm Newton steps on the foot coordinates in the base frame: x and z of both feet,
+  // and on a free base y too, kept where the start posture puts each foot.
   const int cd = model.contact_dim();
-  Eigen::VectorXd target(2 * cd), r(2 * cd);
+  const Eigen::Vector3d s_goal(d, contactPosition(model, ws.tree, p.stance).y(), height);
+  const Eigen::Vector3d o_goal(-d, contactPosition(model, ws.tree, p.landing).y(), height);
+  Eigen::VectorXd r(2 * cd);
   Eigen::MatrixXd J(2 * cd, na);
   for (int iteration = 0; iteration < 100; ++iteration) {
     forwardKinematics(model, ws, x);
@@ -43,7 +82,6 @@ GaitSolution defaultInitialGuess(const GaitProblem& p, int nodes, double support
     const Eigen::Vector3d other = contactPosition(model, ws.tree, p.landing);
     for (int k = 0; k < cd; ++k) {
       const int axis = model.contactAxis(k);
-      const Eigen::Vector3d s_goal(d, 0.0, height), o_goal(-d, 0.0, height);
       r(k) = s_goal(axis) - stance(axis);
       r(cd + k) = o_goal(axis) - other(axis);
     }
@@ -69,6 +107,7 @@ GaitSolution defaultInitialGuess(const GaitProblem& p, int nodes, double support
   guess.z0p(vz) = -0.5 * g * (1.0 - support_ratio) * p.period;
   guess.z0p(p.nz0() - 1) = support_ratio;
   guess.V = Eigen::MatrixXd::Zero(nodes, p.nv());
+  swingAccelerations(p, guess);
   return guess;
 }
 
@@ -91,6 +130,17 @@ void checkSolution(const GaitProblem& problem, const GaitSolution& solution, Pro
   if (!(alpha > 0.0 && alpha < 1.0))
     throw ProblemError(field, "the support ratio must lie strictly inside (0, 1)",
                        problem.nz0() - 1);
+  if (problem.model->base == FloatingBase::kFree) {
+    const int pitch = problem.model->coordinateIndex("base_pitch");
+    if (!(std::abs(solution.z0p(pitch)) < kMaxBasePitch)) {
+      char message[200];
+      std::snprintf(message, sizeof(message),
+                    "base_pitch at landing is %.3g rad, too near the Euler-angle singularity at "
+                    "+-pi/2: |base_pitch| must stay below %.2g rad",
+                    solution.z0p(pitch), kMaxBasePitch);
+      throw ProblemError(field, message, pitch);
+    }
+  }
 }
 
 }  // namespace gaitopt

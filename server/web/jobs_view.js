@@ -12,6 +12,7 @@ const PAGE_SIZE = 15; // unless the URL asks for another (#/?limit=N, 1 to 100)
 const REFRESH_MS = 1000;
 const CONSTRAINTS = [
   "normal_force", "friction", "foot_clearance", "torque_limits", "velocity_limits",
+  "joint_limits",
 ];
 
 // A number when the text is one, else the text itself, so the API words its own refusal.

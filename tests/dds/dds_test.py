@@ -16,7 +16,7 @@ import time
 import unittest
 
 sys.path.insert(0, os.environ["SERVICE_TESTS"])
-from gaitoptd_harness import Server, quick_job, remove_db  # noqa: E402
+from gaitoptd_harness import Server, quick_biped12_job, quick_job, remove_db  # noqa: E402
 
 GAITOPTD = os.environ["GAITOPTD"]
 GAITOPT = os.environ["GAITOPT"]
@@ -137,6 +137,36 @@ class GaitoptDds(unittest.TestCase):
         self.assertEqual(got["first_velocities"], tr["qd"][0][:len(actuated)])
         self.assertEqual(got["first_effort"], tr["tau"][0])
         self.assertAlmostEqual(got["last_time"], result["gait"]["period"], places=9)
+
+    def test_3b_a_biped12_joint_trajectory_carries_its_twelve_joints_as_the_rest_result(self):
+        status, job = self.server.json("POST", "/v1/jobs", quick_biped12_job())
+        self.assertEqual(status, 202)
+        job_id = job["id"]
+        self.server.wait_status(job_id, ["succeeded", "failed"], timeout=600)
+        status, job = self.server.json("GET", f"/v1/jobs/{job_id}")
+        self.assertEqual(job["status"], "succeeded", job)
+        r = subprocess.run([ROS2_LISTENER, DOMAIN, PREFIX, "30"], capture_output=True,
+                           text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr + r.stdout)
+        got = json.loads(r.stdout.splitlines()[-1])
+        result = json.loads(self.rest_result(job_id))
+        self.assertEqual(result["model"]["base"], "free")
+        actuated = result["model"]["actuated"]
+        self.assertEqual(len(actuated), 12)
+        self.assertEqual(got["joint_names"], actuated)
+        # Every point equals the REST trajectory's sample (the take-off instant once, as its
+        # flight sample), the base coordinates left out: ROS 2 commands the joints.
+        tr = result["trajectory"]
+        kept = [i for i in range(len(tr["t"]))
+                if i + 1 == len(tr["t"]) or tr["t"][i + 1] != tr["t"][i]]
+        self.assertEqual(got["points"], len(kept))
+        GaitoptDds.shared["last"] = job_id  # gaitopt-play's test plays it: the 3D reflection
+        for k, i in enumerate(kept):
+            self.assertEqual(got["positions"][k], tr["q"][i][:12])
+            self.assertEqual(got["velocities"][k], tr["qd"][i][:12])
+            self.assertEqual(got["accelerations"][k], tr["qdd"][i][:12])
+            self.assertEqual(got["efforts"][k], tr["tau"][i])
+            self.assertAlmostEqual(got["times"][k], tr["t"][i], places=8)
 
     def test_4_gaitopt_play_streams_continuous_set_points_from_the_latest_gait(self):
         out = os.path.join(WORKDIR, "setpoints.csv")

@@ -25,19 +25,21 @@ int main(int argc, char** argv) {
   std::vector<std::string> coordinates, actuated;
   for (int j = 0; j < kJoints; ++j) actuated.push_back("joint_" + std::to_string(j));
   coordinates = actuated;
-  for (const char* b : {"base_x", "base_y", "base_z", "base_roll", "base_pitch", "base_yaw"})
+  for (const char* b : {"base_yaw", "base_pitch", "base_roll", "base_x", "base_y", "base_z"})
     coordinates.push_back(b);
   json mirror = json::array();
   for (int j = 0; j < kJoints / 2; ++j) {
     mirror.push_back({actuated[j], actuated[j + kJoints / 2]});
     mirror.push_back({actuated[j + kJoints / 2], actuated[j]});
   }
-  r["model"] = {{"name", "large_test_robot"},
-                {"base_link", "pelvis"},
-                {"coordinates", coordinates},
-                {"actuated", actuated},
-                {"mirror", mirror}};
-  r["gait"] = {{"stride", 0.5}, {"period", 0.5}, {"support_ratio", 0.6}, {"stance", "left"}};
+  r["model"] = {{"name", "large_test_robot"},    {"base", "free"},       {"base_link", "pelvis"},
+                {"coordinates", coordinates},    {"actuated", actuated}, {"mirror", mirror},
+                {"mirror_negate", json::array()}};
+  r["gait"] = {{"stride", 0.5},
+               {"period", 0.5},
+               {"support_ratio", 0.6},
+               {"stance", "left"},
+               {"lateral_offset", -0.2}};
   json t = json::array(), phase = json::array(), q = json::array(), qd = json::array(),
        qdd = json::array(), tau = json::array(), power = json::array(), grf = json::array();
   for (int k = 0; k < kSamples; ++k) {
@@ -60,13 +62,13 @@ int main(int argc, char** argv) {
     qdd.push_back(c);
     tau.push_back(e);
     power.push_back(f);
-    grf.push_back(support ? json{10.0 * time, 588.6} : json(nullptr));
+    grf.push_back(support ? json{10.0 * time, -2.0 * time, 588.6} : json(nullptr));
   }
   r["trajectory"] = {{"t", t},     {"phase", phase}, {"q", q},         {"qd", qd},
                      {"qdd", qdd}, {"tau", tau},     {"power", power}, {"grf", grf}};
   r["impact"] = {{"pre_qd", std::vector<double>(kCoordinates, 1.0)},
                  {"post_qd", std::vector<double>(kCoordinates, 0.5)},
-                 {"impulse", {-3.0, 40.0}},
+                 {"impulse", {-3.0, 0.5, 40.0}},
                  {"energy_loss_J", 12.5}};
   json joints = json::array();
   for (const auto& name : actuated)

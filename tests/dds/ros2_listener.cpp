@@ -2,7 +2,8 @@
 // (not from gaitopt's IDL): takes every JointTrajectory on rt/PREFIX/joint_trajectory (the
 // publisher's TRANSIENT_LOCAL history) within TIMEOUT seconds of the first and prints the last
 // as JSON: {"count", "frame_id", "joint_names", "points", "first_positions", "first_effort",
-// "last_time"}. Usage: ros2_listener DOMAIN PREFIX TIMEOUT. Loopback transports only.
+// "last_time", "positions", "velocities", "accelerations", "efforts", "times" (every point)}.
+// Usage: ros2_listener DOMAIN PREFIX TIMEOUT. Loopback transports only.
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
@@ -90,6 +91,14 @@ int main(int argc, char** argv) {
     out["first_effort"] = last->points_().front().effort_();
     const auto& d = last->points_().back().time_from_start_();
     out["last_time"] = d.sec_() + 1e-9 * d.nanosec_();
+    for (const auto& point : last->points_()) {
+      out["positions"].push_back(point.positions_());
+      out["velocities"].push_back(point.velocities_());
+      out["accelerations"].push_back(point.accelerations_());
+      out["efforts"].push_back(point.effort_());
+      const auto& t = point.time_from_start_();
+      out["times"].push_back(t.sec_() + 1e-9 * t.nanosec_());
+    }
     std::printf("%s\n", out.dump().c_str());
     code = 0;
   }

@@ -103,6 +103,17 @@ def quick_job(models_warm_start=None):
     return json.dumps(job)
 
 
+def quick_biped12_job():
+    """The 3D biped's example job with the loose convergence test of quick_job: a real solve of
+    its free-base problem (restoration, line searches, convergence) of some tens of seconds."""
+    return json.dumps({
+        "model": {"bundled": "biped12"},
+        "gait": {"stride": 0.5, "period": 0.5},
+        "solver": {"gradient_tolerance": 0.5, "max_iterations": 50},
+        "samples": 200,
+    })
+
+
 def db_files(db):
     return [db + s for s in ("", "-wal", "-shm")]
 

@@ -16,7 +16,7 @@ import unittest
 import jsonschema
 import yaml
 
-from gaitoptd_harness import Server, db_files, quick_job, remove_db
+from gaitoptd_harness import Server, db_files, quick_biped12_job, quick_job, remove_db
 
 GAITOPTD = os.environ["GAITOPTD"]
 GAITOPT = os.environ["GAITOPT"]
@@ -404,6 +404,26 @@ class GaitoptdService(unittest.TestCase):
             del r["convergence"]["times"]
         self.assertEqual(served, solved)
         self.assertTrue(served["convergence"]["converged"])
+
+    def test_6b_a_biped12_job_over_http_equals_gaitopt_solve(self):
+        job_file = self._write("biped12_job.json", quick_biped12_job())
+        local = os.path.join(WORKDIR, "biped12_solve_result.json")
+        solve = subprocess.Popen([GAITOPT, "solve", job_file, "-o", local, "-q"],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        with open(job_file) as f:
+            job_id = self.submit(f.read())
+        self.server.wait_status(job_id, ["succeeded"], timeout=900)
+        _, err = solve.communicate(timeout=900)
+        self.assertEqual(solve.returncode, 0, err)
+        served = json.loads(self.server.request("GET", f"/v1/jobs/{job_id}/result")[2])
+        with open(local) as f:
+            solved = json.load(f)
+        for r in (served, solved):
+            del r["convergence"]["times"]
+        self.assertEqual(served, solved)
+        self.assertEqual(served["model"]["base"], "free")
+        self.assertEqual(len(served["model"]["actuated"]), 12)
+        self.assertEqual(len(served["trajectory"]["grf"][0]), 3)
 
     def test_5_a_token_file_guards_every_route_but_health(self):
         token = self._write("token", "t0ken-for-the-test\n")

@@ -1,8 +1,9 @@
 // Checks of a sampled step (core/result/step_result.hpp) against the dynamics core, shared by
-// the sampler's test (on a periodic step) and the solver's integration test (on optimal
-// steps): the equations of motion at every sample, the stance foot fixed, take-off continuity,
-// the impact map at t = T, periodicity after the swap, landing at the stride, the energy
-// balance and the metrics recomputed from the samples. Each reports through gtest.
+// the sampler's test (on a periodic step) and the solvers' integration tests (on optimal
+// steps, planar and free base): the equations of motion at every sample, the stance foot
+// fixed, take-off continuity, the impact map at t = T, periodicity after the reflection,
+// landing at (S, L, 0), the energy balance and the metrics recomputed from the samples. Each
+// reports through gtest.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -118,8 +119,8 @@ inline void checkSampleGrid(const GaitProblem& p, const StepResult& r, int sampl
 
 // H qdd + b = S^T tau + Jc^T grf (support) or S^T tau (flight) at every sample, relative to
 // |b| + |S^T tau| (1e-8); in support the stance foot at the origin and at rest (1e-9 m, m/s)
-// with zero acceleration (1e-8 m/s^2); tau the controls at the sample's reflected time and
-// power = qd tau exactly.
+// with zero acceleration (1e-8 m/s^2); the joint accelerations the controls at the sample's
+// reflected time and power = qd tau exactly.
 inline void checkDynamicsAtSamples(const GaitProblem& p, const GaitSolution& solution,
                                    const StepResult& r) {
   const Model& model = *p.model;
@@ -132,7 +133,8 @@ inline void checkDynamicsAtSamples(const GaitProblem& p, const GaitSolution& sol
     const double tau_reflected =
         support ? s.t / (alpha * p.period) : (p.period - s.t) / ((1.0 - alpha) * p.period);
     const Eigen::VectorXd v = controlsAt(solution.V, std::clamp(tau_reflected, 0.0, 1.0));
-    EXPECT_LT((s.tau - (support ? v.head(na) : v.tail(na))).cwiseAbs().maxCoeff(), 1e-9)
+    EXPECT_LT((s.qdd.head(na) - (support ? v.head(na) : v.tail(na))).cwiseAbs().maxCoeff(),
+              1e-9 * (1.0 + v.cwiseAbs().maxCoeff()))
         << "t = " << s.t;
     EXPECT_TRUE(s.power == s.qd.head(na).cwiseProduct(s.tau)) << "t = " << s.t;
 
@@ -156,10 +158,10 @@ inline void checkDynamicsAtSamples(const GaitProblem& p, const GaitSolution& sol
   // -> alpha T) and 1 -> 0 in flight (t = alpha T -> T).
   const int ks = lastSupport(r);
   const int M = static_cast<int>(solution.V.rows());
-  EXPECT_TRUE(r.samples[0].tau == solution.V.row(0).head(na).transpose());
-  EXPECT_TRUE(r.samples[ks].tau == solution.V.row(M - 1).head(na).transpose());
-  EXPECT_TRUE(r.samples[ks + 1].tau == solution.V.row(M - 1).tail(na).transpose());
-  EXPECT_TRUE(r.samples.back().tau == solution.V.row(0).tail(na).transpose());
+  EXPECT_TRUE(r.samples[0].qdd.head(na) == solution.V.row(0).head(na).transpose());
+  EXPECT_TRUE(r.samples[ks].qdd.head(na) == solution.V.row(M - 1).head(na).transpose());
+  EXPECT_TRUE(r.samples[ks + 1].qdd.head(na) == solution.V.row(M - 1).tail(na).transpose());
+  EXPECT_TRUE(r.samples.back().qdd.head(na) == solution.V.row(0).tail(na).transpose());
 }
 
 // qd and qdd are the time derivatives of q and qd in both phases (so the flight phase's
@@ -207,12 +209,30 @@ inline void checkTimeDerivatives(const StepResult& r, int nodes) {
   }
 }
 
+// Reflect of the result format (docs/results.md), built here from the coordinate names on its
+// own: joints swapped by the mirror map and negated where the problem negates them,
+// base_x -> base_x - S, base_y -> -(base_y - L), base_yaw and base_roll negated; with
+// `shift` false (velocities) the same without the shifts.
+inline Eigen::VectorXd reflected(const GaitProblem& p, const Eigen::VectorXd& q, bool shift) {
+  const Model& model = *p.model;
+  const int na = model.n_actuated;
+  Eigen::VectorXd out = q;
+  for (int i = 0; i < na; ++i) out(i) = p.reflection_sign[i] * q(p.mirror[i]);
+  for (const char* name : {"base_yaw", "base_roll"}) {
+    const int k = model.coordinateIndex(name);
+    if (k >= 0) out(k) = -q(k);
+  }
+  if (shift) out(model.requireCoordinateIndex("base_x")) -= p.stride;
+  if (const int y = model.coordinateIndex("base_y"); y >= 0)
+    out(y) = shift ? -(q(y) - p.lateral_offset) : -q(y);
+  return out;
+}
+
 // Take-off continuity (the last support sample equals the first flight sample), the landing
-// foot at (S, 0) at t = T, the impact map there, and periodicity after the left/right swap.
+// foot at (S, L, 0) at t = T, the impact map there, and periodicity after the reflection.
 inline void checkBoundaryConditions(const GaitProblem& p, const GaitSolution& solution,
                                     const StepResult& r) {
   const Model& model = *p.model;
-  const int na = model.n_actuated;
   const int nq = model.nq;
   Workspace ws(model);
   const int ks = lastSupport(r);
@@ -222,17 +242,18 @@ inline void checkBoundaryConditions(const GaitProblem& p, const GaitSolution& so
   gap << takeoff_support.q - takeoff_flight.q, takeoff_support.qd - takeoff_flight.qd;
   // The take-off residual c of eq. 20 itself, held to the restoration's target of 1e-6. The
   // restoration's own |c| (8e-8, integrated at 1e-10) is not the bound: the unstable dynamics
-  // (docs/results.md, "What an independent solve found", 5) amplify its integration error, and the
-  // sampler's integration at 1e-11, 1e-12 and 1e-13 gives |c| = 4.2e-7, 6.1e-7 and 6.2e-7.
+  // (docs/results.md, "What an independent solve found", 5) amplify its integration error, and
+  // the sampler's integration at 1e-11, 1e-12 and 1e-13 gives |c| = 4.2e-7, 6.1e-7 and 6.2e-7.
   EXPECT_LT(gap.norm(), 1e-6);
 
   // The last flight sample is the landing state of z0' (eq. 22-24): the pre-landing velocity
-  // as given, the landing foot at (S, 0).
+  // as given, the landing foot at (S, L, 0).
   const StepSample& landing = r.samples.back();
   EXPECT_TRUE(landing.qd == solution.z0p.segment(p.ns, nq));
   forwardKinematics(model, ws, landing.q);
   const Eigen::Vector3d foot = contactPosition(model, ws.tree, p.landing);
   EXPECT_NEAR(foot.x(), p.stride, 1e-9);
+  EXPECT_NEAR(foot.y(), p.lateral_offset, 1e-9);
   EXPECT_NEAR(foot.z(), 0.0, 1e-9);
 
   // The impact: post_qd the impact map of pre_qd at the landing configuration; the landing
@@ -257,17 +278,11 @@ inline void checkBoundaryConditions(const GaitProblem& p, const GaitSolution& so
   EXPECT_NEAR(impact.energy_loss_J, ke_pre - ke_post, 1e-9 * ke_pre);
   EXPECT_EQ(r.metrics.impact_loss_J, impact.energy_loss_J);
 
-  // Periodicity: the post-impact state with the labels swapped by the mirror map (joints
-  // exchanged, pitch kept) and base_x moved back by S is the state at t = 0.
-  Eigen::VectorXd q_next = landing.q;
-  Eigen::VectorXd qd_next = impact.post_qd;
-  for (int i = 0; i < na; ++i) {
-    q_next(i) = landing.q(p.mirror[i]);
-    qd_next(i) = impact.post_qd(p.mirror[i]);
-  }
-  q_next(model.requireCoordinateIndex("base_x")) -= p.stride;
-  EXPECT_LT((q_next - r.samples.front().q).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_LT((qd_next - r.samples.front().qd).cwiseAbs().maxCoeff(), 1e-9);
+  // Periodicity: Reflect of the landing configuration and of the post-impact velocity are the
+  // state at t = 0 (the landing state is built from it, so up to round-off).
+  EXPECT_LT((reflected(p, landing.q, true) - r.samples.front().q).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((reflected(p, impact.post_qd, false) - r.samples.front().qd).cwiseAbs().maxCoeff(),
+            1e-9);
 }
 
 // Energy: E = the integral of the sampled total power (trapezoid, within 1e-3 of the step's
@@ -322,7 +337,7 @@ inline void checkEnergyAndMetrics(const GaitProblem& p, const StepResult& r) {
     const JointMetrics& lr = m.left_right_mean[j];
     const JointMetrics& ja = m.joints[j];
     const JointMetrics& jb = m.joints[p.mirror[j]];
-    EXPECT_EQ(lr.joint, ja.joint + "/" + jb.joint);
+    EXPECT_EQ(lr.joint, p.mirror[j] == j ? ja.joint : ja.joint + "/" + jb.joint);
     EXPECT_DOUBLE_EQ(lr.peak_velocity, 0.5 * (ja.peak_velocity + jb.peak_velocity));
     EXPECT_DOUBLE_EQ(lr.peak_torque, 0.5 * (ja.peak_torque + jb.peak_torque));
     EXPECT_DOUBLE_EQ(lr.peak_power_positive,
@@ -331,15 +346,46 @@ inline void checkEnergyAndMetrics(const GaitProblem& p, const StepResult& r) {
                      0.5 * (ja.peak_power_negative + jb.peak_power_negative));
     EXPECT_DOUBLE_EQ(lr.mean_power, 0.5 * (ja.mean_power + jb.mean_power));
   }
-  EXPECT_EQ(m.left_right_mean[0].joint, "left_hip/right_hip");
-  EXPECT_EQ(m.left_right_mean[2].joint, "right_hip/left_hip");
+  if (model.coordinate_names[0] == "left_hip") {
+    EXPECT_EQ(m.left_right_mean[0].joint, "left_hip/right_hip");
+    EXPECT_EQ(m.left_right_mean[2].joint, "right_hip/left_hip");
+  }
 }
 
-// The validity report recomputed from the samples: normal force, friction ratio, foot
-// heights and the URDF limits (effort 150 N m, velocity 20 rad/s on every joint).
+// The work-energy balance of each phase: the change of the mechanical energy (kinetic plus
+// potential) from its first to its last sample equals the joints' work over it (the stance
+// foot, at rest, does none), the work a trapezoid of the sampled power; within 1e-3 of the
+// step's integral of |power| (the trapezoid's error, as for the total).
+inline void checkWorkEnergyPerPhase(const GaitProblem& p, const StepResult& r) {
+  const Model& model = *p.model;
+  Workspace ws(model);
+  const int ks = lastSupport(r);
+  const int n = static_cast<int>(r.samples.size());
+  auto energy = [&](const StepSample& s) {
+    return kineticEnergy(model, ws, s.q, s.qd) + potentialEnergy(model, ws, s.q);
+  };
+  for (const auto& [first, last] : {std::pair{0, ks}, std::pair{ks + 1, n - 1}}) {
+    double work = 0.0;
+    for (int k = first; k + 1 <= last; ++k) {
+      const StepSample& a = r.samples[k];
+      const StepSample& b = r.samples[k + 1];
+      work += 0.5 * (b.t - a.t) * (a.power.sum() + b.power.sum());
+    }
+    const double change = energy(r.samples[last]) - energy(r.samples[first]);
+    std::printf("%s: mechanical energy change %.6f J, joint work %.6f J\n",
+                first == 0 ? "support" : "flight", change, work);
+    EXPECT_NEAR(change, work, 1e-3 * r.metrics.abs_work_J) << (first == 0 ? "support" : "flight");
+  }
+}
+
+// The validity report recomputed from the samples: normal force, friction ratio (the circular
+// cone on a free base), foot heights and every URDF limit the model gives (effort, velocity,
+// position).
 inline void checkValidityReport(const GaitProblem& p, const StepResult& r, double mu) {
   const Model& model = *p.model;
   const int na = model.n_actuated;
+  const int nc = model.contact_dim();
+  const int rz = nc - 1;  // the ground force's z row: (x, z) planar, (x, y, z) free
   Workspace ws(model);
   double min_fz = std::numeric_limits<double>::infinity(), t_fz = 0.0;
   double max_ratio = 0.0;
@@ -350,11 +396,11 @@ inline void checkValidityReport(const GaitProblem& p, const StepResult& r, doubl
     const double h_stance = contactPosition(model, ws.tree, p.stance).z();
     const double h_landing = contactPosition(model, ws.tree, p.landing).z();
     if (s.phase == StepPhase::kSupport) {
-      if (s.grf(1) < min_fz) {
-        min_fz = s.grf(1);
+      if (s.grf(rz) < min_fz) {
+        min_fz = s.grf(rz);
         t_fz = s.t;
       }
-      if (s.grf(1) > 0.0) max_ratio = std::max(max_ratio, std::abs(s.grf(0)) / s.grf(1));
+      if (s.grf(rz) > 0.0) max_ratio = std::max(max_ratio, s.grf.head(rz).norm() / s.grf(rz));
       min_swing = std::min(min_swing, h_landing);
     } else if (std::min(h_stance, h_landing) < min_flight) {
       min_flight = std::min(h_stance, h_landing);
@@ -362,7 +408,13 @@ inline void checkValidityReport(const GaitProblem& p, const StepResult& r, doubl
     }
   }
   const StepValidity& v = r.validity;
-  ASSERT_EQ(v.checks.size(), 4u + 2u * na);
+  std::size_t limits = 0;
+  for (int j = 0; j < na; ++j) {
+    const JointLimits& l = model.bodies[model.body_of_coordinate[j]].limits;
+    limits +=
+        (l.effort > 0.0) + (l.velocity > 0.0) + 2 * (l.has_position_limits && l.upper > l.lower);
+  }
+  ASSERT_EQ(v.checks.size(), 4u + limits);
   const ValidityCheck* normal = findCheck(v, "min_normal_force_N");
   ASSERT_NE(normal, nullptr);
   EXPECT_EQ(normal->worst, min_fz);
@@ -377,7 +429,7 @@ inline void checkValidityReport(const GaitProblem& p, const StepResult& r, doubl
   const ValidityCheck* swing = findCheck(v, "min_swing_foot_height_m");
   ASSERT_NE(swing, nullptr);
   EXPECT_EQ(swing->worst, min_swing);
-  EXPECT_EQ(swing->detail, "right_foot");
+  EXPECT_EQ(swing->detail, model.contacts[p.landing].name);
   EXPECT_EQ(swing->ok, min_swing >= -1e-9);
   const ValidityCheck* flight = findCheck(v, "min_foot_height_flight_m");
   ASSERT_NE(flight, nullptr);
@@ -390,16 +442,35 @@ inline void checkValidityReport(const GaitProblem& p, const StepResult& r, doubl
   EXPECT_EQ(flight->ok, min_flight >= flight->limit);
   for (int j = 0; j < na; ++j) {
     const std::string& name = model.coordinate_names[j];
-    const ValidityCheck* torque = findCheck(v, "max_abs_joint_torque", name);
-    const ValidityCheck* velocity = findCheck(v, "max_abs_joint_velocity", name);
-    ASSERT_NE(torque, nullptr) << name;
-    ASSERT_NE(velocity, nullptr) << name;
-    EXPECT_EQ(torque->worst, r.metrics.joints[j].peak_torque);
-    EXPECT_EQ(torque->limit, 150.0);
-    EXPECT_EQ(torque->ok, torque->worst <= 150.0);
-    EXPECT_EQ(velocity->worst, r.metrics.joints[j].peak_velocity);
-    EXPECT_EQ(velocity->limit, 20.0);
-    EXPECT_EQ(velocity->ok, velocity->worst <= 20.0);
+    const JointLimits& l = model.bodies[model.body_of_coordinate[j]].limits;
+    if (l.effort > 0.0) {
+      const ValidityCheck* torque = findCheck(v, "max_abs_joint_torque", name);
+      ASSERT_NE(torque, nullptr) << name;
+      EXPECT_EQ(torque->worst, r.metrics.joints[j].peak_torque);
+      EXPECT_EQ(torque->limit, l.effort);
+      EXPECT_EQ(torque->ok, torque->worst <= l.effort);
+    }
+    if (l.velocity > 0.0) {
+      const ValidityCheck* velocity = findCheck(v, "max_abs_joint_velocity", name);
+      ASSERT_NE(velocity, nullptr) << name;
+      EXPECT_EQ(velocity->worst, r.metrics.joints[j].peak_velocity);
+      EXPECT_EQ(velocity->limit, l.velocity);
+      EXPECT_EQ(velocity->ok, velocity->worst <= l.velocity);
+    }
+    if (l.has_position_limits && l.upper > l.lower) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const StepSample& s : r.samples) lo = std::min(lo, s.q(j)), hi = std::max(hi, s.q(j));
+      const ValidityCheck* low = findCheck(v, "min_joint_position", name);
+      const ValidityCheck* high = findCheck(v, "max_joint_position", name);
+      ASSERT_NE(low, nullptr) << name;
+      ASSERT_NE(high, nullptr) << name;
+      EXPECT_EQ(low->worst, lo);
+      EXPECT_EQ(high->worst, hi);
+      EXPECT_EQ(low->limit, l.lower);
+      EXPECT_EQ(high->limit, l.upper);
+      EXPECT_EQ(low->ok, lo >= l.lower);
+      EXPECT_EQ(high->ok, hi <= l.upper);
+    }
   }
 }
 

@@ -1,5 +1,6 @@
 #include "tests/support/test_models.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -45,8 +46,29 @@ GaitProblem fiveLinkRunningProblem() {
   return makeGaitProblem(fiveLinkRunner(), fiveLinkRunningSpec());
 }
 
+GaitProblem biped12RunningProblem() {
+  GaitSpec spec = fiveLinkRunningSpec();
+  spec.mirror.clear();
+  for (const char* joint :
+       {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"})
+    spec.mirror.emplace_back(std::string("left_") + joint, std::string("right_") + joint);
+  return makeGaitProblem(biped12(), spec);
+}
+
 Eigen::VectorXd runningTestPoint(const GaitProblem& p) {
   Eigen::VectorXd z0p = Eigen::VectorXd::Zero(p.nz0());
+  if (p.model->base == FloatingBase::kFree) {
+    // Every joint a little off zero, the base tilted, moving forward, sideways and down.
+    const int na = p.model->n_actuated;
+    for (int j = 0; j < na; ++j) {
+      z0p(j) = 0.25 * std::sin(1.3 * j + 0.5);
+      z0p(p.ns + j) = 0.8 * std::sin(0.7 * j + 0.2);
+    }
+    z0p.segment(na, 3) << 0.05, 0.1, -0.05;                       // yaw, pitch, roll
+    z0p.segment(p.ns + na, 6) << 0.1, 0.2, -0.1, 1.0, 0.1, -0.5;  // their rates, velocity
+    z0p(p.nz0() - 1) = 0.4;
+    return z0p;
+  }
   z0p.head(p.ns) << 0.3, 0.3, -0.3, 0.3, 0.05;  // left hip, left knee, right hip, right knee, pitch
   z0p.segment(p.ns, p.nq) << -1.0, 0.5, 1.0, -0.5, 0.1, 1.0, -0.5;  // joint, pitch, base rates
   z0p(p.nz0() - 1) = 0.4;                                           // alpha

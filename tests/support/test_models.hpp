@@ -33,8 +33,11 @@ inline GaitSpec fiveLinkRunningSpec() {
   return spec;
 }
 GaitProblem fiveLinkRunningProblem();
+// The same step on the 3D biped: its legs mirrored (a pure name swap), S = 0.5 m, T = 0.5 s.
+GaitProblem biped12RunningProblem();
 // A non-optimal, physically plausible z0' of it: hips apart and knees bent at landing, the
-// pre-landing flight moving forward at 1 m/s and falling, alpha = 0.4.
+// pre-landing flight moving forward at 1 m/s and falling, alpha = 0.4; on a free base (the
+// biped12 step) every joint a little off zero and the base tilted and moving sideways too.
 Eigen::VectorXd runningTestPoint(const GaitProblem& problem);
 
 // Parameter of the tests that run on every bundled model.
