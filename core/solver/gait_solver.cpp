@@ -197,8 +197,14 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
     summary.message = std::move(message);
     objective.unpack(y, solution.z0p, solution.V);
     ObjectiveValue value;
-    if (termination != SolverTermination::kCancelled &&
-        adjoint.evaluate(solution.z0p, solution.V, value).ok) {
+    if (termination == SolverTermination::kCancelled) {
+      // The raised flag stops every integration: the last accepted iterate's values stand.
+      if (!summary.energy_history.empty()) {
+        summary.final_energy = periodic.acceptedValue().net_work;
+        summary.final_objective = periodic.acceptedValue().objective;
+        summary.final_residual = periodic.acceptedResidual();
+      }
+    } else if (adjoint.evaluate(solution.z0p, solution.V, value).ok) {
       summary.final_energy = value.net_work;
       summary.final_objective = value.objective;
       summary.final_residual = value.residual_norm;

@@ -205,6 +205,12 @@ TEST(GaitSolver, CancellationAndTimeLimitWithinOneSecond) {
     EXPECT_EQ(s.termination, SolverTermination::kCancelled);
     EXPECT_EQ(calls, 3);
     EXPECT_EQ(s.iterations, 3);
+    // A cancelled solve reports its last accepted iterate, a periodic step, as the result.
+    ASSERT_EQ(s.energy_history.size(), 3u);
+    EXPECT_EQ(s.final_energy, s.energy_history.back());
+    EXPECT_EQ(s.final_residual, s.residual_history.back());
+    EXPECT_LT(s.final_residual, o.continuity_tolerance);
+    EXPECT_GT(s.final_objective, 0.0);
   }
 }
 
