@@ -194,7 +194,7 @@ std::string footprintsSvg(const std::string& title, const GaitProblem& problem,
     std::vector<double> x, y;
   };
   Path base[2], feet[2][2];
-  double y0 = std::min(0.0, L), y1 = std::max(0.0, L);
+  double x0 = 0.0, x1 = 2.0 * S, y0 = std::min(0.0, L), y1 = std::max(0.0, L);
   int base_body = 0;
   while (model.bodies[base_body].link_name != model.base_link) ++base_body;
   for (const StepSample& s : step.samples) {
@@ -207,6 +207,8 @@ std::string footprintsSvg(const std::string& title, const GaitProblem& problem,
       auto place = [&](const Eigen::Vector3d& w, Path& path) {
         path.x.push_back(k == 0 ? w.x() : w.x() + S);
         path.y.push_back(k == 0 ? w.y() : L - w.y());
+        x0 = std::min(x0, path.x.back());
+        x1 = std::max(x1, path.x.back());
         y0 = std::min(y0, path.y.back());
         y1 = std::max(y1, path.y.back());
       };
@@ -214,7 +216,8 @@ std::string footprintsSvg(const std::string& title, const GaitProblem& problem,
       for (int side = 0; side < 2; ++side) place(f[side], feet[k][k == 0 ? side : 1 - side]);
     }
   }
-  const double x0 = -0.3, x1 = 2.0 * S + 0.3;
+  x0 -= 0.1;
+  x1 += 0.1;
   const double scale = std::clamp(900.0 / (x1 - x0), 80.0, 400.0);
   Canvas c(x0, x1, y0 - 0.25, y1 + 0.3, scale, 20);
   c.text(0.5 * (x0 + x1), y1 + 0.25, title, 16, "middle");
@@ -223,15 +226,10 @@ std::string footprintsSvg(const std::string& title, const GaitProblem& problem,
          "start");
   const char* colors[] = {kLeftColor, kRightColor};
   for (int k = 0; k < 2; ++k) {
-    for (std::size_t i = 0; i + 1 < base[k].x.size(); ++i) {
-      c.line(base[k].x[i], base[k].y[i], base[k].x[i + 1], base[k].y[i + 1], kBodyColor, 2.0, false,
-             k == 0 ? 1.0 : 0.5);
-      for (int side = 0; side < 2; ++side) {
-        const Path& foot = feet[k][side];
-        c.line(foot.x[i], foot.y[i], foot.x[i + 1], foot.y[i + 1], colors[side], 1.5, side == 0,
-               k == 0 ? 1.0 : 0.5);
-      }
-    }
+    const double opacity = k == 0 ? 1.0 : 0.5;
+    c.polyline(base[k].x, base[k].y, kBodyColor, 2.0, false, opacity);
+    for (int side = 0; side < 2; ++side)
+      c.polyline(feet[k][side].x, feet[k][side].y, colors[side], 1.5, side == 0, opacity);
   }
   const std::pair<double, double> prints[] = {{0.0, 0.0}, {S, L}, {2.0 * S, 0.0}};
   const char* labels[] = {"stance foot", "landing (S, L)", "next landing (2 S, 0)"};

@@ -109,7 +109,7 @@ TEST(StepFigures, AFreeBaseStepAlsoGetsTheFrontViewAndTheFootprints) {
     s.t = k <= 30 ? 0.01 * k : 0.01 * (k - 1);
     s.phase = k <= 30 ? StepPhase::kSupport : StepPhase::kFlight;
     s.q = Eigen::VectorXd::Zero(model.nq);
-    s.q(model.coordinateIndex("base_x")) = -0.2 + s.t;
+    s.q(model.coordinateIndex("base_x")) = -0.45 + s.t;  // from a stride behind
     s.q(model.coordinateIndex("base_y")) = -0.1;
     s.q(model.coordinateIndex("base_z")) = 0.8;
     s.qd = s.qdd = Eigen::VectorXd::Zero(model.nq);
@@ -123,6 +123,28 @@ TEST(StepFigures, AFreeBaseStepAlsoGetsTheFrontViewAndTheFootprints) {
   EXPECT_EQ(figures[8].file, "footprints.svg");
   EXPECT_NE(figures[7].svg.find("front view (y-z"), std::string::npos);
   EXPECT_NE(figures[8].svg.find("next landing (2 S, 0)"), std::string::npos);
+  {
+    // The base and both feet over two steps: six paths, each one polyline, every point inside
+    // the picture (the swing foot starts a stride behind the stance foot).
+    const std::string& svg = figures[8].svg;
+    const double width = std::stod(svg.substr(svg.find("width=\"") + 7));
+    const double height = std::stod(svg.substr(svg.find("height=\"") + 8));
+    int paths = 0;
+    for (std::size_t at = svg.find("<polyline points=\""); at != std::string::npos;
+         at = svg.find("<polyline points=\"", at + 1)) {
+      ++paths;
+      std::istringstream points(svg.substr(at + 18, svg.find('"', at + 18) - at - 18));
+      double x = 0.0, y = 0.0;
+      char comma = 0;
+      while (points >> x >> comma >> y) {
+        EXPECT_GE(x, 0.0);
+        EXPECT_LE(x, width);
+        EXPECT_GE(y, 0.0);
+        EXPECT_LE(y, height);
+      }
+    }
+    EXPECT_EQ(paths, 6);
+  }
   EXPECT_NE(figures[4].svg.find("tangential fy"), std::string::npos);
   EXPECT_NE(figures[5].svg.find(">base_roll</text>"), std::string::npos);
   // Six joint pairs: hip_yaw ... ankle_roll, one panel each.

@@ -208,6 +208,21 @@ void Canvas::line(double xa, double za, double xb, double zb, const std::string&
   linePx(px(xa), py(za), px(xb), py(zb), color, width, dashed, opacity);
 }
 
+void Canvas::polyline(const std::vector<double>& x, const std::vector<double>& z,
+                      const std::string& color, double width, bool dashed, double opacity) {
+  std::string points;
+  for (std::size_t i = 0; i < x.size() && i < z.size(); ++i) {
+    if (i > 0) points += ' ';
+    points += num(px(x[i]));
+    points += ',';
+    points += num(py(z[i]));
+  }
+  body_ += "<polyline points=\"" + points + "\" fill=\"none\" stroke=\"" + color +
+           "\" stroke-width=\"" + num(width) + "\" stroke-linecap=\"round\"" +
+           " stroke-linejoin=\"round\"" + (dashed ? " stroke-dasharray=\"6,4\"" : "") +
+           (opacity < 1.0 ? " stroke-opacity=\"" + num(opacity) + "\"" : std::string()) + "/>\n";
+}
+
 void Canvas::linePx(double xa, double ya, double xb, double yb, const std::string& color,
                     double width, bool dashed, double opacity) {
   body_ += "<line x1=\"" + num(xa) + "\" y1=\"" + num(ya) + "\" x2=\"" + num(xb) + "\" y2=\"" +

@@ -50,6 +50,9 @@ class Canvas {
   Canvas(double x0, double x1, double z0, double z1, double scale, int margin = 30);
   void line(double xa, double za, double xb, double zb, const std::string& color, double width,
             bool dashed = false, double opacity = 1.0);
+  // One path through the points (x[i], z[i]), so that a dash pattern runs along all of it.
+  void polyline(const std::vector<double>& x, const std::vector<double>& z,
+                const std::string& color, double width, bool dashed = false, double opacity = 1.0);
   void circle(double x, double z, double radius_px, const std::string& fill, double opacity = 1.0);
   void text(double x, double z, const std::string& s, int size = 12,
             const std::string& anchor = "middle", double dz_px = 0.0);
