@@ -18,7 +18,7 @@ test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 # The slow solves `make test` leaves out: the five-link runner over the whole stride x period
-# grid (12 solves; `make test` runs three of them) and the 3D biped's physical example.
+# grid (13 solves; `make test` runs three of them) and the 3D biped's physical example.
 test-long: build
 	$(BUILD_DIR)/tests/five_link_grid_test
 	$(BUILD_DIR)/tests/physical_example_test --gtest_filter='*/Biped12'

@@ -62,7 +62,7 @@ if(GAITOPT_BUILD_TESTS)
 endif()
 
 # The five-link runner across strides and periods from the default guess: make test runs the
-# Subset (3 solves), make test-long all 12 (the binary itself).
+# Subset (3 solves), make test-long all 13 (the binary itself).
 if(GAITOPT_BUILD_TESTS)
   add_executable(five_link_grid_test five_link_grid_test.cpp)
   target_link_libraries(five_link_grid_test PRIVATE gaitopt_test_support GTest::gtest

@@ -1,7 +1,7 @@
 // The five-link runner from the default initial guess across the strides and periods a user
 // would try: strides 0.3-1.0 m, periods 0.35-0.6 s. Every pair must converge by the solver's own
 // test to a periodic step (|c| < 1e-6) whose energy balances the impact loss. `make test` runs
-// the corners and the centre (Subset), `make test-grid` every pair (about 15 minutes here).
+// three of them (Subset), `make test-long` every pair (about 3 minutes here).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -46,15 +46,17 @@ std::string gaitName(const ::testing::TestParamInfo<Gait>& info) {
   return name;
 }
 
-// The corners and the centre of the grid.
+// Two corners of the grid, and S = 0.7 m, T = 0.5 s, a step whose guess once could not be made
+// periodic.
 INSTANTIATE_TEST_SUITE_P(Subset, FiveLinkGrid,
                          ::testing::Values(Gait{0.3, 0.35}, Gait{1.0, 0.6}, Gait{0.7, 0.5}),
                          gaitName);
-// The rest: 4 strides x 3 periods in all.
+// The rest of the grid: strides 0.3, 0.5, 0.7, 1.0 m x periods 0.35, 0.45, 0.6 s.
 INSTANTIATE_TEST_SUITE_P(Rest, FiveLinkGrid,
                          ::testing::Values(Gait{0.3, 0.45}, Gait{0.3, 0.6}, Gait{0.5, 0.35},
                                            Gait{0.5, 0.45}, Gait{0.5, 0.6}, Gait{0.7, 0.35},
-                                           Gait{0.7, 0.6}, Gait{1.0, 0.35}, Gait{1.0, 0.45}),
+                                           Gait{0.7, 0.45}, Gait{0.7, 0.6}, Gait{1.0, 0.35},
+                                           Gait{1.0, 0.45}),
                          gaitName);
 
 }  // namespace
