@@ -384,30 +384,10 @@ class GaitoptdService(unittest.TestCase):
         status, _, data = self.server.request("GET", f"/v1/jobs/{self.shared['job']}/result")
         self.assertEqual((status, data), (200, self.shared["result"]))
 
-    def test_6_the_five_link_example_over_http_equals_gaitopt_solve(self):
-        self.restart()
-        example = os.path.join(os.path.dirname(OPENAPI), "..", "examples", "five_link_running.json")
-        local = os.path.join(WORKDIR, "solve_result.json")
-        # Both solves at once: one in gaitoptd, one in `gaitopt solve`.
-        solve = subprocess.Popen([GAITOPT, "solve", example, "-o", local, "-q"],
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        with open(example) as f:
-            job_id = self.submit(f.read())
-        self.server.wait_status(job_id, ["succeeded"], timeout=900)
-        _, err = solve.communicate(timeout=900)
-        self.assertEqual(solve.returncode, 0, err)
-        served = json.loads(self.server.request("GET", f"/v1/jobs/{job_id}/result")[2])
-        with open(local) as f:
-            solved = json.load(f)
-        # Everything but the wall-clock times is the same, every double included.
-        for r in (served, solved):
-            del r["convergence"]["times"]
-        self.assertEqual(served, solved)
-        self.assertTrue(served["convergence"]["converged"])
-
-    def test_6b_a_biped12_job_over_http_equals_gaitopt_solve(self):
-        job_file = self._write("biped12_job.json", quick_biped12_job())
-        local = os.path.join(WORKDIR, "biped12_solve_result.json")
+    def _served_and_solved(self, job_file, local_name):
+        """The job solved at once by gaitoptd and by `gaitopt solve`: both results, without
+        their wall-clock times."""
+        local = os.path.join(WORKDIR, local_name)
         solve = subprocess.Popen([GAITOPT, "solve", job_file, "-o", local, "-q"],
                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         with open(job_file) as f:
@@ -420,6 +400,19 @@ class GaitoptdService(unittest.TestCase):
             solved = json.load(f)
         for r in (served, solved):
             del r["convergence"]["times"]
+        return served, solved
+
+    def test_6_the_five_link_example_over_http_equals_gaitopt_solve(self):
+        self.restart()
+        example = os.path.join(os.path.dirname(OPENAPI), "..", "examples", "five_link_running.json")
+        served, solved = self._served_and_solved(example, "solve_result.json")
+        # Everything but the wall-clock times is the same, every double included.
+        self.assertEqual(served, solved)
+        self.assertTrue(served["convergence"]["converged"])
+
+    def test_6b_a_biped12_job_over_http_equals_gaitopt_solve(self):
+        job_file = self._write("biped12_job.json", quick_biped12_job())
+        served, solved = self._served_and_solved(job_file, "biped12_solve_result.json")
         self.assertEqual(served, solved)
         self.assertEqual(served["model"]["base"], "free")
         self.assertEqual(len(served["model"]["actuated"]), 12)
