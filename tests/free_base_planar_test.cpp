@@ -1,14 +1,16 @@
 // The planar base is the free base's special case: the five-link runner (its legs in one plane,
-// symmetric about it) loaded on the free base and solved from the default guess stays in the
-// sagittal plane (base_y, base_yaw, base_roll and their rates zero throughout, to 1e-9), and
-// the planar solution, lifted onto the free base, is a periodic step of the free problem with
-// the same objective (1e-6 relative), motion (1e-6) and energy (1e-6 of the step's integral of
-// |power|: E is near 0, and the two integrations, of 25 and 35 states, differ by their
-// error control's 1e-12 times the step's amplification).
+// symmetric about it) given as an inline URDF on the free base and solved from the default guess
+// stays in the sagittal plane (base_y, base_yaw, base_roll and their rates zero throughout, to
+// 1e-9), and the planar solution, lifted onto the free base, is a periodic step of the free
+// problem with the same objective (1e-6 relative), motion (1e-6) and energy (1e-6 of the step's
+// integral of |power|: E is near 0, and the two integrations, of 25 and 35 states, differ by
+// their error control's 1e-12 times the step's amplification).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
 
 #include "api/gait_job.hpp"
 #include "api/job_run.hpp"
@@ -22,8 +24,18 @@ namespace {
 // The held support ratio makes the regularised net-work problem well posed (docs/results.md).
 constexpr const char* kPlanarJob = R"({"model": {"bundled": "five_link_runner"},
   "gait": {"stride": 0.5, "period": 0.5, "support_ratio": 0.7}})";
-constexpr const char* kFreeJob = R"({"model": {"bundled": "five_link_runner", "base": "free"},
-  "gait": {"stride": 0.5, "period": 0.5, "support_ratio": 0.7}})";
+
+// The same robot as a user would bring it: its URDF inline, on the free base.
+std::string freeJob() {
+  nlohmann::json job = nlohmann::json::parse(R"({
+    "model": {"base": "free",
+              "contacts": {"left": {"link": "left_shin", "point": [0, 0, -0.3]},
+                           "right": {"link": "right_shin", "point": [0, 0, -0.3]}},
+              "mirror": [["left_hip", "right_hip"], ["left_knee", "right_knee"]]},
+    "gait": {"stride": 0.5, "period": 0.5, "support_ratio": 0.7}})");
+  job["model"]["urdf"] = testing::readModelFile("five_link_runner.urdf");
+  return job.dump();
+}
 
 // z0' of the planar problem on the free base: the lateral coordinates and rates zero.
 Eigen::VectorXd lift(const GaitProblem& planar, const GaitProblem& free,
@@ -43,7 +55,7 @@ Eigen::VectorXd lift(const GaitProblem& planar, const GaitProblem& free,
 TEST(FreeBase, ThePlanarRunnerOnTheFreeBaseRunsInItsPlane) {
   const api::ModelCatalog catalog = api::ModelCatalog::load(GAITOPT_MODELS_DIR);
   const api::GaitJob planar = api::parseJob(kPlanarJob, catalog);
-  const api::GaitJob free = api::parseJob(kFreeJob, catalog);
+  const api::GaitJob free = api::parseJob(freeJob(), catalog);
   ASSERT_EQ(free.model.model->base, FloatingBase::kFree);
   EXPECT_EQ(free.problem.lateral_offset, 0.0);
   api::JobRunOptions run;
