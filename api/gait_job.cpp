@@ -215,7 +215,7 @@ GaitJob parseJob(const std::string& json_text, const ModelCatalog& catalog) {
     job.sampler.validate();
     if (guess.solution) {
       job.start = *guess.solution;
-      job.warm_start = true;
+      job.solver.warm_start = true;
       checkSolution(job.problem, job.start, ProblemField::kInitialGuess);
     } else {
       job.start = defaultInitialGuess(job.problem, job.solver.nodes,

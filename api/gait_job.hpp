@@ -86,9 +86,9 @@ struct GaitJob {
   GaitSolverOptions solver;
   StepSamplerOptions sampler;  // samples of the returned trajectory over [0, T]
   // Where the solve starts: the job's warm start as given (solveGait resamples its controls to
-  // solver.nodes), or the default guess at the initial (or held) support ratio.
+  // solver.nodes; solver.warm_start is then set), or the default guess at the initial (or held)
+  // support ratio.
   GaitSolution start;
-  bool warm_start = false;  // `start` is the job's initial_guess
 };
 
 // Parses and validates a job: its JSON shape here, every rule of the physics by the core

@@ -71,7 +71,7 @@ TEST(GaitJob, BundledJobTakesTheCatalogsFeetAndMirrorAndTheDefaults) {
   EXPECT_EQ(job.problem.stance, job.model.model->contactIndex("left_foot"));
   EXPECT_EQ(job.problem.landing, job.model.model->contactIndex("right_foot"));
   EXPECT_EQ(job.sampler.samples, 500);
-  EXPECT_FALSE(job.warm_start);
+  EXPECT_FALSE(job.solver.warm_start);
   const GaitSolverOptions defaults;
   EXPECT_EQ(job.solver.nodes, defaults.nodes);
   EXPECT_EQ(job.solver.cost.type, CostType::kNetWork);
@@ -459,7 +459,7 @@ TEST(GaitJob, InitialGuessIsCheckedAgainstTheModel) {
   json j = bundledJob();
   j["initial_guess"] = guessJson(guess);
   const GaitJob job = parseJob(j.dump(), catalog());
-  ASSERT_TRUE(job.warm_start);
+  ASSERT_TRUE(job.solver.warm_start);
   EXPECT_EQ(job.start.z0p, guess.z0p);
   EXPECT_EQ(job.start.V, guess.V);  // as given: the solver resamples it to solver.nodes
 

@@ -645,7 +645,10 @@ components:
                   exclusiveMaximum: 1
                   default: 0.7
                   description: the support ratio alpha of the default initial guess
-          description: a previous result's `solution` (warm start), or the default guess's alpha
+          description: >
+            a previous result's `solution` (a warm start: the gradient test is then measured on
+            the default guess's scale, so a start at an optimum stops at once and a neighbouring
+            gait takes a few iterations), or the default guess's alpha
 
     BundledModel:
       type: object
@@ -738,8 +741,8 @@ components:
         torque_weight: {type: number, minimum: 0, default: 1.0e-4, description: 'torque-squared regularisation [J/(N m)^2 per unit reflected time]'}
         control_scale: {type: number, minimum: 0, default: 0, description: 'joint-acceleration scale of the metric [rad/s^2]; 0: 4 / T^2'}
         continuity_tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-6, description: 'on the take-off residual |c| (rad, m, rad/s, m/s)'}
-        gradient_tolerance: {type: number, minimum: 0, default: 1.0e-5, description: relative to the initial projected gradient}
-        function_tolerance: {type: number, minimum: 0, default: 1.0e-10}
+        gradient_tolerance: {type: number, minimum: 0, default: 1.0e-2, description: 'relative to the projected gradient at the restored start; for a warm start (initial_guess a solution) at the restored default guess, so that a start at an optimum stops at once'}
+        function_tolerance: {type: number, minimum: 0, default: 1.0e-5, description: relative change of the objective in one iteration}
         max_iterations: {type: integer, minimum: 1, default: 1000}
         max_time_seconds: {type: number, exclusiveMinimum: 0, default: 600}
         max_corrections: {type: integer, minimum: 1, default: 12}

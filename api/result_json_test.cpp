@@ -308,7 +308,7 @@ TEST(ResultJson, SolutionAndModelRoundTripThroughAJob) {
   EXPECT_TRUE(again.model.bundled.empty());
   EXPECT_EQ(again.model.model->coordinate_names, f.problem.model->coordinate_names);
   EXPECT_EQ(again.model.mirror, f.job.model.mirror);
-  ASSERT_TRUE(again.warm_start);
+  ASSERT_TRUE(again.solver.warm_start);
   EXPECT_EQ(again.start.z0p, f.solution.z0p);  // bit for bit
   EXPECT_EQ(again.start.V, f.solution.V);
   EXPECT_EQ(again.problem.mirror, f.problem.mirror);

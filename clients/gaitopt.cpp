@@ -292,7 +292,7 @@ int check(const std::string& job_file, const std::string& models_dir) {
                 job.solver.max_iterations, job.solver.max_time_seconds);
     std::printf("  constraints  %s\n", job.solver.physical.any() ? "on" : "none");
     std::printf("  start        %s\n",
-                job.warm_start ? "the given solution" : "the default initial guess");
+                job.solver.warm_start ? "the given solution" : "the default initial guess");
     return 0;
   } catch (const api::ApiError& e) {
     std::fprintf(stderr, "gaitopt: %s: %s\n", job_file.c_str(), e.what());

@@ -156,12 +156,15 @@ std::string GaitSolverSummary::fullReport() const {
   return out.str();
 }
 
-GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions& options,
-                            GaitSolution& solution) {
+namespace {
+
+// solveGait's phases, the minimiser's gradient test relative to `gradient_reference` when it
+// is positive and its iterations capped at `max_iterations` (0: restore the start and find its
+// projected gradient only).
+GaitSolverSummary solveFrom(const GaitProblem& problem, const GaitSolverOptions& options,
+                            GaitSolution& solution, double gradient_reference, int max_iterations) {
   const Stopwatch watch;
   auto elapsed = [&] { return watch.seconds(); };
-  options.validate(*problem.model);
-  checkSolution(problem, solution, ProblemField::kInitialGuess);
   if (solution.V.rows() != options.nodes) solution.V = resampleControls(solution.V, options.nodes);
   const bool hold_support_ratio = options.fixed_support_ratio.has_value();
   if (hold_support_ratio) solution.z0p(problem.nz0() - 1) = *options.fixed_support_ratio;
@@ -262,7 +265,8 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
   // Phase 2: the minimiser on the periodic steps.
   MinimizerOptions inner;
   inner.type = options.minimizer;
-  inner.max_iterations = options.max_iterations;
+  inner.max_iterations = max_iterations;
+  inner.gradient_reference = gradient_reference;
   inner.max_time_seconds = options.max_time_seconds - elapsed();
   inner.gradient_tolerance = options.gradient_tolerance;
   inner.function_tolerance = options.function_tolerance;
@@ -308,6 +312,36 @@ GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions&
     default:
       return finish(SolverTermination::kStalled, s.message);
   }
+}
+
+}  // namespace
+
+GaitSolverSummary solveGait(const GaitProblem& problem, const GaitSolverOptions& options,
+                            GaitSolution& solution) {
+  options.validate(*problem.model);
+  checkSolution(problem, solution, ProblemField::kInitialGuess);
+  if (!options.warm_start)
+    return solveFrom(problem, options, solution, 0.0, options.max_iterations);
+  // The cold start's scale: the projected gradient at the restored default guess (at the held
+  // support ratio, else the guess's own). If that guess cannot be made periodic, the warm
+  // start is measured against its own gradient as a cold start would be.
+  const Stopwatch watch;
+  GaitSolution cold =
+      options.fixed_support_ratio
+          ? defaultInitialGuess(problem, options.nodes, *options.fixed_support_ratio)
+          : defaultInitialGuess(problem, options.nodes);
+  GaitSolverOptions scale = options;
+  scale.callback = nullptr;
+  const GaitSolverSummary reference = solveFrom(problem, scale, cold, 0.0, 0);
+  const bool found = reference.termination == SolverTermination::kIterationLimit &&
+                     reference.initial_gradient_norm > 0.0;
+  GaitSolverOptions rest = options;
+  rest.max_time_seconds = options.max_time_seconds - watch.seconds();
+  GaitSolverSummary summary =
+      solveFrom(problem, rest, solution, found ? reference.initial_gradient_norm : 0.0,
+                options.max_iterations);
+  summary.total_seconds += reference.total_seconds;
+  return summary;
 }
 
 }  // namespace gaitopt

@@ -54,11 +54,17 @@ struct GaitSolverOptions {
   std::optional<double> fixed_support_ratio;
   // Physical-validity conditions enforced as penalties (core/problem/physical_constraints).
   PhysicalConstraints physical;
+  // The start is a warm start (a previous result, a neighbouring gait's solution): the gradient
+  // test is then relative to the projected gradient at the restored default guess of the same
+  // problem, the cold start's scale, instead of the start's own, and is tried at the start, so
+  // that a start at an optimum stops at once. Costs one restoration of the default guess and
+  // one gradient, counted in total_seconds.
+  bool warm_start = false;
   // Joint-acceleration scale of the metric [rad/s^2] (GaitObjective); 0: 4 / T^2.
   double control_scale = 0.0;
   double continuity_tolerance = 1e-6;  // on ||c|| (rad, m, rad/s, m/s)
   int max_iterations = 1000;           // minimiser iterations
-  double gradient_tolerance = 1e-2;    // relative to the initial projected gradient
+  double gradient_tolerance = 1e-2;    // relative to the initial projected gradient (warm_start)
   double function_tolerance = 1e-5;    // relative change of the objective in one iteration
   double max_time_seconds = 600.0;
   RestorationOptions restoration;  // its tolerance is capped at 0.1 continuity_tolerance

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <thread>
 
 #include "core/dynamics/energy.hpp"
@@ -168,6 +169,44 @@ TEST(ContinuityRestoration, ReachesAPeriodicStepWhoseWorkEqualsTheImpactLoss) {
 }
 
 // Cancellation from another thread and the time limit are both honoured within 1 s.
+// A warm start from a converged result stops at once at the same step, and a neighbouring
+// gait (stride + 5 %) warm-started from it needs at most a third of its cold start's
+// iterations: both tests measure the gradient on the cold start's scale (warm_start).
+TEST(GaitSolver, AWarmStartFromAnOptimumStopsThereAndANeighbourFollowsQuickly) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  GaitSolverOptions o;
+  GaitSolution optimum = defaultInitialGuess(p, o.nodes);
+  const GaitSolverSummary cold = solveGait(p, o, optimum);
+  ASSERT_TRUE(cold.converged()) << cold.fullReport();
+
+  o.warm_start = true;
+  GaitSolution again = optimum;
+  const GaitSolverSummary warm = solveGait(p, o, again);
+  std::printf("cold: %s\nwarm from it: %s\n", cold.briefReport().c_str(),
+              warm.briefReport().c_str());
+  ASSERT_TRUE(warm.converged()) << warm.fullReport();
+  EXPECT_LE(warm.iterations, 3);
+  EXPECT_NEAR(warm.final_objective, cold.final_objective, 1e-6 * cold.final_objective);
+  EXPECT_NEAR(warm.support_ratio, cold.support_ratio, 1e-6);
+  EXPECT_LT(warm.final_residual, o.continuity_tolerance);
+
+  GaitSpec spec = testing::fiveLinkRunningSpec();
+  spec.stride *= 1.05;
+  const GaitProblem q = makeGaitProblem(testing::fiveLinkRunner(), spec);
+  o.warm_start = false;
+  GaitSolution from_guess = defaultInitialGuess(q, o.nodes);
+  const GaitSolverSummary neighbour_cold = solveGait(q, o, from_guess);
+  o.warm_start = true;
+  GaitSolution from_optimum = optimum;
+  const GaitSolverSummary neighbour_warm = solveGait(q, o, from_optimum);
+  std::printf("neighbour cold: %s\nneighbour warm: %s\n", neighbour_cold.briefReport().c_str(),
+              neighbour_warm.briefReport().c_str());
+  ASSERT_TRUE(neighbour_cold.converged()) << neighbour_cold.fullReport();
+  ASSERT_TRUE(neighbour_warm.converged()) << neighbour_warm.fullReport();
+  EXPECT_LE(3 * neighbour_warm.iterations, neighbour_cold.iterations);
+  EXPECT_LT(neighbour_warm.final_residual, o.continuity_tolerance);
+}
+
 TEST(GaitSolver, CancellationAndTimeLimitWithinOneSecond) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   {

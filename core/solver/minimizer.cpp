@@ -204,6 +204,8 @@ std::string MinimizerOptions::validate() const {
   if (!(max_time_seconds > 0.0)) return "max_time_seconds must be positive";
   if (!(gradient_tolerance >= 0.0)) return "gradient_tolerance must be >= 0";
   if (!(function_tolerance >= 0.0)) return "function_tolerance must be >= 0";
+  if (!(gradient_reference >= 0.0 && std::isfinite(gradient_reference)))
+    return "gradient_reference must be finite and >= 0";
   if (lbfgs_memory < 1) return "lbfgs_memory must be >= 1";
   if (cg_restart_interval < 0) return "cg_restart_interval must be >= 0";
   if (!(wolfe_c1 > 0.0 && wolfe_c1 < wolfe_c2 && wolfe_c2 < 1.0)) {
@@ -277,6 +279,11 @@ MinimizerSummary minimize(Objective& objective, const Eigen::VectorXd& metric, E
     return s;
   };
   if (g0_norm == 0.0) return finish(TerminationReason::kConverged, "zero gradient at the start");
+  const bool referenced = options.gradient_reference > 0.0;
+  const double g_ref = referenced ? options.gradient_reference : g0_norm;
+  if (referenced && g0_norm <= options.gradient_tolerance * g_ref)
+    return finish(TerminationReason::kConverged,
+                  "gradient norm below gradient_tolerance of the reference at the start");
 
   for (int k = 0;; ++k) {
     if (k >= options.max_iterations)
@@ -378,9 +385,10 @@ MinimizerSummary minimize(Objective& objective, const Eigen::VectorXd& metric, E
     s.history.push_back(it);
     if (options.callback && !options.callback(it))
       return finish(TerminationReason::kCancelled, "stopped by the callback");
-    if (it.gradient_norm <= options.gradient_tolerance * g0_norm) {
+    if (it.gradient_norm <= options.gradient_tolerance * g_ref) {
       return finish(TerminationReason::kConverged,
-                    "gradient norm below gradient_tolerance of its initial value");
+                    referenced ? "gradient norm below gradient_tolerance of the reference"
+                               : "gradient norm below gradient_tolerance of its initial value");
     }
     if (std::abs(f_old - f) <= options.function_tolerance * std::max(1.0, std::abs(f))) {
       return finish(TerminationReason::kConverged, "cost change below function_tolerance");

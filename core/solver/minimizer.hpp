@@ -61,6 +61,9 @@ struct MinimizerOptions {
   // initial value, or when an iteration changes f by less than function_tolerance * max(1, |f|).
   double gradient_tolerance = 1e-8;
   double function_tolerance = 1e-12;
+  // > 0: the gradient test is relative to this metric norm instead of the initial gradient's,
+  // and is tried at the start too (a start at an optimum then stops at once).
+  double gradient_reference = 0.0;
   int lbfgs_memory = 10;
   int cg_restart_interval = 0;  // 0: restart every dimension-many iterations
   double wolfe_c1 = 1e-4;       // sufficient decrease

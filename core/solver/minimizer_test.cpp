@@ -75,6 +75,30 @@ TEST_P(Minimizer, MetricPreconditions) {
   EXPECT_LT((x - f.b.cwiseQuotient(f.a)).norm(), 1e-10);
 }
 
+// With a gradient reference the test is on that scale and is tried at the start: a start at
+// the optimum stops with no iteration; without one, the same start iterates (its own gradient
+// is the scale).
+TEST_P(Minimizer, AGradientReferenceLetsAStartAtTheOptimumStop) {
+  Quadratic f(50);
+  MinimizerOptions o;
+  o.type = GetParam();
+  o.function_tolerance = 0.0;
+  o.gradient_tolerance = 1e-6;
+  const Eigen::VectorXd w = Eigen::VectorXd::Ones(50);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(50);
+  const MinimizerSummary cold = minimize(f, w, x, o);
+  ASSERT_EQ(cold.reason, TerminationReason::kConverged) << cold.briefReport();
+  Eigen::VectorXd again = x;
+  const MinimizerSummary unreferenced = minimize(f, w, again, o);
+  EXPECT_GT(unreferenced.iterations, 0);
+  again = x;
+  o.gradient_reference = cold.initial_gradient_norm;
+  const MinimizerSummary referenced = minimize(f, w, again, o);
+  EXPECT_EQ(referenced.reason, TerminationReason::kConverged);
+  EXPECT_EQ(referenced.iterations, 0) << referenced.briefReport();
+  EXPECT_EQ(again, x);
+}
+
 TEST_P(Minimizer, StopsAtLimitsAndOnCancel) {
   Rosenbrock f;
   MinimizerOptions o;
@@ -144,6 +168,9 @@ TEST(MinimizerOptions, ValidateNamesTheOption) {
   o = {};
   o.wolfe_c1 = 0.95;
   EXPECT_NE(o.validate().find("wolfe_c1"), std::string::npos);
+  o = {};
+  o.gradient_reference = -1.0;
+  EXPECT_NE(o.validate().find("gradient_reference"), std::string::npos);
 }
 
 }  // namespace
