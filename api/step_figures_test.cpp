@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <sstream>
 
 #include "api/gait_job.hpp"
@@ -10,6 +11,23 @@
 
 namespace gaitopt::api {
 namespace {
+
+// A made-up step (not a solution) over T = 0.5 s, take-off at 0.3 s, 61 samples: the
+// figures' structure only; `fill` sets each sample's q, qd, qdd, tau, power and ground force.
+StepResult madeUpStep(const std::function<void(StepSample&)>& fill) {
+  StepResult step;
+  step.stride = step.period = 0.5;
+  step.support_ratio = 0.6;
+  step.takeoff_time = 0.3;
+  for (int k = 0; k <= 60; ++k) {
+    StepSample s;
+    s.t = k <= 30 ? 0.01 * k : 0.01 * (k - 1);
+    s.phase = k <= 30 ? StepPhase::kSupport : StepPhase::kFlight;
+    fill(s);
+    step.samples.push_back(s);
+  }
+  return step;
+}
 
 TEST(SvgPlot, NiceTicksCoverTheRangeInRoundSteps) {
   const std::vector<double> time = niceTicks(0.0, 0.5, 10);
@@ -40,14 +58,7 @@ TEST(StepFigures, EveryFigureIsAWellFormedSvgWithOnePanelPerJointPair) {
       catalog);
   const GaitProblem& problem = job.problem;
   const Model& model = *problem.model;
-  StepResult step;
-  step.stride = step.period = 0.5;
-  step.support_ratio = 0.6;
-  step.takeoff_time = 0.3;
-  for (int k = 0; k <= 60; ++k) {
-    StepSample s;
-    s.t = k <= 30 ? 0.01 * k : 0.01 * (k - 1);
-    s.phase = k <= 30 ? StepPhase::kSupport : StepPhase::kFlight;
+  const StepResult step = madeUpStep([&](StepSample& s) {
     const double w = 2.0 * M_PI * s.t / 0.5;
     s.q = Eigen::VectorXd::Zero(model.nq);
     s.q << -0.4 * std::cos(w), 0.3 + 0.2 * std::sin(w), 0.4 * std::cos(w), 0.6 - 0.2 * std::sin(w),
@@ -57,8 +68,7 @@ TEST(StepFigures, EveryFigureIsAWellFormedSvgWithOnePanelPerJointPair) {
     s.tau = Eigen::VectorXd::Constant(model.n_actuated, 40.0 * std::cos(w));
     s.power = s.tau.cwiseProduct(s.qd.head(model.n_actuated));
     if (s.phase == StepPhase::kSupport) s.grf = (Eigen::VectorXd(2) << 50.0, 600.0).finished();
-    step.samples.push_back(s);
-  }
+  });
   const auto figures = stepFigures(problem, step, job.model.mirror, "test");
   ASSERT_EQ(figures.size(), 7u);
   for (const StepFigure& f : figures) {
@@ -100,23 +110,16 @@ TEST(StepFigures, AFreeBaseStepAlsoGetsTheFrontViewAndTheFootprints) {
       R"({"model": {"bundled": "biped12"}, "gait": {"stride": 0.5, "period": 0.5}})", catalog);
   const GaitProblem& problem = job.problem;
   const Model& model = *problem.model;
-  StepResult step;
-  step.stride = step.period = 0.5;
-  step.support_ratio = 0.6;
-  step.takeoff_time = 0.3;
-  for (int k = 0; k <= 60; ++k) {
-    StepSample s;
-    s.t = k <= 30 ? 0.01 * k : 0.01 * (k - 1);
-    s.phase = k <= 30 ? StepPhase::kSupport : StepPhase::kFlight;
+  const StepResult step = madeUpStep([&](StepSample& s) {
     s.q = Eigen::VectorXd::Zero(model.nq);
     s.q(model.coordinateIndex("base_x")) = -0.45 + s.t;  // from a stride behind
     s.q(model.coordinateIndex("base_y")) = -0.1;
     s.q(model.coordinateIndex("base_z")) = 0.8;
     s.qd = s.qdd = Eigen::VectorXd::Zero(model.nq);
     s.tau = s.power = Eigen::VectorXd::Zero(model.n_actuated);
-    if (s.phase == StepPhase::kSupport) s.grf = Eigen::Vector3d(20.0, -5.0, 600.0);
-    step.samples.push_back(s);
-  }
+    if (s.phase == StepPhase::kSupport)
+      s.grf = (Eigen::VectorXd(3) << 20.0, -5.0, 600.0).finished();
+  });
   const auto figures = stepFigures(problem, step, job.model.mirror, "3d");
   ASSERT_EQ(figures.size(), 9u);
   EXPECT_EQ(figures[7].file, "snapshots_front.svg");

@@ -13,16 +13,7 @@ namespace {
 using testing::centralDifference;
 using testing::relativeError;
 
-class HybridDynamicsTest : public ::testing::TestWithParam<testing::ModelFactory> {
- protected:
-  void SetUp() override {
-    model = GetParam()();
-    ns = model->n_support();
-    na = model->n_actuated;
-  }
-  std::shared_ptr<const Model> model;
-  int ns = 0, na = 0;
-};
+class HybridDynamicsTest : public testing::BundledModelTest {};
 
 // The torques the hybrid dynamics find, given to the forward dynamics, give back the prescribed
 // joint accelerations and the same base accelerations (and ground force), to 1e-10 relative.

@@ -15,16 +15,7 @@ namespace {
 using testing::centralDifference;
 using testing::relativeError;
 
-class SupportDynamicsTest : public ::testing::TestWithParam<testing::ModelFactory> {
- protected:
-  void SetUp() override {
-    model = GetParam()();
-    ns = model->n_support();
-    na = model->n_actuated;
-  }
-  std::shared_ptr<const Model> model;
-  int ns = 0, na = 0;
-};
+class SupportDynamicsTest : public testing::BundledModelTest {};
 
 // The result satisfies the full model with the ground force (eq. 1) and keeps the stance
 // foot at the origin with zero velocity and acceleration (eq. 2-4).

@@ -46,6 +46,17 @@ inline auto bundledModels() { return ::testing::Values(&fiveLinkRunner, &biped12
 inline std::string bundledModelName(const ::testing::TestParamInfo<ModelFactory>& info) {
   return info.param == &fiveLinkRunner ? "FiveLink" : "Biped12";
 }
+// A test on every bundled model, loaded with its support-state and actuated sizes.
+class BundledModelTest : public ::testing::TestWithParam<ModelFactory> {
+ protected:
+  void SetUp() override {
+    model = GetParam()();
+    ns = model->n_support();
+    na = model->n_actuated;
+  }
+  std::shared_ptr<const Model> model;
+  int ns = 0, na = 0;
+};
 
 // A random state away from singularities: joint angles and base orientation in
 // [-0.6, 0.6] rad, base position in [-1, 1] m, velocities in [-2, 2] per second.
