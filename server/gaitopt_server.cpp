@@ -26,9 +26,7 @@ GaitoptServer::GaitoptServer(ServerConfig config, JobExecutor executor)
                                        config_.workers, publisher_.get());
   api_ = std::make_unique<HttpApi>(*store_, *queue_, *pool_, metrics_, *catalog_, config_.http,
                                    publisher_.get());
-  http_ = std::make_unique<httplib::Server>();
-  const int threads = config_.http_threads;
-  http_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  http_ = makeGuardedHttpServer(config_.connections, metrics_);
   // httplib listens with a backlog of 5; a deeper one keeps bursts of connections from
   // stalling about a second (../shared/ENVIRONMENT.md).
   // TCP_NODELAY (inherited by accepted sockets): httplib writes headers and body separately,
@@ -63,7 +61,7 @@ int GaitoptServer::start() {
                              std::to_string(config_.port) +
                              " (in use, or not this host's address)");
   }
-  if (listen_fd_ >= 0) ::listen(listen_fd_, 128);
+  if (listen_fd_ >= 0) ::listen(listen_fd_, 1024);
   listener_ = std::thread([this] { http_->listen_after_bind(); });
   while (!http_->is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return port;

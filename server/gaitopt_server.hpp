@@ -11,6 +11,7 @@
 #include "api/model_catalog.hpp"
 #include "server/dds_publisher.hpp"
 #include "server/http_api.hpp"
+#include "server/http_connections.hpp"
 #include "server/job_executor.hpp"
 #include "server/job_queue.hpp"
 #include "server/server_metrics.hpp"
@@ -28,7 +29,7 @@ struct ServerConfig {
   int port = 8080;                 // 0: any free port
   std::string db = "gaitopt.db";   // SQLite file, created if missing
   int workers = 0;                 // solver threads; 0: one per core
-  int http_threads = 8;
+  ConnectionLimits connections;    // HTTP threads, connection cap, timeouts
   std::size_t queue_size = 64;
   HttpOptions http;
   JobCaps caps;

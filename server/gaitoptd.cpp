@@ -6,8 +6,10 @@
 // SIGTERM / SIGINT: stop accepting, finish (or interrupt and re-queue) the running jobs, close
 // the store, exit 0.
 #include <pthread.h>
+#include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -17,6 +19,24 @@
 #include "api/model_catalog.hpp"
 #include "api/token_file.hpp"
 #include "server/gaitopt_server.hpp"
+
+namespace {
+
+// Every open connection is a descriptor: the soft limit (often 1024) must leave room for the
+// connection cap plus the store, DDS and the listening socket, up to the hard limit.
+void raiseOpenFileLimit(int max_connections) {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return;
+  const rlim_t wanted = static_cast<rlim_t>(max_connections) + 256;
+  if (limit.rlim_cur >= wanted) return;
+  limit.rlim_cur = limit.rlim_max == RLIM_INFINITY ? wanted : std::min(wanted, limit.rlim_max);
+  if (setrlimit(RLIMIT_NOFILE, &limit) != 0 || limit.rlim_cur < wanted)
+    std::fprintf(stderr, "gaitoptd: warning: %llu open files allowed, fewer than %llu\n",
+                 static_cast<unsigned long long>(limit.rlim_cur),
+                 static_cast<unsigned long long>(wanted));
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using gaitopt::server::ServerConfig;
@@ -39,9 +59,37 @@ int main(int argc, char** argv) {
       ->envname("GAITOPT_WORKERS")
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
-  app.add_option("--http-threads", config.http_threads, "HTTP request threads")
+  gaitopt::server::ConnectionLimits& connections = config.connections;
+  app.add_option("--http-threads", connections.idle_threads,
+                 "HTTP threads kept when idle; more start, one per open connection")
       ->envname("GAITOPT_HTTP_THREADS")
       ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--max-connections", connections.max_connections,
+                 "HTTP connections open at once; beyond it new ones get 503")
+      ->envname("GAITOPT_MAX_CONNECTIONS")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--idle-timeout", connections.idle_timeout_seconds,
+                 "a connection without a request in progress is closed after this [s]")
+      ->envname("GAITOPT_IDLE_TIMEOUT")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  app.add_option("--request-timeout", connections.request_timeout_seconds,
+                 "a request (line, headers, body) must arrive within this of its first byte, "
+                 "or gets 408 [s]")
+      ->envname("GAITOPT_REQUEST_TIMEOUT")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  app.add_option("--write-timeout", connections.write_timeout_seconds,
+                 "a client that does not take its answer for this long is dropped [s]")
+      ->envname("GAITOPT_WRITE_TIMEOUT")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  app.add_option("--keep-alive-requests", connections.max_requests_per_connection,
+                 "requests served on one connection before it is closed")
+      ->envname("GAITOPT_KEEP_ALIVE_REQUESTS")
+      ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   app.add_option("--queue-size", config.queue_size, "queued jobs before submissions get 503")
       ->envname("GAITOPT_QUEUE_SIZE")
@@ -106,6 +154,7 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
+  raiseOpenFileLimit(connections.max_connections);
 
   try {
     if (!token_file.empty()) config.http.auth_token = gaitopt::api::readTokenFile(token_file);

@@ -68,6 +68,19 @@ std::string ServerMetrics::render(std::size_t queue_depth, std::size_t queue_cap
   for (const auto& [code, n] : requests_)
     add("gaitopt_http_requests_total{code=\"%d\"} %llu\n", code,
         static_cast<unsigned long long>(n));
+  add("# HELP gaitopt_http_connections_open HTTP connections open now (refused ones aside).\n");
+  add("# TYPE gaitopt_http_connections_open gauge\ngaitopt_http_connections_open %lld\n",
+      static_cast<long long>(connections_open_.load()));
+  add("# HELP gaitopt_http_threads HTTP threads now: one per open connection, some kept idle.\n");
+  add("# TYPE gaitopt_http_threads gauge\ngaitopt_http_threads %d\n", http_threads_.load());
+  add("# HELP gaitopt_http_connections_refused_total Connections answered 503 over the cap.\n");
+  add("# TYPE gaitopt_http_connections_refused_total counter\n");
+  add("gaitopt_http_connections_refused_total %llu\n",
+      static_cast<unsigned long long>(connections_refused_.load()));
+  add("# HELP gaitopt_http_request_timeouts_total Requests answered 408: not all there in time.\n");
+  add("# TYPE gaitopt_http_request_timeouts_total counter\n");
+  add("gaitopt_http_request_timeouts_total %llu\n",
+      static_cast<unsigned long long>(request_timeouts_.load()));
   add("# HELP gaitopt_dds_publish_failures_total Trajectories and job events not published.\n");
   add("# TYPE gaitopt_dds_publish_failures_total counter\n");
   add("gaitopt_dds_publish_failures_total %llu\n", static_cast<unsigned long long>(dds_failures_));

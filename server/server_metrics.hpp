@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <mutex>
@@ -21,6 +22,12 @@ class ServerMetrics {
   void countRequest(int status_code);
   void countFinished(JobStatus status, double solve_seconds);
   void countDdsFailure();
+  // The HTTP connection layer (server/http_connections.hpp).
+  void connectionOpened() { ++connections_open_; }
+  void connectionClosed() { --connections_open_; }
+  void countConnectionRefused() { ++connections_refused_; }
+  void countRequestTimeout() { ++request_timeouts_; }
+  void httpThreadsChanged(int delta) { http_threads_ += delta; }
 
   // The exposition text; queue depth, running and capacity are the gauges' current values.
   std::string render(std::size_t queue_depth, std::size_t queue_capacity, int running,
@@ -34,6 +41,10 @@ class ServerMetrics {
   std::uint64_t solve_count_ = 0;
   double solve_sum_ = 0.0;
   std::uint64_t dds_failures_ = 0;
+  std::atomic<std::int64_t> connections_open_{0};
+  std::atomic<std::uint64_t> connections_refused_{0};
+  std::atomic<std::uint64_t> request_timeouts_{0};
+  std::atomic<int> http_threads_{0};
 };
 
 }  // namespace gaitopt::server
