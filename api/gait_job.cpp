@@ -164,6 +164,9 @@ InitialGuess parseInitialGuess(const json& value) {
     fail(vpath,
          "must be an array of control nodes, each an array of torques (support then "
          "flight) [N m]");
+  if (V.size() > static_cast<std::size_t>(GaitSolverOptions::kMaxNodes))
+    fail(vpath, "has " + std::to_string(V.size()) + " rows; at most " +
+                    std::to_string(GaitSolverOptions::kMaxNodes) + " control nodes");
   const int columns = static_cast<int>(V[0].size());
   s.V.resize(static_cast<Eigen::Index>(V.size()), columns);
   for (std::size_t i = 0; i < V.size(); ++i)
@@ -181,12 +184,7 @@ InitialGuess parseInitialGuess(const json& value) {
 }  // namespace
 
 GaitJob parseJob(const std::string& json_text, const ModelCatalog& catalog) {
-  json doc;
-  try {
-    doc = json::parse(json_text);
-  } catch (const json::exception& e) {  // parse_error, or out_of_range for 1e400
-    fail("", std::string("the job is not valid JSON: ") + e.what(), "invalid_json");
-  }
+  const json doc = parseDocument(json_text, "the job");
   const Object top(doc, "",
                    {"model", "gait", "cost", "solver", "constraints", "samples", "initial_guess"});
   GaitJob job;

@@ -210,10 +210,10 @@ TEST(GaitJob, NonPositiveStrideOrPeriodIsRejected) {
   for (double bad : {0.0, -0.5}) {
     json j = bundledJob();
     j["gait"]["stride"] = bad;
-    expectError(j, "gait.stride", "invalid_job", "must be > 0");
+    expectError(j, "gait.stride", "invalid_job", "must be in (0, 10]");
     j = bundledJob();
     j["gait"]["period"] = bad;
-    expectError(j, "gait.period", "invalid_job", "must be > 0");
+    expectError(j, "gait.period", "invalid_job", "must be in [0.01, 10]");
   }
   json j = bundledJob();
   j["gait"].erase("stride");
@@ -590,8 +590,8 @@ TEST(GaitJob, BadFreeBaseJobsNameTheirField) {
     c.edit(j);
     expectError(j, c.field, c.code, c.message);
   }
-  // A lateral offset on a planar base, and one that overflows a double (not JSON's number
-  // range: rejected as it is read, before any field is known).
+  // A lateral offset on a planar base, and one that overflows a double (valid JSON beyond a
+  // double: rejected as it is read, naming where it is).
   json j = bundledJob();
   j["gait"]["lateral_offset"] = 0.1;
   expectError(j, "gait.lateral_offset", "invalid_job", "free base only");
@@ -601,9 +601,55 @@ TEST(GaitJob, BadFreeBaseJobsNameTheirField) {
     parseJob(text, catalog());
     ADD_FAILURE() << "no error for a lateral offset of 1e400";
   } catch (const ApiError& e) {
-    EXPECT_EQ(e.code(), "invalid_json") << e.what();
+    EXPECT_EQ(e.code(), "invalid_job") << e.what();
+    EXPECT_EQ(e.field(), "gait.lateral_offset") << e.what();
     EXPECT_NE(std::string(e.what()).find("1e400"), std::string::npos) << e.what();
   }
+}
+
+// Text json.dump cannot write: the error names where in the document it is.
+void expectTextError(const std::string& text, const std::string& field, const std::string& code,
+                     const std::string& message_part) {
+  SCOPED_TRACE(text.substr(0, 80));
+  try {
+    parseJob(text, catalog());
+    ADD_FAILURE() << "no error";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.field(), field) << e.what();
+    EXPECT_EQ(e.code(), code) << e.what();
+    EXPECT_NE(std::string(e.what()).find(message_part), std::string::npos) << e.what();
+  }
+}
+
+TEST(GaitJob, HostileJsonIsRefusedNamingWhereItIs) {
+  const std::string job = bundledJob().dump();
+  const auto with = [&](const std::string& old, const std::string& replacement) {
+    std::string text = job;
+    const std::size_t at = text.find(old);
+    EXPECT_NE(at, std::string::npos) << old;
+    return text.replace(at, old.size(), replacement);
+  };
+  expectTextError(with("\"gait\":{", "\"gait\":{\"stride\":1e400,"), "gait.stride", "invalid_job",
+                  "beyond the range of a double");
+  expectTextError(with("\"gait\":{", "\"gait\":{\"period\":1,\"period\":2,"), "gait.period",
+                  "invalid_json", "appears twice");
+  expectTextError(with("\"gait\":{", "\"samples\":[[1e400]],\"gait\":{"), "samples[0][0]",
+                  "invalid_job", "beyond the range");
+  expectTextError(with("\"bundled\":\"", "\"bundled\":\"\xff"), "model.bundled", "invalid_json",
+                  "UTF-8");
+  const std::string deep = std::string(40, '[') + std::string(40, ']');
+  expectTextError(
+      with("\"gait\":{", "\"samples\":" + deep + ",\"gait\":{"),
+      "samples" +
+          [] {
+            std::string p;
+            for (int i = 0; i < 31; ++i) p += "[0]";
+            return p;
+          }(),
+      "invalid_json", "nests deeper than 32");
+  // A key that is legitimately repeated in different objects is not a duplicate.
+  EXPECT_NO_THROW(
+      parseJob(with("\"gait\":{", "\"cost\":{\"type\":\"net_work\"},\"gait\":{"), catalog()));
 }
 
 TEST(GaitJob, ExamplesParse) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 
 namespace gaitopt::api::json_fields {
 
@@ -16,6 +17,72 @@ std::string element(const std::string& path, std::size_t index) {
 
 void fail(const std::string& path, const std::string& problem, const std::string& code) {
   throw ApiError(code, path, path.empty() ? problem : path + ": " + problem);
+}
+
+namespace {
+
+// nlohmann's messages start with "[json.exception.parse_error.101] ": the client needs the rest.
+std::string withoutExceptionTag(const std::string& what) {
+  const std::size_t end = what.rfind("] ", 64);
+  return what.rfind("[json.exception.", 0) == 0 && end != std::string::npos ? what.substr(end + 2)
+                                                                            : what;
+}
+
+}  // namespace
+
+json parseDocument(const std::string& text, const std::string& what) {
+  // The open containers, outermost first: their paths, and the key or index being read.
+  struct Open {
+    std::string path;
+    bool object;
+    std::string key;
+    std::size_t index = 0;
+    std::set<std::string> keys;
+  };
+  std::vector<Open> open;
+  const auto here = [&]() -> std::string {
+    if (open.empty()) return "";
+    const Open& o = open.back();
+    if (!o.object) return element(o.path, o.index);
+    return o.key.empty() ? o.path : child(o.path, o.key);  // before its first key: the object
+  };
+  const auto valueDone = [&] {
+    if (!open.empty() && !open.back().object) ++open.back().index;
+  };
+  using event = json::parse_event_t;
+  const json::parser_callback_t track = [&](int, event e, json& parsed) {
+    switch (e) {
+      case event::object_start:
+      case event::array_start:
+        if (open.size() >= static_cast<std::size_t>(kMaxDepth))
+          fail(here(), "nests deeper than " + std::to_string(kMaxDepth) + " levels",
+               "invalid_json");
+        open.push_back({here(), e == event::object_start, "", 0, {}});
+        break;
+      case event::key:
+        open.back().key = parsed.get<std::string>();
+        if (!open.back().keys.insert(open.back().key).second)
+          fail(here(), "appears twice in its object (which one is meant is ambiguous)",
+               "invalid_json");
+        break;
+      case event::object_end:
+      case event::array_end:
+        open.pop_back();
+        valueDone();
+        break;
+      case event::value:
+        valueDone();
+        break;
+    }
+    return true;
+  };
+  try {
+    return json::parse(text, track);
+  } catch (const json::out_of_range& e) {  // 1e400: valid JSON, beyond a double
+    fail(here(), "is beyond the range of a double (" + withoutExceptionTag(e.what()) + ")");
+  } catch (const json::exception& e) {
+    fail(here(), what + " is not valid JSON: " + withoutExceptionTag(e.what()), "invalid_json");
+  }
 }
 
 std::string typeName(const json& value) {

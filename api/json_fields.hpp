@@ -23,6 +23,13 @@ std::string element(const std::string& path, std::size_t index);
 [[noreturn]] void fail(const std::string& path, const std::string& problem,
                        const std::string& code = "invalid_job");
 
+// `text` parsed strictly, for documents a client sends (`what`: "the job"): not JSON, a key
+// twice in one object, nesting deeper than kMaxDepth and numbers beyond a double are
+// ApiErrors naming the JSON path where they are ("invalid_json", or "invalid_job" for a number
+// out of range), rather than a last key silently winning or a number becoming infinite.
+inline constexpr int kMaxDepth = 32;
+json parseDocument(const std::string& text, const std::string& what);
+
 // "a string", "an array", ... for messages.
 std::string typeName(const json& value);
 

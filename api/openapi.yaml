@@ -17,7 +17,19 @@ info:
     Minimum Energy Trajectory Planning for Biped Robots. Every error has the one shape of the
     Error schema. A method that a path below does not list is answered with 405
     (method_not_allowed) and an Allow header naming the methods it lists; a path not below
-    with 404 (not_found).
+    with 404 (not_found). Every answer carries X-Request-Id (the client's own when it sent a
+    token of at most 128 letters, digits and -_.:, else one the server made); a 500
+    (internal_error) is a bug in gaitoptd, logged with that id. Any operation may also be
+    answered, before its request is read, 503 too_many_connections with Retry-After when the
+    server has --max-connections open, and 408 request_timeout when the request (line,
+    headers and body) has not arrived within --request-timeout of its first byte. Any
+    operation may be answered 503 store_unavailable with Retry-After while the job store
+    cannot be read or written (a full disk, a read-only file, an I/O error): nothing was
+    changed, and the same request succeeds once the store is back.
+    Numbers beyond a double (1e400) are invalid_job naming their field; a key given twice in
+    one object, nesting deeper than 32 levels and strings that are not UTF-8 are invalid_json
+    naming where they are. The ranges below (stride, period, tolerances, limits) are the
+    plausible ones: a value outside is refused before any solver sees it.
 servers:
   - url: http://127.0.0.1:8080
     description: gaitoptd on its defaults (`make run`)
@@ -547,7 +559,7 @@ components:
         Every error of the API. For a rejected job, `field` is the JSON path of the offending value ("gait.stride",
         "model.contacts.left.link", "model.mirror[1][0]", "solver.nodes"; "model" for a model
         without a floating base; empty for a body that is not JSON), and `message` starts with
-        it ("gait.stride: must be > 0 [m]").
+        it ("gait.stride: must be in (0, 10] [m]").
       type: object
       required: [error]
       properties:
@@ -562,12 +574,14 @@ components:
                 invalid_query, invalid_header, bad_request (400); unauthorized (401);
                 not_found, no_result (404); method_not_allowed (405); idempotency_key_reused,
                 not_finished, already_finished (409); body_too_large (413);
-                unsupported_media_type (415); internal_error (500); queue_full (503).
+                request_timeout (408); unsupported_media_type (415); internal_error (500);
+                queue_full, too_many_connections, store_unavailable (503).
               enum: [invalid_json, invalid_job, invalid_model, unknown_model, invalid_query,
                      invalid_header, bad_request, unauthorized, not_found, no_result,
                      method_not_allowed, idempotency_key_reused, not_finished,
                      already_finished, body_too_large, unsupported_media_type,
-                     internal_error, queue_full, http_error]
+                     internal_error, queue_full, http_error, request_timeout,
+                     too_many_connections, store_unavailable]
             message: {type: string}
             field: {type: string}
 
@@ -588,14 +602,14 @@ components:
           additionalProperties: false
           required: [stride, period]
           properties:
-            stride: {type: number, exclusiveMinimum: 0, description: 'S [m]: the landing foot touches down at (S, 0) (planar) or (S, lateral_offset, 0) (free)'}
+            stride: {type: number, exclusiveMinimum: 0, maximum: 10, description: 'S [m]: the landing foot touches down at (S, 0) (planar) or (S, lateral_offset, 0) (free)'}
             lateral_offset:
               type: number
               description: >
                 Free base only: y of the landing point [m], finite, within the leg's length of
                 the stance foot and on the landing foot's own side. Default: the lateral distance
                 of the two feet with every coordinate zero (straight running along x).
-            period: {type: number, exclusiveMinimum: 0, description: 'T [s]: one step, landing to landing'}
+            period: {type: number, minimum: 0.01, maximum: 10, description: 'T [s]: one step, landing to landing'}
             stance: {type: string, enum: [left, right], default: left, description: the support foot of the step}
             support_ratio:
               type: number
@@ -620,6 +634,7 @@ components:
             smoothing_W:
               type: number
               exclusiveMinimum: 0
+              maximum: 1.0e+6
               default: 1.0
               description: 'positive_work only: max(0, P) is replaced by (P + sqrt(P^2 + s^2)) / 2 [W]'
         solver:
@@ -738,25 +753,25 @@ components:
       properties:
         nodes: {type: integer, minimum: 2, maximum: 400, default: 10, description: M control nodes per phase}
         minimizer: {type: string, enum: [lbfgs, cg], default: lbfgs}
-        torque_weight: {type: number, minimum: 0, default: 1.0e-4, description: 'torque-squared regularisation [J/(N m)^2 per unit reflected time]'}
-        control_scale: {type: number, minimum: 0, default: 0, description: 'joint-acceleration scale of the metric [rad/s^2]; 0: 4 / T^2'}
-        continuity_tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-6, description: 'on the take-off residual |c| (rad, m, rad/s, m/s)'}
-        gradient_tolerance: {type: number, minimum: 0, default: 1.0e-2, description: 'relative to the projected gradient at the restored start; for a warm start (initial_guess a solution) at the restored default guess, so that a start at an optimum stops at once'}
-        function_tolerance: {type: number, minimum: 0, default: 1.0e-5, description: relative change of the objective in one iteration}
-        max_iterations: {type: integer, minimum: 1, default: 1000}
-        max_time_seconds: {type: number, exclusiveMinimum: 0, default: 600}
-        max_corrections: {type: integer, minimum: 1, default: 12}
+        torque_weight: {type: number, minimum: 0, maximum: 1.0e+6, default: 1.0e-4, description: 'torque-squared regularisation [J/(N m)^2 per unit reflected time]'}
+        control_scale: {type: number, minimum: 0, maximum: 1.0e+6, default: 0, description: 'joint-acceleration scale of the metric [rad/s^2]; 0: 4 / T^2'}
+        continuity_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0e-6, description: 'on the take-off residual |c| (rad, m, rad/s, m/s)'}
+        gradient_tolerance: {type: number, minimum: 0, maximum: 1, default: 1.0e-2, description: 'relative to the projected gradient at the restored start; for a warm start (initial_guess a solution) at the restored default guess, so that a start at an optimum stops at once'}
+        function_tolerance: {type: number, minimum: 0, maximum: 1, default: 1.0e-5, description: relative change of the objective in one iteration}
+        max_iterations: {type: integer, minimum: 1, maximum: 1000000, default: 1000}
+        max_time_seconds: {type: number, exclusiveMinimum: 0, maximum: 1.0e+6, default: 600}
+        max_corrections: {type: integer, minimum: 1, maximum: 100, default: 12}
         integration_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-12}
         adjoint_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-10}
         restoration:
           type: object
           additionalProperties: false
           properties:
-            max_iterations: {type: integer, minimum: 0, default: 100}
-            tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-8}
-            initial_damping: {type: number, exclusiveMinimum: 0, default: 1.0e-2}
-            max_time_seconds: {type: number, exclusiveMinimum: 0}
-            velocity_row_scale_s: {type: number, minimum: 0, default: 0, description: '[s]; 0: T / 5'}
+            max_iterations: {type: integer, minimum: 0, maximum: 10000, default: 100}
+            tolerance: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0e-8}
+            initial_damping: {type: number, exclusiveMinimum: 0, maximum: 1.0e+6, default: 1.0e-2}
+            max_time_seconds: {type: number, exclusiveMinimum: 0, maximum: 1.0e+9, default: 1.0e+9, description: '[s]; 1e9: none but the solve''s own'}
+            velocity_row_scale_s: {type: number, minimum: 0, maximum: 100, default: 0, description: '[s]; 0: T / 5'}
 
     Constraints:
       description: >
@@ -772,8 +787,8 @@ components:
         torque_limits: {type: boolean, default: false, description: '|tau| <= the URDF effort limits'}
         velocity_limits: {type: boolean, default: false, description: '|qd| <= the URDF velocity limits'}
         joint_limits: {type: boolean, default: false, description: 'lower <= theta <= upper, the URDF position limits'}
-        friction_coefficient: {type: number, exclusiveMinimum: 0, default: 1.0}
-        weight: {type: number, exclusiveMinimum: 0, default: 1000, description: '[W], on the dimensionless squared violations'}
+        friction_coefficient: {type: number, exclusiveMinimum: 0, maximum: 10, default: 1.0}
+        weight: {type: number, exclusiveMinimum: 0, maximum: 1.0e+12, default: 1000, description: '[W], on the dimensionless squared violations'}
         margin: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0, description: 'bounds tightened by this fraction (of a limit, of m g, of the leg length, of a joint range; not the flight foot heights)'}
 
     Vector3:
@@ -794,11 +809,12 @@ components:
       additionalProperties: false
       required: [z0p, V]
       properties:
-        nodes: {type: integer, minimum: 2, description: 'M, the rows of V'}
+        nodes: {type: integer, minimum: 2, maximum: 400, description: 'M, the rows of V'}
         z0p: {type: array, items: {type: number}}
         V:
           type: array
           minItems: 2
+          maxItems: 400
           items: {type: array, items: {type: number}}
 
     Poses:

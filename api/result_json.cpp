@@ -243,6 +243,10 @@ bool isFlatArray(const Json& v) {
   return v.is_array() && std::all_of(v.begin(), v.end(), [](const Json& e) { return isScalar(e); });
 }
 
+// Names come from the user's URDF, whose XML entities can encode bytes that are not UTF-8:
+// they are written as U+FFFD rather than failing the result.
+std::string text(const Json& v) { return v.dump(-1, ' ', false, Json::error_handler_t::replace); }
+
 // Objects indented, flat arrays on one line, arrays of flat arrays one inner array per line.
 void dump(const Json& v, int indent, std::string& out) {
   const std::string pad(static_cast<std::size_t>(indent) + 2, ' ');
@@ -250,7 +254,7 @@ void dump(const Json& v, int indent, std::string& out) {
     out += "{\n";
     std::size_t i = 0;
     for (auto it = v.begin(); it != v.end(); ++it, ++i) {
-      out += pad + Json(it.key()).dump() + ": ";
+      out += pad + text(Json(it.key())) + ": ";
       dump(it.value(), indent + 2, out);
       out += i + 1 < v.size() ? ",\n" : "\n";
     }
@@ -260,7 +264,7 @@ void dump(const Json& v, int indent, std::string& out) {
     for (std::size_t i = 0; i < v.size(); ++i) {
       out += pad;
       if (isFlatArray(v[i])) {
-        out += v[i].dump();
+        out += text(v[i]);
       } else {
         dump(v[i], indent + 2, out);
       }
@@ -268,7 +272,7 @@ void dump(const Json& v, int indent, std::string& out) {
     }
     out += std::string(static_cast<std::size_t>(indent), ' ') + "]";
   } else {
-    out += v.dump();
+    out += text(v);
   }
 }
 

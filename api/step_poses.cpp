@@ -158,7 +158,8 @@ std::string stepPosesJson(const GaitJob& job, const std::string& result_json) {
   out[keys::kPhase] = phase;
   out["origins"] = origins;
   out["coms"] = coms;
-  return out.dump() + "\n";
+  // Names from the user's URDF may hold bytes that are not UTF-8: written as U+FFFD.
+  return out.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace gaitopt::api

@@ -43,10 +43,17 @@ GaitoptServer::GaitoptServer(ServerConfig config, JobExecutor executor)
 GaitoptServer::~GaitoptServer() { stop(); }
 
 int GaitoptServer::start() {
-  const std::vector<std::string> queued = store_->recover(unixNow());
-  for (const std::string& id : queued) queue_->push(id, /*force=*/true);
-  if (!queued.empty())
-    std::fprintf(stderr, "gaitoptd: %zu job(s) from the store queued again\n", queued.size());
+  if (store_->readOnly()) {
+    std::fprintf(stderr,
+                 "gaitoptd: the store %s is read-only: its jobs and results are served, "
+                 "submissions and cancels get 503, nothing runs\n",
+                 config_.db.c_str());
+  } else {
+    const std::vector<std::string> queued = store_->recover(unixNow());
+    for (const std::string& id : queued) queue_->push(id, /*force=*/true);
+    if (!queued.empty())
+      std::fprintf(stderr, "gaitoptd: %zu job(s) from the store queued again\n", queued.size());
+  }
   pool_->start();
 
   int port = 0;

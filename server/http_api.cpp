@@ -3,6 +3,8 @@
 // http_models.cpp.
 #include "server/http_api.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <exception>
 #include <map>
@@ -28,6 +30,16 @@ bool sameToken(const std::string& given, const std::string& token) {
   return diff == 0;
 }
 
+constexpr const char* kRequestIdHeader = "X-Request-Id";
+
+// The client's own request id, when it is a short token that is safe to log and echo.
+bool usableRequestId(const std::string& id) {
+  return !id.empty() && id.size() <= 128 && std::all_of(id.begin(), id.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' ||
+           c == ':';
+  });
+}
+
 // Errors httplib raises itself (no route, a body over the limit) get the one error shape.
 void sendHttpError(const httplib::Request& req, httplib::Response& res) {
   if (!res.body.empty()) return;
@@ -42,16 +54,34 @@ void sendHttpError(const httplib::Request& req, httplib::Response& res) {
   }
 }
 
-void sendException(const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+// A handler that throws is a bug in gaitoptd (bad input is answered 4xx by the handlers):
+// logged with the request's id, which the client also gets, so the two can be matched.
+// A store that cannot be written or read now (disk full, read-only, I/O error) is not a bug:
+// 503 with the reason, and the client may retry; the transaction was rolled back whole.
+void sendException(const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
   std::string what = "unknown error";
   try {
     std::rethrow_exception(ep);
+  } catch (const StoreError& e) {
+    if (e.unavailable()) {
+      std::fprintf(stderr, "gaitoptd: request %s (%s %s): %s\n",
+                   res.get_header_value(kRequestIdHeader).c_str(), req.method.c_str(),
+                   req.path.c_str(), e.what());
+      res.set_header("Retry-After", "5");
+      sendError(res, 503, "store_unavailable",
+                std::string("the job store cannot be used now (") + e.what() +
+                    "); nothing was changed, retry shortly");
+      return;
+    }
+    what = e.what();
   } catch (const std::exception& e) {
     what = e.what();
   } catch (...) {
   }
-  std::fprintf(stderr, "gaitoptd: request failed: %s\n", what.c_str());
-  sendError(res, 500, "internal_error", what);
+  const std::string id = res.get_header_value(kRequestIdHeader);
+  std::fprintf(stderr, "gaitoptd: BUG: request %s (%s %s) failed: %s\n", id.c_str(),
+               req.method.c_str(), req.path.c_str(), what.c_str());
+  sendError(res, 500, "internal_error", "gaitoptd failed on this request (id " + id + "): " + what);
 }
 
 // Registers routes and answers the other methods on their paths with 405 and Allow, where
@@ -110,8 +140,16 @@ HttpApi::HttpApi(JobStore& store, JobQueue& queue, SolverPool& pool, ServerMetri
       catalog_(catalog),
       options_(std::move(options)),
       observer_(observer),
-      random_(std::random_device{}()) {
+      random_(std::random_device{}()),
+      request_id_prefix_(static_cast<std::uint32_t>(random_())) {
   renderModels();
+}
+
+std::string HttpApi::newRequestId() {
+  char id[32];
+  std::snprintf(id, sizeof(id), "%08x-%llx", request_id_prefix_,
+                static_cast<unsigned long long>(++request_count_));
+  return id;
 }
 
 void HttpApi::mount(httplib::Server& server) {
@@ -119,10 +157,16 @@ void HttpApi::mount(httplib::Server& server) {
   // No browser guesses another type than the one sent (an SVG figure or a job's text as HTML).
   server.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
   server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    const std::string& given = req.get_header_value(kRequestIdHeader);
+    res.set_header(kRequestIdHeader, usableRequestId(given) ? given : newRequestId());
     return refuseUnauthorized(req, res) ? httplib::Server::HandlerResponse::Handled
                                         : httplib::Server::HandlerResponse::Unhandled;
   });
-  server.set_error_handler(sendHttpError);
+  server.set_error_handler([this](const httplib::Request& req, httplib::Response& res) {
+    // Requests httplib refuses before routing (a malformed request line) have no id yet.
+    if (!res.has_header(kRequestIdHeader)) res.set_header(kRequestIdHeader, newRequestId());
+    sendHttpError(req, res);
+  });
   server.set_exception_handler(sendException);
   server.set_logger([this](const httplib::Request&, const httplib::Response& res) {
     metrics_.countRequest(res.status);

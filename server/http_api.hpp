@@ -15,7 +15,9 @@
 // http_models.cpp and http_web.cpp.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <mutex>
 #include <random>
@@ -75,6 +77,8 @@ class HttpApi {
   void getWebAsset(const httplib::Request& req, httplib::Response& res);
 
   std::string newJobId();
+  // Unique in this process, and across restarts by its random prefix.
+  std::string newRequestId();
 
   JobStore& store_;
   JobQueue& queue_;
@@ -85,6 +89,8 @@ class HttpApi {
   JobObserver* observer_;
   std::mutex submit_mutex_;  // one submission at a time: the queue check and the insert agree
   std::mt19937_64 random_;
+  const std::uint32_t request_id_prefix_;
+  std::atomic<std::uint64_t> request_count_{0};
   // The bundled models' JSON, rendered once: they do not change while the server runs.
   std::string model_list_json_;
   std::map<std::string, std::string> model_json_;

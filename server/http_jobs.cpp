@@ -1,5 +1,6 @@
 // The jobs resource: submit, list, get, cancel, and a finished job's result, poses and
 // figures. The JSON of a job is job_json's.
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cstdint>
@@ -128,19 +129,23 @@ void HttpApi::submitJob(const httplib::Request& req, httplib::Response& res) {
                   req.get_header_value("Content-Type") + "')");
     return;
   }
+  const std::string key = req.get_header_value("Idempotency-Key");
+  // Printable ASCII, as the header's specification has it: the key is stored and quoted back.
+  const bool printable =
+      std::all_of(key.begin(), key.end(), [](char c) { return c >= 0x20 && c < 0x7f; });
+  if (key.size() > kMaxIdempotencyKey || !printable) {
+    sendError(res, 400, "invalid_header",
+              "Idempotency-Key: at most " + std::to_string(kMaxIdempotencyKey) +
+                  " printable ASCII characters",
+              "Idempotency-Key");
+    return;
+  }
   try {
     // Nothing is stored for a job that would fail at once: parseJob checks it whole, its
     // problem included, as `gaitopt check` does.
     api::parseJob(req.body, catalog_);
   } catch (const api::ApiError& e) {
     sendError(res, 400, e.code(), e.what(), e.field());
-    return;
-  }
-  const std::string key = req.get_header_value("Idempotency-Key");
-  if (key.size() > kMaxIdempotencyKey) {
-    sendError(res, 400, "invalid_header",
-              "Idempotency-Key: at most " + std::to_string(kMaxIdempotencyKey) + " characters",
-              "Idempotency-Key");
     return;
   }
   JobRecord job;
@@ -221,13 +226,14 @@ void HttpApi::cancelJob(const httplib::Request& req, httplib::Response& res) {
 }
 
 void HttpApi::getJobResult(const httplib::Request& req, httplib::Response& res) {
-  const auto job = findJob(store_, req, res);
-  if (!job) return;
+  // The request is checked before the store is asked.
   const std::string format = req.has_param("format") ? req.get_param_value("format") : "json";
   if (format != "json" && format != "csv") {
     sendError(res, 400, "invalid_query", "format: must be json or csv", "format");
     return;
   }
+  const auto job = findJob(store_, req, res);
+  if (!job) return;
   const auto result = findResult(store_, *job, res);
   if (!result) return;
   if (format == "csv") {

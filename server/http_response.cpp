@@ -5,7 +5,11 @@
 
 namespace gaitopt::server {
 
-std::string renderJson(const nlohmann::json& body) { return body.dump(2) + "\n"; }
+// Messages quote what the client sent (a path, a query value, a header), which need not be
+// UTF-8: such bytes are written as U+FFFD, never thrown on.
+std::string renderJson(const nlohmann::json& body) {
+  return body.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
 
 void sendJson(httplib::Response& res, int status, const nlohmann::json& body) {
   res.status = status;

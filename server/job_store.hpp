@@ -6,12 +6,27 @@
 
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "server/job_record.hpp"
 
 namespace gaitopt::server {
+
+// A store operation that failed, rolled back whole. `unavailable`: the database cannot be
+// read or written now (disk full, read-only, I/O error, locked, unreachable) and the same
+// operation may succeed later: the HTTP API answers 503, the solver threads retry. Otherwise
+// it is a bug in gaitoptd (a 500).
+class StoreError : public std::runtime_error {
+ public:
+  explicit StoreError(const std::string& what, bool unavailable = false)
+      : std::runtime_error(what), unavailable_(unavailable) {}
+  bool unavailable() const { return unavailable_; }
+
+ private:
+  bool unavailable_;
+};
 
 struct JobPage {
   std::vector<JobRecord> jobs;       // newest first
@@ -52,6 +67,10 @@ class JobStore {
   virtual std::optional<std::string> result(const std::string& id) = 0;
   virtual std::optional<std::string> figure(const std::string& id, const std::string& name) = 0;
   virtual std::vector<std::string> figureNames(const std::string& id) = 0;
+
+  // True when the store can only be read (a read-only file or medium): its jobs and results
+  // are served, nothing runs, and every write is a StoreError marked unavailable.
+  virtual bool readOnly() const { return false; }
 };
 
 }  // namespace gaitopt::server

@@ -12,6 +12,8 @@ namespace gaitopt::server {
 namespace {
 
 constexpr int kSolverNice = 10;  // added to the process's nice value for solver threads
+constexpr auto kFirstRetry = std::chrono::milliseconds(100);
+constexpr auto kLongestRetry = std::chrono::milliseconds(2000);
 
 }  // namespace
 
@@ -48,6 +50,30 @@ void SolverPool::work() {
   }
 }
 
+bool SolverPool::untilStored(const std::string& id, const char* what,
+                             const std::function<void()>& write) {
+  auto delay = kFirstRetry;
+  for (bool waited = false;;) {
+    try {
+      write();
+      if (waited) std::fprintf(stderr, "gaitoptd: job %s: %s stored\n", id.c_str(), what);
+      return true;
+    } catch (const StoreError& e) {
+      if (!e.unavailable()) throw;
+      if (!waited)
+        std::fprintf(stderr, "gaitoptd: job %s: cannot store its %s (%s); retrying\n", id.c_str(),
+                     what, e.what());
+      waited = true;
+    }
+    for (auto slept = std::chrono::milliseconds(0); slept < delay;
+         slept += std::chrono::milliseconds(50)) {
+      if (abandoned_) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    delay = std::min(delay * 2, kLongestRetry);
+  }
+}
+
 void SolverPool::runOne(const std::string& id) {
   // Registered before it is marked running, so a cancel always finds a running job here;
   // unregistered on every way out.
@@ -67,16 +93,29 @@ void SolverPool::runOne(const std::string& id) {
   } unregister{*this, id};
 
   const double started = unixNow();
-  if (!store_.markRunning(id, started)) return;  // cancelled while it waited
-  const std::optional<JobRecord> job = store_.find(id);
-  if (!job) return;
+  bool marked = false;
+  std::optional<JobRecord> job;
+  if (!untilStored(id, "start", [&] { marked = store_.markRunning(id, started); })) return;
+  if (!marked) return;  // cancelled while it waited
+  if (!untilStored(id, "start", [&] { job = store_.find(id); }) || !job) return;
   if (observer_) observer_->statusChanged(id, JobStatus::kRunning, started, "");
   std::fprintf(stderr, "gaitoptd: job %s running (attempt %d)\n", id.c_str(), job->attempts);
 
+  // Progress is advisory: while the store is unavailable it is dropped, not waited for.
+  bool progress_lost = false;
+  const ProgressSink progress = [&](const JobProgress& p) {
+    try {
+      store_.saveProgress(id, p);
+    } catch (const StoreError& e) {
+      if (!e.unavailable()) throw;
+      if (!progress_lost)
+        std::fprintf(stderr, "gaitoptd: job %s: progress not stored (%s)\n", id.c_str(), e.what());
+      progress_lost = true;
+    }
+  };
   JobFinish finish;
   try {
-    finish =
-        executor_(*job, run->cancel, [&](const JobProgress& p) { store_.saveProgress(id, p); });
+    finish = executor_(*job, run->cancel, progress);
   } catch (const std::exception& e) {
     finish = JobFinish{};
     finish.status = JobStatus::kFailed;
@@ -91,7 +130,8 @@ void SolverPool::runOne(const std::string& id) {
   const double ended = unixNow();
   if (run->cancel && !by_user) {
     const std::string reason = "re-queued: the server shut down while it ran";
-    store_.requeue(id, ended, reason);
+    // Not stored: it is still running in the store, and the next start re-queues it.
+    if (!untilStored(id, "re-queue", [&] { store_.requeue(id, ended, reason); })) return;
     if (observer_) observer_->statusChanged(id, JobStatus::kQueued, ended, reason);
     std::fprintf(stderr, "gaitoptd: job %s interrupted by the shutdown, re-queued\n", id.c_str());
     return;
@@ -103,7 +143,7 @@ void SolverPool::runOne(const std::string& id) {
     finish.error_message = "cancelled by DELETE while running";
     finish.documents.reset();
   }
-  store_.finish(id, finish, ended);
+  if (!untilStored(id, "result", [&] { store_.finish(id, finish, ended); })) return;
   metrics_.countFinished(finish.status, ended - started);
   if (observer_) {
     if (finish.status == JobStatus::kSucceeded && finish.documents)
@@ -161,6 +201,7 @@ void SolverPool::shutdown(bool finish_running, double grace_seconds) {
     std::lock_guard<std::mutex> lock(mutex_);
     for (auto& [id, run] : running_) run->cancel = true;
   }
+  abandoned_ = true;
   for (std::thread& t : threads_) t.join();
   threads_.clear();
 }

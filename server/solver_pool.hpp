@@ -1,7 +1,8 @@
 // The solver threads: each pops a job id from the queue, marks the job running, runs it with
 // the executor and records how it ended. Separate from the HTTP threads, so status requests
 // stay fast while every solver is busy. A job that throws fails with its reason; it never
-// takes the process down.
+// takes the process down. While the store is unavailable (a full disk, a read-only file) the
+// threads wait for it and retry, so a finished solve is written once the store is back.
 #pragma once
 
 #include <atomic>
@@ -57,6 +58,9 @@ class SolverPool {
   };
   void work();
   void runOne(const std::string& id);
+  // Runs `write` until the store takes it, waiting while it is unavailable; false when the
+  // pool is abandoned first (the job then stays as the store has it, for the next start).
+  bool untilStored(const std::string& id, const char* what, const std::function<void()>& write);
 
   JobStore& store_;
   JobQueue& queue_;
@@ -68,6 +72,7 @@ class SolverPool {
   mutable std::mutex mutex_;
   std::map<std::string, std::shared_ptr<RunningJob>> running_;
   bool stopping_ = false;
+  std::atomic<bool> abandoned_{false};  // the shutdown interrupts the running jobs
 };
 
 }  // namespace gaitopt::server

@@ -4,6 +4,7 @@
 
 #include <sqlite3.h>
 
+#include <cstdio>
 #include <utility>
 
 #include "server/sqlite_job_rows.hpp"
@@ -18,22 +19,55 @@ void addHistory(sqlite3* db, const std::string& id, JobStatus status, double at,
   s.bind(id).bind(toString(status)).bind(at).bind(reason).step();
 }
 
+// file:PATH?immutable=1, with the characters a URI gives a meaning escaped.
+std::string immutableUri(const std::string& path) {
+  std::string uri = "file:";
+  for (const char c : path) {
+    if (c == '%' || c == '?' || c == '#') {
+      char escaped[4];
+      std::snprintf(escaped, sizeof(escaped), "%%%02X", static_cast<unsigned char>(c));
+      uri += escaped;
+    } else {
+      uri += c;
+    }
+  }
+  return uri + "?immutable=1";
+}
+
 }  // namespace
 
 SqliteJobStore::SqliteJobStore(const std::string& path) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_,
-                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                      nullptr) != SQLITE_OK) {
-    const std::string message = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
+  int rc =
+      sqlite3_open_v2(path.c_str(), &db_,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, nullptr);
+  if (rc == SQLITE_OK) {
+    sqlite3_busy_timeout(db_, 5000);
+    rc = sqlite3_exec(db_, "PRAGMA journal_mode = WAL", nullptr, nullptr, nullptr);
+  }
+  read_only_ = rc == SQLITE_OK && sqlite3_db_readonly(db_, "main") == 1;
+  if ((rc & 0xff) == SQLITE_CANTOPEN || (rc & 0xff) == SQLITE_READONLY) {
+    // A WAL database on a read-only medium cannot be opened for reading either, since its
+    // shared-memory file cannot be made: it is opened as immutable (nothing writes to it).
     sqlite3_close(db_);
-    throw StoreError("store: cannot open database " + path + ": " + message);
+    db_ = nullptr;
+    const int ro =
+        sqlite3_open_v2(immutableUri(path).c_str(), &db_,
+                        SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_FULLMUTEX, nullptr);
+    if (ro == SQLITE_OK &&
+        sqlite3_exec(db_, "SELECT count(*) FROM jobs", nullptr, nullptr, nullptr) == SQLITE_OK) {
+      rc = SQLITE_OK;
+      read_only_ = true;
+    }
+  }
+  if (rc != SQLITE_OK) {
+    const StoreError error = sqliteError(db_, rc, "cannot open database " + path);
+    sqlite3_close(db_);
+    throw error;
   }
   try {
-    sqlite3_busy_timeout(db_, 5000);
-    exec("PRAGMA journal_mode = WAL");
     exec("PRAGMA synchronous = FULL");
     exec("PRAGMA foreign_keys = ON");
-    exec(kJobSchema);
+    if (!read_only_) exec(kJobSchema);
   } catch (...) {
     sqlite3_close(db_);
     throw;
@@ -43,12 +77,8 @@ SqliteJobStore::SqliteJobStore(const std::string& path) : path_(path) {
 SqliteJobStore::~SqliteJobStore() { sqlite3_close(db_); }
 
 void SqliteJobStore::exec(const char* sql) {
-  char* error = nullptr;
-  if (sqlite3_exec(db_, sql, nullptr, nullptr, &error) != SQLITE_OK) {
-    const std::string message = error != nullptr ? error : "unknown error";
-    sqlite3_free(error);
-    throw StoreError("store " + path_ + ": " + message);
-  }
+  const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, nullptr);
+  if (rc != SQLITE_OK) throw sqliteError(db_, rc, path_);
 }
 
 std::optional<JobRecord> SqliteJobStore::findLocked(const char* column, const std::string& value) {

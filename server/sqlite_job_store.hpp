@@ -14,14 +14,10 @@ struct sqlite3;
 
 namespace gaitopt::server {
 
-class StoreError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 class SqliteJobStore final : public JobStore {
  public:
   // Opens (creating if missing) the database at `path`; throws StoreError naming the path.
+  // A database the process may not write (a read-only file or medium) is opened read-only.
   explicit SqliteJobStore(const std::string& path);
   ~SqliteJobStore() override;
   SqliteJobStore(const SqliteJobStore&) = delete;
@@ -43,6 +39,7 @@ class SqliteJobStore final : public JobStore {
   std::optional<std::string> result(const std::string& id) override;
   std::optional<std::string> figure(const std::string& id, const std::string& name) override;
   std::vector<std::string> figureNames(const std::string& id) override;
+  bool readOnly() const override { return read_only_; }
 
  private:
   void exec(const char* sql);
@@ -52,6 +49,7 @@ class SqliteJobStore final : public JobStore {
 
   std::string path_;
   sqlite3* db_ = nullptr;
+  bool read_only_ = false;
   std::mutex mutex_;
 };
 

@@ -4,9 +4,31 @@
 
 namespace gaitopt::server {
 
+StoreError sqliteError(sqlite3* db, int rc, const std::string& context) {
+  bool unavailable = false;
+  switch (rc & 0xff) {  // the primary code of an extended one
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_CANTOPEN:
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+    case SQLITE_NOMEM:
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+    case SQLITE_PROTOCOL:
+      unavailable = true;
+      break;
+    default:
+      break;
+  }
+  const char* message = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  return StoreError("store: " + context + ": " + message, unavailable);
+}
+
 Statement::Statement(sqlite3* db, const char* sql) : db_(db) {
-  if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
-    throw StoreError(std::string("store: cannot prepare statement: ") + sqlite3_errmsg(db));
+  const int rc = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
+  if (rc != SQLITE_OK) throw sqliteError(db, rc, "cannot prepare statement");
 }
 
 Statement::~Statement() { sqlite3_finalize(stmt_); }
@@ -35,7 +57,7 @@ bool Statement::step() {
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc == SQLITE_DONE) return false;
-  throw StoreError(std::string("store: ") + sqlite3_errmsg(db_));
+  throw sqliteError(db_, rc, "step");
 }
 
 std::string Statement::text(int col) const {
@@ -50,7 +72,7 @@ std::int64_t Statement::integer(int col) const { return sqlite3_column_int64(stm
 bool Statement::isNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
 
 void Statement::check(int rc) {
-  if (rc != SQLITE_OK) throw StoreError(std::string("store: bind: ") + sqlite3_errmsg(db_));
+  if (rc != SQLITE_OK) throw sqliteError(db_, rc, "bind");
 }
 
 Transaction::Transaction(sqlite3* db) : db_(db) { run("BEGIN IMMEDIATE"); }
@@ -65,12 +87,8 @@ void Transaction::commit() {
 }
 
 void Transaction::run(const char* sql) {
-  char* error = nullptr;
-  if (sqlite3_exec(db_, sql, nullptr, nullptr, &error) != SQLITE_OK) {
-    const std::string message = error != nullptr ? error : "unknown error";
-    sqlite3_free(error);
-    throw StoreError(std::string("store: ") + sql + ": " + message);
-  }
+  const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, nullptr);
+  if (rc != SQLITE_OK) throw sqliteError(db_, rc, sql);
 }
 
 }  // namespace gaitopt::server

@@ -13,6 +13,11 @@ struct sqlite3_stmt;
 
 namespace gaitopt::server {
 
+// The StoreError of SQLite's result code `rc` on `db`: unavailable for the faults of the
+// disk and of locking (SQLITE_FULL, IOERR, READONLY, CANTOPEN, BUSY, LOCKED, NOMEM, CORRUPT,
+// NOTADB, PROTOCOL), which a later attempt may not meet.
+StoreError sqliteError(sqlite3* db, int rc, const std::string& context);
+
 // A prepared statement, finalised on scope exit; bind() counts the parameters from 1.
 class Statement {
  public:

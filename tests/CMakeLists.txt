@@ -102,6 +102,17 @@ if(GAITOPT_BUILD_TESTS)
            COMMAND ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/service/gaitoptd_service_test.py)
   set_tests_properties(gaitoptd_service PROPERTIES TIMEOUT 900 ENVIRONMENT
       "GAITOPTD=$<TARGET_FILE:gaitoptd>;GAITOPT=$<TARGET_FILE:gaitopt>;OPENAPI=${PROJECT_SOURCE_DIR}/api/openapi.yaml;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
+  # Hostile and careless requests: each its documented 4xx, none a 500 (seconds).
+  add_test(NAME gaitoptd_bad_requests
+           COMMAND ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/service/bad_requests_test.py)
+  set_tests_properties(gaitoptd_bad_requests PROPERTIES TIMEOUT 300 ENVIRONMENT
+      "GAITOPTD=$<TARGET_FILE:gaitoptd>;GAITOPT=$<TARGET_FILE:gaitopt>;OPENAPI=${PROJECT_SOURCE_DIR}/api/openapi.yaml;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
+  # A full disk and a read-only database: the test mounts its own small tmpfs, in a private
+  # mount namespace (unshare -m, util-linux; root), so nothing outside the test sees it.
+  add_test(NAME gaitoptd_storage_faults
+           COMMAND unshare -m ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/service/storage_faults_test.py)
+  set_tests_properties(gaitoptd_storage_faults PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "GAITOPTD=$<TARGET_FILE:gaitoptd>;GAITOPT=$<TARGET_FILE:gaitopt>;OPENAPI=${PROJECT_SOURCE_DIR}/api/openapi.yaml;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
 endif()
 
 # The web page in headless Chromium (tests/browser/): about a minute, one real solve.

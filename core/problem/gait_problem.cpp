@@ -220,10 +220,11 @@ std::vector<int> legJoints(const Model& model, int contact) {
 }
 
 GaitProblem makeGaitProblem(std::shared_ptr<const Model> model, const GaitSpec& spec) {
-  if (!(spec.stride > 0.0) || !std::isfinite(spec.stride))
-    throw ProblemError(ProblemField::kStride, "must be > 0 [m]");
-  if (!(spec.period > 0.0) || !std::isfinite(spec.period))
-    throw ProblemError(ProblemField::kPeriod, "must be > 0 [s]");
+  // Beyond these plausible ranges (api/openapi.yaml) a step is a typing error, not a gait.
+  if (!(spec.stride > 0.0 && spec.stride <= GaitSpec::kMaxStride))
+    throw ProblemError(ProblemField::kStride, "must be in (0, 10] [m]");
+  if (!(spec.period >= GaitSpec::kMinPeriod && spec.period <= GaitSpec::kMaxPeriod))
+    throw ProblemError(ProblemField::kPeriod, "must be in [0.01, 10] [s]");
   GaitProblem p;
   p.stance = model->requireContactIndex(spec.stance);
   p.landing = model->requireContactIndex(spec.landing);

@@ -38,6 +38,11 @@ namespace gaitopt {
 
 // What a job says of its step, by name.
 struct GaitSpec {
+  // The plausible ranges of a step: S in (0, kMaxStride], T in [kMinPeriod, kMaxPeriod].
+  static constexpr double kMaxStride = 10.0;  // [m]
+  static constexpr double kMinPeriod = 0.01;  // [s]
+  static constexpr double kMaxPeriod = 10.0;  // [s]
+
   std::string stance;   // contact name of the support foot
   std::string landing;  // contact name of the foot that lands at the stride
   // The left/right mirror map K (eq. 11) as pairs of actuated joints; joints in no pair map to

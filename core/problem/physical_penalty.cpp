@@ -12,10 +12,11 @@ namespace gaitopt {
 
 void validatePhysicalConstraints(const PhysicalConstraints& c, const Model& model) {
   using F = ProblemField;
-  if (!(c.friction_coefficient > 0.0) || !std::isfinite(c.friction_coefficient))
-    throw ProblemError(F::kFrictionCoefficient, "must be > 0");
-  if (!(c.weight > 0.0) || !std::isfinite(c.weight))
-    throw ProblemError(F::kConstraintWeight, "must be > 0");
+  // The upper bounds are the plausible ranges (api/openapi.yaml).
+  if (!(c.friction_coefficient > 0.0 && c.friction_coefficient <= 10.0))
+    throw ProblemError(F::kFrictionCoefficient, "must be in (0, 10]");
+  if (!(c.weight > 0.0 && c.weight <= 1e12))
+    throw ProblemError(F::kConstraintWeight, "must be in (0, 1e12]");
   if (!(c.margin >= 0.0 && c.margin < 1.0))
     throw ProblemError(F::kConstraintMargin, "must be in [0, 1)");
   auto anyLimit = [&](double JointLimits::*field) {

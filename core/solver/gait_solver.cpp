@@ -88,33 +88,45 @@ void GaitSolverOptions::validate(const Model& model) const {
   auto require = [](bool ok, ProblemField field, const char* problem) {
     if (!ok) throw ProblemError(field, problem);
   };
+  // The upper bounds are the plausible ranges (api/openapi.yaml): values beyond them are typing
+  // errors, not problems to hand a solver.
   require(nodes >= 2 && nodes <= kMaxNodes, F::kNodes, "must be in [2, 400]");
-  require(control_scale >= 0.0 && std::isfinite(control_scale), F::kControlScale,
-          "must be finite and >= 0 [rad/s^2] (0: 4 / T^2)");
+  require(control_scale >= 0.0 && control_scale <= 1e6, F::kControlScale,
+          "must be in [0, 1e6] [rad/s^2] (0: 4 / T^2)");
   require(!fixed_support_ratio || (*fixed_support_ratio > 0.0 && *fixed_support_ratio < 1.0),
           F::kSupportRatio, "must lie strictly inside (0, 1)");
-  require(torque_weight >= 0.0 && std::isfinite(torque_weight), F::kTorqueWeight,
-          "must be finite and >= 0");
-  require(continuity_tolerance > 0.0, F::kContinuityTolerance, "must be > 0");
-  require(max_iterations >= 1, F::kMaxIterations, "must be >= 1");
-  require(max_corrections >= 1, F::kMaxCorrections, "must be >= 1");
-  require(gradient_tolerance >= 0.0, F::kGradientTolerance, "must be >= 0");
-  require(function_tolerance >= 0.0, F::kFunctionTolerance, "must be >= 0");
-  require(max_time_seconds > 0.0, F::kMaxTime, "must be > 0");
+  require(torque_weight >= 0.0 && torque_weight <= 1e6, F::kTorqueWeight, "must be in [0, 1e6]");
+  require(continuity_tolerance > 0.0 && continuity_tolerance <= 1.0, F::kContinuityTolerance,
+          "must be in (0, 1]");
+  require(max_iterations >= 1 && max_iterations <= 1000000, F::kMaxIterations,
+          "must be in [1, 1000000]");
+  require(max_corrections >= 1 && max_corrections <= 100, F::kMaxCorrections,
+          "must be in [1, 100]");
+  require(gradient_tolerance >= 0.0 && gradient_tolerance <= 1.0, F::kGradientTolerance,
+          "must be in [0, 1]");
+  require(function_tolerance >= 0.0 && function_tolerance <= 1.0, F::kFunctionTolerance,
+          "must be in [0, 1]");
+  require(max_time_seconds > 0.0 && max_time_seconds <= 1e6, F::kMaxTime,
+          "must be in (0, 1e6] [s]");
   require(integration_tolerance > 0.0 && integration_tolerance < 1e-3, F::kIntegrationTolerance,
           "must be in (0, 1e-3)");
   require(adjoint_tolerance > 0.0 && adjoint_tolerance < 1e-3, F::kAdjointTolerance,
           "must be in (0, 1e-3)");
   require(jacobian_tolerance > 0.0 && jacobian_tolerance < 1e-3, F::kJacobianTolerance,
           "must be in (0, 1e-3)");
-  require(cost.type != CostType::kPositiveWork || cost.smoothing_W > 0.0, F::kCostSmoothing,
-          "must be > 0 [W]");
-  require(restoration.max_iterations >= 0, F::kRestorationMaxIterations, "must be >= 0");
-  require(restoration.tolerance > 0.0, F::kRestorationTolerance, "must be > 0");
-  require(restoration.initial_damping > 0.0, F::kRestorationDamping, "must be > 0");
-  require(restoration.max_time_seconds > 0.0, F::kRestorationMaxTime, "must be > 0 [s]");
-  require(restoration.velocity_row_scale_s >= 0.0, F::kRestorationVelocityScale,
-          "must be >= 0 [s] (0: T / 5)");
+  require(
+      cost.type != CostType::kPositiveWork || (cost.smoothing_W > 0.0 && cost.smoothing_W <= 1e6),
+      F::kCostSmoothing, "must be in (0, 1e6] [W]");
+  require(restoration.max_iterations >= 0 && restoration.max_iterations <= 10000,
+          F::kRestorationMaxIterations, "must be in [0, 10000]");
+  require(restoration.tolerance > 0.0 && restoration.tolerance <= 1.0, F::kRestorationTolerance,
+          "must be in (0, 1]");
+  require(restoration.initial_damping > 0.0 && restoration.initial_damping <= 1e6,
+          F::kRestorationDamping, "must be in (0, 1e6]");
+  require(restoration.max_time_seconds > 0.0 && restoration.max_time_seconds <= 1e9,
+          F::kRestorationMaxTime, "must be in (0, 1e9] [s] (1e9: the solve's own limit only)");
+  require(restoration.velocity_row_scale_s >= 0.0 && restoration.velocity_row_scale_s <= 100.0,
+          F::kRestorationVelocityScale, "must be in [0, 100] [s] (0: T / 5)");
   validatePhysicalConstraints(physical, model);
 }
 

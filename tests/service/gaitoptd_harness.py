@@ -15,22 +15,26 @@ class Server:
     as `exchanges`, every answer request() gets is appended to it as (method, path, status,
     headers), for checks over all the requests a test made."""
 
-    def __init__(self, binary, db, *extra, prefix=None, env=None, exchanges=None):
+    def __init__(self, binary, db, *extra, prefix=None, env=None, exchanges=None, log=None):
         self.binary = binary
         self.db = db
         self.extra = list(extra)
         self.prefix = list(prefix or [])  # e.g. ["ip", "netns", "exec", NAME]
         self.env = env
         self.exchanges = exchanges
+        self.log = log  # a path: the server's stderr is appended there
         self.proc = None
         self.url = None
 
     def start(self):
         """Its first stdout line is the ready line; a server that dies first gives ''."""
         env = dict(os.environ, **self.env) if self.env else None
+        stderr = open(self.log, "a") if self.log else None
         self.proc = subprocess.Popen(
             [*self.prefix, self.binary, "--port", "0", "--db", self.db, *self.extra],
-            stdout=subprocess.PIPE, stderr=None, text=True, env=env)
+            stdout=subprocess.PIPE, stderr=stderr, text=True, env=env)
+        if stderr:
+            stderr.close()  # the child has its own copy
         line = self.proc.stdout.readline()
         if not line.startswith("gaitoptd listening on http://"):
             self.proc.kill()

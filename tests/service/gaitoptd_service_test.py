@@ -197,7 +197,7 @@ class GaitoptdService(unittest.TestCase):
             ("malformed JSON", "POST", "/v1/jobs", "{not json", "application/json",
              400, "invalid_json", ""),
             ("truncated JSON", "POST", "/v1/jobs", example[: len(example) // 2],
-             "application/json", 400, "invalid_json", ""),
+             "application/json", 400, "invalid_json", "gait.period"),
             ("wrong type", "POST", "/v1/jobs", J(stride), "application/json",
              400, "invalid_job", "gait.stride"),
             ("missing field", "POST", "/v1/jobs", J(no_gait), "application/json",
