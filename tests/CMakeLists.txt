@@ -113,6 +113,12 @@ if(GAITOPT_BUILD_TESTS)
            COMMAND unshare -m ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/service/storage_faults_test.py)
   set_tests_properties(gaitoptd_storage_faults PROPERTIES TIMEOUT 600 ENVIRONMENT
       "GAITOPTD=$<TARGET_FILE:gaitoptd>;GAITOPT=$<TARGET_FILE:gaitopt>;OPENAPI=${PROJECT_SOURCE_DIR}/api/openapi.yaml;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
+  # kill -9 at 10 random instants under a stream of 50 real jobs, DDS on (about 2 minutes;
+  # GAITOPT_KILLS, GAITOPT_SEED from the environment; `make soak` runs 100 kills).
+  add_test(NAME gaitoptd_random_kill
+           COMMAND ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/service/random_kill_test.py)
+  set_tests_properties(gaitoptd_random_kill PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "GAITOPTD=$<TARGET_FILE:gaitoptd>;GAITOPT=$<TARGET_FILE:gaitopt>;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
 endif()
 
 # The web page in headless Chromium (tests/browser/): about a minute, one real solve.
