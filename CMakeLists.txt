@@ -20,6 +20,19 @@ if(GAITOPT_NATIVE)
   add_compile_options(-march=native -mno-avx512f)
 endif()
 option(GAITOPT_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# libFuzzer targets (tests/fuzz/, scripts/fuzz.sh; clang only): everything is compiled with
+# ASan, UBSan and libFuzzer's coverage so the fuzzed paths through our libraries are watched
+# and steer the fuzzer. Off: the same targets build as corpus replays that ctest runs.
+option(GAITOPT_FUZZ "Build the libFuzzer targets (clang) and instrument every target" OFF)
+if(GAITOPT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GAITOPT_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  # Every UBSan report aborts, so the fuzzer counts it as a crash.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fsanitize=fuzzer-no-link -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
@@ -51,6 +64,9 @@ add_subdirectory(server)
 add_subdirectory(clients)
 if(GAITOPT_BUILD_TESTS)
   add_subdirectory(tests/dds)  # after server/ and clients/: it uses their targets
+endif()
+if(GAITOPT_BUILD_TESTS OR GAITOPT_FUZZ)
+  add_subdirectory(tests/fuzz)  # after server/: the HTTP target mounts its API
 endif()
 if(GAITOPT_BUILD_BENCH)
   add_subdirectory(bench)

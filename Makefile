@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: deps configure build test test-long test-containers bench run format clean
+.PHONY: deps configure build test test-long test-containers test-sanitize fuzz soak bench run format clean
 
 deps:
 	./scripts/install-deps.sh
@@ -26,6 +26,25 @@ test-long: build
 # The containerised end-to-end test (docker/, scripts/test-containers.sh): builds its own image.
 test-containers:
 	./scripts/test-containers.sh
+
+# The suite under ASan + UBSan (build-asan, the long solves left out) and the threaded tests
+# under TSan (build-tsan): scripts/test-sanitize.sh, docs/reliability.md.
+test-sanitize:
+	./scripts/test-sanitize.sh all
+
+# The libFuzzer targets (tests/fuzz/) built with clang in build-fuzz, FUZZ_SECONDS each; new
+# crash inputs land in tests/fuzz/regressions/ (scripts/fuzz.sh).
+FUZZ_SECONDS ?= 600
+fuzz:
+	FUZZ_SECONDS=$(FUZZ_SECONDS) ./scripts/fuzz.sh build-fuzz
+
+# gaitoptd killed (kill -9) at 100 random instants under a stream of 50 real jobs, restarted on
+# the same database and checked after each kill (tests/service/random_kill_test.py,
+# docs/reliability.md); GAITOPT_SEED=N replays a run's plan. About 10 minutes.
+soak: build
+	GAITOPTD=$(abspath $(BUILD_DIR))/server/gaitoptd GAITOPT=$(abspath $(BUILD_DIR))/clients/gaitopt \
+	  WORKDIR=$(abspath $(BUILD_DIR))/tests/service GAITOPT_MODELS_DIR=$(CURDIR)/models \
+	  GAITOPT_KILLS=100 /usr/bin/python3 tests/service/random_kill_test.py
 
 bench: build
 	./scripts/run-benchmarks.sh $(BUILD_DIR)

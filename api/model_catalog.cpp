@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "api/json_fields.hpp"
 #include "core/model/urdf_parser.hpp"
 
 namespace gaitopt::api {
@@ -53,11 +54,14 @@ ModelOptions BundledModel::options(FloatingBase base) const {
 
 ModelCatalog ModelCatalog::load(const std::string& models_dir) {
   const std::string path = models_dir + "/catalog.json";
+  const std::string text = readTextFile(path);
   json doc;
   try {
-    doc = json::parse(readTextFile(path));
-  } catch (const json::parse_error& e) {
-    throw ApiError("invalid_catalog", path, path + " is not valid JSON: " + e.what());
+    // Strict, as a job is read: 1e400, a key twice or text that is not UTF-8 is an error
+    // naming where it is, never an exception of the JSON library escaping.
+    doc = json_fields::parseDocument(text, path);
+  } catch (const ApiError& e) {
+    throw ApiError("invalid_catalog", path, path + ": " + e.what());
   }
   if (!doc.is_object()) throw ApiError("invalid_catalog", path, path + " must hold an object");
   ModelCatalog catalog;

@@ -148,6 +148,16 @@ class TreeBuilder {
                              "' has an unsupported type (supported: revolute, continuous, "
                              "prismatic, fixed; the floating base is chosen by the caller)");
     }
+    // Coordinates are found by name: a URDF joint named like a base coordinate would take
+    // that coordinate's place and leave the base's own without a body.
+    for (const char* base : {"base_x", "base_y", "base_z", "base_yaw", "base_pitch", "base_roll"}) {
+      if (joint.name == base) {
+        throw ModelError(Code::kUnsupportedJoint, joint.name,
+                         "URDF joint '" + joint.name +
+                             "' has the name of a floating-base coordinate (base_x, base_y, "
+                             "base_z, base_yaw, base_pitch, base_roll): rename it");
+      }
+    }
     const Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
     if (axis.norm() < 1e-12) {
       throw ModelError(Code::kUnsupportedJoint, joint.name,

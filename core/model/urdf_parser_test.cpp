@@ -182,7 +182,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadUrdf{"gravity out of the plane", robot(link("a")), sidewaysGravity(), Code::kBadOption,
                 "gravity", "no y component"},
         BadUrdf{"floating joint", robot(link("a") + link("b") + joint("j", "a", "b", "floating")),
-                planar(), Code::kUnsupportedJoint, "j", "unsupported type"}),
+                planar(), Code::kUnsupportedJoint, "j", "unsupported type"},
+        BadUrdf{"joint named like a base coordinate",
+                robot(link("a") + link("b") + joint("base_x", "a", "b")), planar(),
+                Code::kUnsupportedJoint, "base_x", "name of a floating-base coordinate"}),
     [](const ::testing::TestParamInfo<BadUrdf>& info) {
       std::string name = info.param.what;
       for (char& ch : name) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# The test suite under the sanitizers (docs/reliability.md):
+#   asan  build-asan: everything with -fsanitize=address,undefined (g++), then the whole ctest
+#         suite but the long solves below; the Python-driven tests start the sanitized programs.
+#   tsan  build-tsan: the programs and tests that run threads, with -fsanitize=thread, then
+#         those tests.
+# Usage: scripts/test-sanitize.sh [asan|tsan|all] (default all). Environment: JOBS (default
+# nproc), ASAN_BUILD_DIR, TSAN_BUILD_DIR. Exits non-zero when a build fails, a test fails or a
+# sanitizer reports (every report aborts the program, so its test fails).
+set -euo pipefail
+
+root=$(cd "$(dirname "$0")/.." && pwd)
+which=${1:-all}
+jobs=${JOBS:-$(nproc)}
+asan_dir=${ASAN_BUILD_DIR:-$root/build-asan}
+tsan_dir=${TSAN_BUILD_DIR:-$root/build-tsan}
+supp=$root/tests/sanitizers
+
+# Left out of the ASan run: the long solves, each several minutes at full speed and two to
+# three times that under ASan. The code they run (the solver, the sampler, the job parser) is
+# the same the shorter end-to-end tests run: five_link_running_test, free_base_planar_test,
+# the grid subset, gait_solver_test and the service test (which solves both models' jobs).
+#   MeshIndependence.*            M = 25, 50, 100 of the faithful problem (225 s unsanitized)
+#   physical_example_five_link    the five-link physical example (194 s)
+#   Biped12Running.*              the 3D biped's example (118 s)
+asan_exclude='^(MeshIndependence\.|physical_example_five_link$|Biped12Running\.)'
+
+# The tests whose programs run threads: the server's (queue, store, HTTP API in-process, the
+# connection guard), the shared-model thread test, the solver's cancellation from another
+# thread, and DDS end to end (gaitoptd's publisher thread, gaitopt-listen, gaitopt-play).
+tsan_tests='^(HttpApiTest\.|JobQueue\.|SqliteJobStoreTest\.|HttpConnections[A-Za-z]*\.|Models/ThreadSafety\.|GaitSolver\.CancellationAndTimeLimitWithinOneSecond$|gaitopt_dds$)'
+tsan_targets='http_api_test http_connections_test job_queue_test sqlite_job_store_test thread_safety_test gait_solver_test gaitoptd gaitopt gaitopt-listen gaitopt-play ros2_listener publish_large_trajectory'
+
+stamp() { date -u '+%H:%M:%S'; }
+# ":suppressions=FILE" when tests/sanitizers/FILE exists (reports inside uninstrumented system
+# libraries only, each entry with its reason).
+suppressions() { [ -f "$supp/$1" ] && echo ":suppressions=$supp/$1" || true; }
+
+run_asan() {
+  echo "== ASan + UBSan ($asan_dir), $(stamp)"
+  local t0=$SECONDS
+  nice -n 10 cmake -S "$root" -B "$asan_dir" -DCMAKE_BUILD_TYPE=Release -DGAITOPT_BUILD_BENCH=OFF \
+    "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-omit-frame-pointer -g1" >/dev/null
+  # gtest_discover_tests runs each test program at build time: under the same options.
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+    nice -n 10 cmake --build "$asan_dir" -j "$jobs"
+  local t1=$SECONDS
+  (cd "$asan_dir" &&
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+    LSAN_OPTIONS="print_suppressions=0$(suppressions lsan.supp)" \
+    UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1$(suppressions ubsan.supp)" \
+    nice -n 10 ctest --output-on-failure -j "$jobs" -E "$asan_exclude")
+  echo "ASan: build $((t1 - t0)) s, ctest $((SECONDS - t1)) s"
+}
+
+run_tsan() {
+  echo "== TSan ($tsan_dir), $(stamp)"
+  local t0=$SECONDS
+  nice -n 10 cmake -S "$root" -B "$tsan_dir" -DCMAKE_BUILD_TYPE=Release -DGAITOPT_BUILD_BENCH=OFF \
+    "-DCMAKE_CXX_FLAGS=-fsanitize=thread -g1" >/dev/null
+  # shellcheck disable=SC2086
+  TSAN_OPTIONS=halt_on_error=1 nice -n 10 cmake --build "$tsan_dir" -j "$jobs" --target $tsan_targets
+  local t1=$SECONDS
+  (cd "$tsan_dir" &&
+    TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1$(suppressions tsan.supp)" \
+    nice -n 10 ctest --output-on-failure -j "$jobs" -R "$tsan_tests")
+  echo "TSan: build $((t1 - t0)) s, ctest $((SECONDS - t1)) s"
+}
+
+case $which in
+  asan) run_asan ;;
+  tsan) run_tsan ;;
+  all) run_asan && run_tsan ;;
+  *)
+    echo "usage: $0 [asan|tsan|all]" >&2
+    exit 2
+    ;;
+esac
