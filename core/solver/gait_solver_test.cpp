@@ -207,6 +207,17 @@ TEST(GaitSolver, AWarmStartFromAnOptimumStopsThereAndANeighbourFollowsQuickly) {
   EXPECT_LT(neighbour_warm.final_residual, o.continuity_tolerance);
 }
 
+// The solver checks its cancel flag and clock between integration steps; the sanitizers
+// (make test-sanitize) make each step longer, ThreadSanitizer 5 to 15 times, AddressSanitizer
+// 2 to 3 times, and so the second allowed.
+#if defined(__SANITIZE_THREAD__)
+constexpr double kSecond = 15.0;
+#elif defined(__SANITIZE_ADDRESS__)
+constexpr double kSecond = 5.0;
+#else
+constexpr double kSecond = 1.0;
+#endif
+
 TEST(GaitSolver, CancellationAndTimeLimitWithinOneSecond) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   {
@@ -224,7 +235,7 @@ TEST(GaitSolver, CancellationAndTimeLimitWithinOneSecond) {
     const double late = secondsSince(raised);
     canceller.join();
     EXPECT_EQ(s.termination, SolverTermination::kCancelled) << s.fullReport();
-    EXPECT_LT(late, 1.0);
+    EXPECT_LT(late, kSecond);
   }
   {
     GaitSolverOptions o;
@@ -233,7 +244,7 @@ TEST(GaitSolver, CancellationAndTimeLimitWithinOneSecond) {
     const auto start = Clock::now();
     const GaitSolverSummary s = solveGait(p, o, guess);
     EXPECT_EQ(s.termination, SolverTermination::kTimeLimit) << s.fullReport();
-    EXPECT_LT(secondsSince(start), o.max_time_seconds + 1.0);
+    EXPECT_LT(secondsSince(start), o.max_time_seconds + kSecond);
   }
   {
     GaitSolverOptions o;
