@@ -26,6 +26,14 @@ LOG = os.path.join(WORKDIR, "storage_faults_gaitoptd.log")
 FILLER = os.path.join(MOUNT, "filler")
 
 
+def short_job():
+    """quick_job with 4 control nodes and integration tolerance 1e-9: a real solve of 1-3 s
+    here, and a minute at most under the sanitizers (make test-sanitize)."""
+    job = json.loads(quick_job())
+    job["solver"].update(nodes=4, integration_tolerance=1e-9, adjoint_tolerance=1e-8)
+    return json.dumps(job)
+
+
 def mount(*options):
     subprocess.run(["mount", *options], check=True)
 
@@ -97,7 +105,7 @@ class StorageFaults(unittest.TestCase):
 
     def test_1_a_full_disk_refuses_submissions_keeps_the_solve_and_recovers_by_itself(self):
         server = self.start()
-        status, _, job = self.submit(quick_job())
+        status, _, job = self.submit(short_job())
         self.assertEqual(status, 202, job)
         running = job["id"]
         server.wait_status(running, {"running"}, timeout=60)
@@ -107,7 +115,7 @@ class StorageFaults(unittest.TestCase):
         # accepted until then, and every accepted one is stored whole.
         accepted, refused = [], None
         for _ in range(5000):
-            status, headers, answer = self.submit(quick_job())
+            status, headers, answer = self.submit(short_job())
             if status == 202:
                 accepted.append(answer["id"])
                 continue
@@ -121,7 +129,7 @@ class StorageFaults(unittest.TestCase):
         self.assertEqual(status, 200)
 
         # The solve ends and its result cannot be written: the job stays running meanwhile.
-        wait_for(lambda: f"job {running}: cannot store its result" in log_text(), 120,
+        wait_for(lambda: f"job {running}: cannot store its result" in log_text(), 300,
                  "the result's write failing")
         self.assertEqual(server.json("GET", f"/v1/jobs/{running}")[1]["status"], "running")
 
@@ -131,7 +139,7 @@ class StorageFaults(unittest.TestCase):
         status, _, result = server.request("GET", f"/v1/jobs/{running}/result")
         self.assertEqual(status, 200)
         self.assertTrue(json.loads(result)["convergence"]["converged"])
-        status, _, job = self.submit(quick_job())
+        status, _, job = self.submit(short_job())
         self.assertEqual(status, 202, job)
         for job_id in accepted + [job["id"]]:
             self.assertEqual(server.json("GET", f"/v1/jobs/{job_id}")[0], 200, job_id)
@@ -158,7 +166,7 @@ class StorageFaults(unittest.TestCase):
             self.assertEqual(status, 200)
             queued = json.loads(data)
 
-            status, headers, answer = self.submit(quick_job())
+            status, headers, answer = self.submit(short_job())
             self.assertEqual((status, answer["error"]["code"], headers.get("Retry-After")),
                              (503, "store_unavailable", "5"))
             self.assertIn("readonly", answer["error"]["message"])
