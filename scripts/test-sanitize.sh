@@ -16,14 +16,24 @@ asan_dir=${ASAN_BUILD_DIR:-$root/build-asan}
 tsan_dir=${TSAN_BUILD_DIR:-$root/build-tsan}
 supp=$root/tests/sanitizers
 
-# Left out of the ASan run: the long solves, each several minutes at full speed and two to
-# three times that under ASan. The code they run (the solver, the sampler, the job parser) is
-# the same the shorter end-to-end tests run: five_link_running_test, free_base_planar_test,
-# the grid subset, gait_solver_test and the service test (which solves both models' jobs).
-#   MeshIndependence.*            M = 25, 50, 100 of the faithful problem (225 s unsanitized)
+# Left out of the ASan run: the solves of whole examples to convergence, each seconds to
+# minutes at full speed and ten to fifty times that under ASan on 2 shared cores (the
+# five-link example hit its 600 s limit there). The code they run (the minimiser, the
+# restoration, the adjoint, the sampler, the job path in gaitoptd) is the code the shorter
+# solves run under ASan: gait_solver_test (warm starts, time limits, cancellation), the
+# adjoint's gradient tests, the storage-fault test's short jobs through gaitoptd, and the
+# browser and DDS tests' jobs.
+#   Minimizers/FiveLinkRunning.*  the faithful example, L-BFGS and CG (13-30 s unsanitized)
+#   FreeBase.ThePlanarRunner...   the same on the free base (35 s)
+#   five_link_grid_subset         three solves of the grid (40 s)
+#   MeshIndependence.*            M = 25, 50, 100 of the faithful problem (225 s)
 #   physical_example_five_link    the five-link physical example (194 s)
 #   Biped12Running.*              the 3D biped's example (118 s)
-asan_exclude='^(MeshIndependence\.|physical_example_five_link$|Biped12Running\.)'
+#   gaitoptd_service              both models' examples through gaitoptd (120 s)
+#   gaitoptd_random_kill          50 real jobs under 10 kills (97-137 s)
+# allocation_test is not built under ASan: it counts allocations by replacing malloc, which
+# ASan owns; the normal build runs it.
+asan_exclude='^(Minimizers/FiveLinkRunning\.|FreeBase\.ThePlanarRunnerOnTheFreeBaseRunsInItsPlane$|five_link_grid_subset$|MeshIndependence\.|physical_example_five_link$|Biped12Running\.|gaitoptd_service$|gaitoptd_random_kill$)'
 
 # The tests whose programs run threads: the server's (queue, store, HTTP API in-process, the
 # connection guard), the shared-model thread test, the solver's cancellation from another

@@ -26,8 +26,12 @@ if(GAITOPT_BUILD_TESTS)
                    LIBS gaitopt_mujoco_support gaitopt_test_support mujoco::mujoco)
 endif()
 
-if(GAITOPT_BUILD_TESTS)
+# The allocation count replaces malloc, which AddressSanitizer owns: under ASan the build leaves
+# it out (the normal build runs it; scripts/test-sanitize.sh says so).
+if(GAITOPT_BUILD_TESTS AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize=[a-z,]*address")
   gaitopt_add_test(allocation_test SOURCES allocation_test.cpp LIBS gaitopt_test_support)
+elseif(GAITOPT_BUILD_TESTS)
+  message(STATUS "allocation_test left out: it replaces malloc, which AddressSanitizer owns")
 endif()
 
 if(GAITOPT_BUILD_TESTS)
