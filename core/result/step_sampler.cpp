@@ -29,17 +29,11 @@ using sundials::view;
 struct CallbackData {
   CallbackData(const GaitProblem& problem, ProblemWorkspace& workspace,
                const Eigen::MatrixXd& controls)
-      : p(problem),
-        ws(workspace),
-        V(controls),
-        v(Eigen::VectorXd::Zero(problem.nv())),
-        f(Eigen::VectorXd::Zero(problem.nz)),
-        A(Eigen::MatrixXd::Zero(problem.nz, problem.nz)) {}
+      : p(problem), ws(workspace), V(controls), v(Eigen::VectorXd::Zero(problem.nv())) {}
   const GaitProblem& p;
   ProblemWorkspace& ws;
   const Eigen::MatrixXd& V;
-  Eigen::VectorXd v, f;
-  Eigen::MatrixXd A;
+  Eigen::VectorXd v;
   std::string dynamics_message, cvodes_message;
 
   void noteDynamicsFailure(double tau) {
@@ -81,18 +75,6 @@ int quadrature(sunrealtype tau, N_Vector y, N_Vector qdot, void* user) {
   return q.allFinite() ? 0 : 1;
 }
 
-int jacobian(sunrealtype tau, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user,
-             N_Vector /*tmp1*/, N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
-  auto& d = *static_cast<CallbackData*>(user);
-  interpolateControls(d.V, tau, d.v);
-  if (!bolzaDynamics(d.p, d.ws, view(y), d.v, d.f, &d.A, nullptr) || !d.A.allFinite()) {
-    d.noteDynamicsFailure(tau);
-    return 1;
-  }
-  Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(J), d.p.nz, d.p.nz) = d.A;
-  return 0;
-}
-
 void errorHandler(int /*code*/, const char* module, const char* function, char* msg, void* user) {
   static_cast<CallbackData*>(user)->cvodes_message =
       std::string(module) + "::" + function + ": " + msg;
@@ -106,8 +88,8 @@ void errorHandler(int /*code*/, const char* module, const char* function, char* 
   throw ProblemError(ProblemField::kSolution, message);
 }
 
-// z on tau in [0, 1] from z(0) = z0, by CVODES BDF with the exact Jacobian of f on a dense
-// linear solver (the forward setup of core/solver/adjoint_gradient, without checkpoints):
+// z on tau in [0, 1] from z(0) = z0, by the forward solves' integrator
+// (sundials::makeStateCvode, as in core/solver/adjoint_gradient, without checkpoints):
 // z at the increasing `taus` (taus[0] = 0, the last 1) into the columns of Z, and the work
 // quadratures (1 + N) at tau = 1 into `work` [J], integrated with the state under the same
 // error control.
@@ -118,16 +100,14 @@ void integrateStep(CallbackData& d, double tolerance, const Eigen::VectorXd& z0,
   // Created in this order and freed in reverse (sundials_handles.hpp), also on a throw.
   sundials::Context ctx;
   sundials::Vector y, q;
-  sundials::Matrix J;
-  sundials::LinearSolver ls;
+  sundials::NonlinearSolver nls;
   sundials::Cvode mem;
   try {
     ctx = sundials::makeContext();
     y = sundials::makeVector(nz, ctx.get());
     q = sundials::makeVector(nw, ctx.get());
-    J = sundials::makeDenseMatrix(nz, nz, ctx.get());
-    ls = sundials::makeDenseSolver(y.get(), J.get(), ctx.get());
-    mem = sundials::makeCvode(CV_BDF, ctx.get());
+    nls = sundials::makeFixedPointSolver(y.get(), ctx.get());
+    mem = sundials::makeStateCvode(ctx.get());
   } catch (const std::runtime_error& e) {
     integrationFailure(e.what(), 0, d);
   }
@@ -140,8 +120,7 @@ void integrateStep(CallbackData& d, double tolerance, const Eigen::VectorXd& z0,
   check(CVodeSetErrHandlerFn(mem.get(), &errorHandler, &d), "CVodeSetErrHandlerFn");
   check(CVodeSStolerances(mem.get(), tolerance, tolerance), "CVodeSStolerances");
   check(CVodeSetMaxNumSteps(mem.get(), kMaxSteps), "CVodeSetMaxNumSteps");
-  check(CVodeSetLinearSolver(mem.get(), ls.get(), J.get()), "CVodeSetLinearSolver");
-  check(CVodeSetJacFn(mem.get(), &jacobian), "CVodeSetJacFn");
+  check(CVodeSetNonlinearSolver(mem.get(), nls.get()), "CVodeSetNonlinearSolver");
   check(CVodeQuadInit(mem.get(), &quadrature, q.get()), "CVodeQuadInit");
   check(CVodeQuadSStolerances(mem.get(), tolerance, tolerance), "CVodeQuadSStolerances");
   check(CVodeSetQuadErrCon(mem.get(), SUNTRUE), "CVodeSetQuadErrCon");

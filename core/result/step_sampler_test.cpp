@@ -123,9 +123,11 @@ TEST(StepSampler, SplitsTheSamplesByTheSupportRatio) {
   // Uniform in t within each phase.
   EXPECT_DOUBLE_EQ(large.samples[1].t, 0.7 * p.period / 700);
   EXPECT_DOUBLE_EQ(large.samples[702].t, p.period * (0.7 + 0.3 / 299));
-  // The same trajectory whatever the sampling: the take-off states agree.
-  EXPECT_LT((small.samples[99].q - large.samples[700].q).norm(), 1e-9);
-  EXPECT_LT((small.samples[100].qd - large.samples[701].qd).norm(), 1e-9);
+  // The same trajectory whatever the sampling: the take-off states agree. Not to the last
+  // digit: CVODES sizes its first step by the first output time, so the step sequences differ,
+  // and the open-loop step amplifies the local error (1e-12) about 1e4 times.
+  EXPECT_LT((small.samples[99].q - large.samples[700].q).norm(), 1e-8);
+  EXPECT_LT((small.samples[100].qd - large.samples[701].qd).norm(), 1e-8);
   EXPECT_NEAR(small.metrics.energy_J, large.metrics.energy_J, 1e-9 * large.metrics.abs_work_J);
 }
 

@@ -1,4 +1,4 @@
-// CVODES's right-hand sides of the state, its quadratures, its Jacobian and of the costate,
+// CVODES's right-hand sides of the state, its quadratures and of the costate,
 // and the linearisation of the dynamics that the costate's right-hand side and quadratures
 // share (core/solver/adjoint_gradient_impl.hpp).
 #include <cmath>
@@ -106,21 +106,6 @@ int AdjointGradient::Impl::quadrature(sunrealtype t, N_Vector yv, N_Vector qdot,
   return std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(penalty)
              ? 0
              : 1;
-}
-
-int AdjointGradient::Impl::jacobian(sunrealtype t, N_Vector yv, N_Vector /*fy*/, SUNMatrix Jm,
-                                    void* data, N_Vector /*tmp1*/, N_Vector /*tmp2*/,
-                                    N_Vector /*tmp3*/) {
-  auto* self = static_cast<Impl*>(data);
-  const Eigen::Map<Eigen::VectorXd> z = view(yv);
-  self->controls(t);
-  if (!bolzaDynamics(self->p, self->ws, z, self->v, self->f_scratch, &self->A, nullptr) ||
-      !self->A.allFinite()) {
-    self->noteDynamicsFailure(t);
-    return 1;
-  }
-  Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(Jm), self->nz, self->nz) = self->A;
-  return 0;
 }
 
 // Lambda' = -A^T Lambda, minus (df0/dz)^T (running cost and physical penalty) in the

@@ -39,8 +39,7 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
     GAITOPT_CV(CVodeSetErrHandlerFn(mem.get(), &Impl::errorHandler, this));
     GAITOPT_CV(CVodeSStolerances(mem.get(), opt.rtol, opt.atol));
     GAITOPT_CV(CVodeSetMaxNumSteps(mem.get(), opt.max_steps));
-    GAITOPT_CV(CVodeSetLinearSolver(mem.get(), ls.get(), J.get()));
-    GAITOPT_CV(CVodeSetJacFn(mem.get(), &Impl::jacobian));
+    GAITOPT_CV(CVodeSetNonlinearSolver(mem.get(), nls.get()));
     GAITOPT_CV(CVodeQuadInit(mem.get(), &Impl::quadrature, q.get()));
     GAITOPT_CV(CVodeQuadSStolerances(mem.get(), opt.rtol, opt.atol));
     GAITOPT_CV(CVodeSetQuadErrCon(mem.get(), SUNTRUE));

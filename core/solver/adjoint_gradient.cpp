@@ -2,8 +2,6 @@
 // adjoint_forward.cpp and adjoint_backward.cpp, CVODES's callbacks in adjoint_callbacks.cpp.
 #include "core/solver/adjoint_gradient.hpp"
 
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
-
 #include <stdexcept>
 
 #include "core/problem/control_nodes.hpp"
@@ -47,12 +45,9 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       q(sundials::makeVector(physical.active() ? 4 : 3, ctx.get())),
       yB(sundials::makeVector(static_cast<long>(nz) * ncol, ctx.get())),
       qB(sundials::makeVector(2L * nv * ncol, ctx.get())),
-      J(sundials::makeDenseMatrix(nz, nz, ctx.get())),
-      ls(sundials::makeDenseSolver(y.get(), J.get(), ctx.get())),
-      nlsB(SUNNonlinSol_FixedPoint(yB.get(), 0, ctx.get())),
-      mem(sundials::makeCvode(CV_BDF, ctx.get())) {
-  if (!nlsB) throw std::runtime_error("SUNDIALS could not allocate a fixed-point solver");
-}
+      nls(sundials::makeFixedPointSolver(y.get(), ctx.get())),
+      nlsB(sundials::makeFixedPointSolver(yB.get(), ctx.get())),
+      mem(sundials::makeStateCvode(ctx.get())) {}
 
 AdjointStatus AdjointGradient::Impl::failure(const std::string& what, int flag) const {
   AdjointStatus status;

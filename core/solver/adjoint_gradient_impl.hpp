@@ -48,8 +48,6 @@ struct AdjointGradient::Impl {
   // CVODES's callbacks (no allocation: everything lives here).
   static int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data);
   static int quadrature(sunrealtype t, N_Vector yv, N_Vector qdot, void* data);
-  static int jacobian(sunrealtype t, N_Vector yv, N_Vector fy, SUNMatrix Jm, void* data,
-                      N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
   static int rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldot, void* data);
   static int quadratureB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector qdot, void* data);
   static void errorHandler(int code, const char* module, const char* function, char* msg,
@@ -96,9 +94,7 @@ struct AdjointGradient::Impl {
   // Creation order (sundials_handles.hpp): destroyed in reverse.
   sundials::Context ctx;
   sundials::Vector y, q, yB, qB;
-  sundials::Matrix J;
-  sundials::LinearSolver ls;
-  sundials::NonlinearSolver nlsB;
+  sundials::NonlinearSolver nls, nlsB;  // the state's and the costate's fixed-point iterations
   sundials::Cvode mem;
   int which = -1;
   bool forward_ready = false, backward_ready = false;

@@ -44,12 +44,12 @@ struct GradientCase {
   PhysicalConstraints physical = {};                        // none by default
   double takeoff_weight = AdjointOptions{}.penalty_weight;  // W
   double control_amplitude = 5.0;                           // of testControls [rad/s^2]
-  double fd_step = 1e-5;  // relative FD step (truncation error O(h^2) far below 1e-5)
-  int nodes = 10;         // M
+  // Relative FD step. Every derivative is Richardson's extrapolation of central differences at
+  // h and 2h (truncation O(h^4)), so that h can be large enough for the noise of the adaptive
+  // integrator (not smooth in its inputs) to stay far below 1e-5 of the derivative.
+  double fd_step = 1e-3;
+  int nodes = 10;                                            // M
   double adjoint_tolerance = AdjointOptions{}.rtol_adjoint;  // rtol = atol of the costate
-  // Control directions by Richardson extrapolation of central differences at h and 2h
-  // (truncation O(h^4)), so that a larger step keeps the integrator's noise down.
-  bool richardson = false;
   // Control directions: white noise over the nodes, or smooth (three sine modes in tau).
   bool smooth_directions = false;
   GaitProblem problem = testing::fiveLinkRunningProblem();
@@ -94,10 +94,13 @@ void checkGradient(const GradientCase& test) {
   double worst = 0.0;
   for (int i = 0; i < p.nz0(); ++i) {
     const double h = hrel * std::max(1.0, std::abs(z0p(i)));
-    Eigen::VectorXd zp = z0p, zm = z0p;
-    zp(i) += h;
-    zm(i) -= h;
-    const double fd = (objective(fd_solver, zp, V) - objective(fd_solver, zm, V)) / (2.0 * h);
+    auto central = [&](double step) {
+      Eigen::VectorXd zp = z0p, zm = z0p;
+      zp(i) += step;
+      zm(i) -= step;
+      return (objective(fd_solver, zp, V) - objective(fd_solver, zm, V)) / (2.0 * step);
+    };
+    const double fd = (4.0 * central(h) - central(2.0 * h)) / 3.0;
     const double err = std::abs(g_z0p(i) - fd) / std::max(std::abs(fd), floor);
     worst = std::max(worst, err);
     std::printf("  dJ/dz0'[%2d] adjoint % .10e  fd % .10e  rel %.2e\n", i, g_z0p(i), fd, err);
@@ -125,7 +128,7 @@ void checkGradient(const GradientCase& test) {
               objective(fd_solver, z0p, V - step * dir)) /
              (2.0 * step);
     };
-    const double fd = test.richardson ? (4.0 * central(h) - central(2.0 * h)) / 3.0 : central(h);
+    const double fd = (4.0 * central(h) - central(2.0 * h)) / 3.0;
     const double adjoint = (g_V.array() * dir.array()).sum();
     const double err = std::abs(adjoint - fd) / std::abs(fd);
     worst = std::max(worst, err);
@@ -146,8 +149,6 @@ TEST(AdjointGradient, MatchesFiniteDifferencesOnAFineMesh) {
   GradientCase test;
   test.nodes = 100;
   test.smooth_directions = true;
-  test.fd_step = 1e-4;
-  test.richardson = true;
   checkGradient(test);
 }
 
@@ -272,7 +273,6 @@ TEST(AdjointGradient, PhysicalConstraintsAreViolatedAtTheTestPoint) {
 TEST(AdjointGradient, MatchesFiniteDifferencesWithPhysicalConstraints) {
   checkGradient({.physical = allPhysicalConstraints(),
                  .control_amplitude = kPhysicalAmplitude,
-                 .fd_step = 1e-4,
                  .problem = lowLimitProblem()});
 }
 
@@ -281,7 +281,6 @@ TEST(AdjointGradient, MatchesFiniteDifferencesOfThePhysicalPenaltyOnTheThreeDime
   checkGradient({.physical = allPhysicalConstraints(),
                  .takeoff_weight = 0.0,
                  .control_amplitude = kPhysicalAmplitude,
-                 .fd_step = 1e-4,
                  .smooth_directions = true,
                  .problem = lowLimitBiped()});
 }
@@ -290,7 +289,6 @@ TEST(AdjointGradient, MatchesFiniteDifferencesOfThePhysicalPenaltyAlone) {
   checkGradient({.physical = allPhysicalConstraints(),
                  .takeoff_weight = 0.0,
                  .control_amplitude = kPhysicalAmplitude,
-                 .fd_step = 1e-4,
                  .problem = lowLimitProblem()});
 }
 
@@ -301,7 +299,6 @@ TEST(AdjointGradient, MatchesFiniteDifferencesOfTheGroundForcePenalty) {
   checkGradient({.physical = ground,
                  .takeoff_weight = 0.0,
                  .control_amplitude = kPhysicalAmplitude,
-                 .fd_step = 1e-4,
                  .problem = lowLimitProblem()});
 }
 
@@ -397,21 +394,31 @@ TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
     EXPECT_TRUE(adjoint.evaluate(zz, VV, v).ok);
     return Eigen::VectorXd(adjoint.lastTakeoffResidual());
   };
-  const double h = 1e-4;  // noise 1e-12 * |c| / h stays below 1e-7
+  // Richardson's extrapolation of central differences at h and 2h: truncation O(h^4), so that
+  // h is large enough for the adaptive integrator's noise (1e-12 |c| / h) to stay below 1e-8.
+  const double h = 1e-3;
+  auto derivative = [&](const auto& shifted) {
+    auto central = [&](double step) {
+      return Eigen::VectorXd((shifted(step) - shifted(-step)) / (2.0 * step));
+    };
+    return Eigen::VectorXd((4.0 * central(h) - central(2.0 * h)) / 3.0);
+  };
   for (int i = 0; i < p.nz0(); ++i) {
-    Eigen::VectorXd zp = z0p, zm = z0p;
-    zp(i) += h;
-    zm(i) -= h;
-    const Eigen::VectorXd fd = (residual(zp, V) - residual(zm, V)) / (2.0 * h);
+    const Eigen::VectorXd fd = derivative([&](double step) {
+      Eigen::VectorXd z = z0p;
+      z(i) += step;
+      return residual(z, V);
+    });
     EXPECT_LT((dc_dz0p.col(i) - fd).cwiseAbs().maxCoeff(), 1e-5 * fd.cwiseAbs().maxCoeff())
         << "z0' entry " << i;
   }
   const double control_scale = dc_dV.cwiseAbs().maxCoeff();
   for (int i = 0; i < M * p.nv(); i += 3) {
-    Eigen::MatrixXd Vp = V, Vm = V;
-    Vp.data()[i] += h;
-    Vm.data()[i] -= h;
-    const Eigen::VectorXd fd = (residual(z0p, Vp) - residual(z0p, Vm)) / (2.0 * h);
+    const Eigen::VectorXd fd = derivative([&](double step) {
+      Eigen::MatrixXd W = V;
+      W.data()[i] += step;
+      return residual(z0p, W);
+    });
     EXPECT_LT((dc_dV.col(i) - fd).cwiseAbs().maxCoeff(), 1e-5 * control_scale)
         << "control entry " << i;
   }

@@ -1,5 +1,7 @@
 #include "core/solver/sundials_handles.hpp"
 
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
 #include <cstdlib>
 #include <stdexcept>
 
@@ -24,16 +26,12 @@ Vector makeVector(long length, SUNContext context) {
   return v;
 }
 
-Matrix makeDenseMatrix(long rows, long cols, SUNContext context) {
-  return checked(Matrix(SUNDenseMatrix(rows, cols, context)), "a dense matrix");
+NonlinearSolver makeFixedPointSolver(N_Vector y, SUNContext context) {
+  return checked(NonlinearSolver(SUNNonlinSol_FixedPoint(y, 0, context)), "a fixed-point solver");
 }
 
-LinearSolver makeDenseSolver(N_Vector y, SUNMatrix J, SUNContext context) {
-  return checked(LinearSolver(SUNLinSol_Dense(y, J, context)), "a dense linear solver");
-}
-
-Cvode makeCvode(int method, SUNContext context) {
-  return checked(Cvode(CVodeCreate(method, context)), "the CVODES memory");
+Cvode makeStateCvode(SUNContext context) {
+  return checked(Cvode(CVodeCreate(CV_ADAMS, context)), "the CVODES memory");
 }
 
 std::string flagName(int flag) {

@@ -6,8 +6,6 @@
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
 
 #include <Eigen/Core>
 #include <memory>
@@ -29,10 +27,6 @@ using Context = std::unique_ptr<std::remove_pointer_t<SUNContext>,
                                 detail::Deleter<SUNContext, &detail::freeContext>>;
 using Vector =
     std::unique_ptr<std::remove_pointer_t<N_Vector>, detail::Deleter<N_Vector, &N_VDestroy>>;
-using Matrix =
-    std::unique_ptr<std::remove_pointer_t<SUNMatrix>, detail::Deleter<SUNMatrix, &SUNMatDestroy>>;
-using LinearSolver = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>,
-                                     detail::Deleter<SUNLinearSolver, &SUNLinSolFree>>;
 using NonlinearSolver = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>,
                                         detail::Deleter<SUNNonlinearSolver, &SUNNonlinSolFree>>;
 using Cvode = std::unique_ptr<void, detail::Deleter<void*, &detail::freeCvode>>;
@@ -40,9 +34,16 @@ using Cvode = std::unique_ptr<void, detail::Deleter<void*, &detail::freeCvode>>;
 // Constructors of the handles; each throws std::runtime_error when SUNDIALS cannot allocate.
 Context makeContext();
 Vector makeVector(long length, SUNContext context);  // zero-filled
-Matrix makeDenseMatrix(long rows, long cols, SUNContext context);
-LinearSolver makeDenseSolver(N_Vector y, SUNMatrix J, SUNContext context);
-Cvode makeCvode(int method, SUNContext context);  // CV_BDF or CV_ADAMS
+// Fixed-point (functional) iteration for CVodeSetNonlinearSolver[B], on vectors like y.
+NonlinearSolver makeFixedPointSolver(N_Vector y, SUNContext context);
+
+// The CVODES memory of the Bolza state, for the forward solves and the sampler alike:
+// Adams-Moulton (orders 1-12), to be given makeFixedPointSolver's iteration after CVodeInit.
+// The state's equations are not stiff: the joint accelerations are the controls, so the
+// joints are double integrators and only the base's accelerations depend on the state, through
+// the momentum and the stance constraint. At the solver's tolerance BDF (orders up to 5) took
+// 2.3 times as many steps, each with a Newton iteration on a dense LU (docs/solver.md).
+Cvode makeStateCvode(SUNContext context);
 
 // A serial vector's entries as an Eigen vector (no copy).
 inline Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
