@@ -20,9 +20,11 @@ Placement<double> toPlacement(const urdf::Pose& pose) {
           Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z)};
 }
 
-// urdfdom returns null without saying why; find the structural reason ourselves so the
-// caller gets an error that names the link.
-[[noreturn]] void explainRejectedUrdf(const std::string& xml) {
+// The tree urdfdom needs, checked before it runs, with errors that name the link or joint
+// (urdfdom returns null without saying why). Checked first, not after a rejection: on a joint
+// loop urdfdom leaks the loop's links (their shared pointers hold each other), which a server
+// parsing its clients' URDFs cannot afford.
+void checkUrdfTree(const std::string& xml) {
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
@@ -41,6 +43,7 @@ Placement<double> toPlacement(const urdf::Pose& pose) {
     if (const char* name = l->Attribute("name")) links.insert(name);
   }
   std::map<std::string, std::string> parent_joint_of;  // child link -> joint
+  std::multimap<std::string, std::string> children;    // parent link -> child links
   for (const TiXmlElement* j = robot->FirstChildElement("joint"); j;
        j = j->NextSiblingElement("joint")) {
     const char* jname = j->Attribute("name");
@@ -67,6 +70,7 @@ Placement<double> toPlacement(const urdf::Pose& pose) {
                        "URDF joint '" + joint + "' of type " + t +
                            " needs a <limit> element (lower, upper, effort, velocity)");
     }
+    children.emplace(pl, cl);
     auto [it, inserted] = parent_joint_of.emplace(cl, joint);
     if (!inserted) {
       throw ModelError(Code::kLoop, cl,
@@ -86,8 +90,24 @@ Placement<double> toPlacement(const urdf::Pose& pose) {
   if (roots.empty() && !links.empty()) {
     throw ModelError(Code::kLoop, "", "URDF has no root link: its joints form a loop");
   }
-  throw ModelError(Code::kUnparsable, "",
-                   "urdfdom rejected the URDF (missing or malformed element)");
+  // With one parent per link and one root, a link the root's tree does not reach is on a
+  // loop of its own.
+  std::set<std::string> reached(roots.begin(), roots.end());
+  std::vector<std::string> open = roots;
+  while (!open.empty()) {
+    const std::string l = open.back();
+    open.pop_back();
+    const auto [first, last] = children.equal_range(l);
+    for (auto c = first; c != last; ++c) {
+      if (reached.insert(c->second).second) open.push_back(c->second);
+    }
+  }
+  for (const auto& l : links) {
+    if (!reached.count(l)) {
+      throw ModelError(Code::kLoop, l,
+                       "URDF link '" + l + "' is on a loop of joints apart from the root's tree");
+    }
+  }
 }
 
 // Mass, centre of mass and rotational inertia of a URDF link, about the link origin, in the
@@ -309,8 +329,12 @@ std::shared_ptr<const Model> parseUrdf(const std::string& urdf_xml, const ModelO
     throw ModelError(Code::kBadOption, "gravity",
                      "a planar base moves in the x-z plane: gravity must have no y component");
   }
+  checkUrdfTree(urdf_xml);
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(urdf_xml);
-  if (!urdf) explainRejectedUrdf(urdf_xml);
+  if (!urdf) {
+    throw ModelError(Code::kUnparsable, "",
+                     "urdfdom rejected the URDF (missing or malformed element)");
+  }
   if (!urdf->getRoot()) {
     throw ModelError(Code::kUnparsable, "", "URDF has no links");
   }

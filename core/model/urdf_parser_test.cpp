@@ -157,6 +157,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadUrdf{"cycle",
                 robot(link("a") + link("b") + joint("j1", "a", "b") + joint("j2", "b", "a")),
                 planar(), Code::kLoop, "", "loop"},
+        BadUrdf{"loop below the root",
+                robot(link("a") + link("b") + link("c") + joint("j1", "a", "b") +
+                      joint("j2", "b", "c") + joint("j3", "c", "b")),
+                planar(), Code::kLoop, "b", "two parent joints"},
+        BadUrdf{"detached loop",
+                robot(link("a") + link("b") + link("c") + joint("j1", "b", "c") +
+                      joint("j2", "c", "b")),
+                planar(), Code::kLoop, "b", "loop of joints apart from the root"},
         BadUrdf{"joint to unknown link", robot(link("a") + joint("j1", "a", "ghost")), planar(),
                 Code::kUnknownLink, "ghost", "unknown link 'ghost'"},
         BadUrdf{"contact on unknown link", robot(link("a") + link("b") + joint("j", "a", "b")),
