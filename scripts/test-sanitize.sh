@@ -21,8 +21,7 @@ supp=$root/tests/sanitizers
 # five-link example hit its 600 s limit there). The code they run (the minimiser, the
 # restoration, the adjoint, the sampler, the job path in gaitoptd) is the code the shorter
 # solves run under ASan: gait_solver_test (warm starts, time limits, cancellation), the
-# adjoint's gradient tests, the storage-fault test's short jobs through gaitoptd, and the
-# browser and DDS tests' jobs.
+# adjoint's gradient tests, and the storage-fault and DDS tests' short jobs through gaitoptd.
 #   Minimizers/FiveLinkRunning.*  the faithful example, L-BFGS and CG (13-30 s unsanitized)
 #   FreeBase.ThePlanarRunner...   the same on the free base (35 s)
 #   five_link_grid_subset         three solves of the grid (40 s)
@@ -31,9 +30,11 @@ supp=$root/tests/sanitizers
 #   Biped12Running.*              the 3D biped's example (118 s)
 #   gaitoptd_service              both models' examples through gaitoptd (120 s)
 #   gaitoptd_random_kill          50 real jobs under 10 kills (97-137 s)
+#   web_page_browser              the five-link example submitted through the form (40 s);
+#                                 the routes the page calls are tested under ASan in-process
 # allocation_test is not built under ASan: it counts allocations by replacing malloc, which
 # ASan owns; the normal build runs it.
-asan_exclude='^(Minimizers/FiveLinkRunning\.|FreeBase\.ThePlanarRunnerOnTheFreeBaseRunsInItsPlane$|five_link_grid_subset$|MeshIndependence\.|physical_example_five_link$|Biped12Running\.|gaitoptd_service$|gaitoptd_random_kill$)'
+asan_exclude='^(Minimizers/FiveLinkRunning\.|FreeBase\.ThePlanarRunnerOnTheFreeBaseRunsInItsPlane$|five_link_grid_subset$|MeshIndependence\.|physical_example_five_link$|Biped12Running\.|gaitoptd_service$|gaitoptd_random_kill$|web_page_browser$)'
 
 # The tests whose programs run threads: the server's (queue, store, HTTP API in-process, the
 # connection guard), the shared-model thread test, the solver's cancellation from another
