@@ -201,6 +201,7 @@ GaitSolverSummary solveFrom(const GaitProblem& problem, const GaitSolverOptions&
       hold_support_ratio);
   PeriodicObjectiveOptions periodic_options;
   periodic_options.tolerance = 0.1 * options.continuity_tolerance;
+  periodic_options.acceptable_residual = options.continuity_tolerance;
   periodic_options.max_corrections = options.max_corrections;
   PeriodicObjective periodic(objective, periodic_options);
   TimedObjective timed(periodic, options.cancel,
@@ -319,8 +320,13 @@ GaitSolverSummary solveFrom(const GaitProblem& problem, const GaitSolverOptions&
       return finish(SolverTermination::kConverged, s.message);
     case TerminationReason::kIterationLimit:
       return finish(SolverTermination::kIterationLimit, "max_iterations reached");
-    case TerminationReason::kNonFinite:
-      return finish(SolverTermination::kDiverged, "non-finite objective at the periodic start");
+    case TerminationReason::kNonFinite: {
+      // An integration that failed says why; else the start's restoration failed.
+      const std::string& why = periodic.lastStatus().message;
+      return finish(SolverTermination::kDiverged,
+                    "the objective or its gradient is undefined at the periodic start" +
+                        (why.empty() ? std::string(": its restoration stalled") : ": " + why));
+    }
     default:
       return finish(SolverTermination::kStalled, s.message);
   }

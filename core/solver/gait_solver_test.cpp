@@ -207,6 +207,31 @@ TEST(GaitSolver, AWarmStartFromAnOptimumStopsThereAndANeighbourFollowsQuickly) {
   EXPECT_LT(neighbour_warm.final_residual, o.continuity_tolerance);
 }
 
+// At a loose integration tolerance the forward solve's own error puts a floor under ||c||: any
+// change of the step sequence moves c by its global error, about 3e-7 at 1e-9 here, above the
+// trial points' 1e-7 goal. Restorations that stall there but within continuity_tolerance count
+// (PeriodicObjectiveOptions::acceptable_residual); before, these three jobs failed at their
+// start (the restoration of their first trial point stalled).
+TEST(GaitSolver, ALooseIntegrationToleranceStillConverges) {
+  GaitSolverOptions o;
+  o.nodes = 4;
+  o.integration_tolerance = 1e-9;
+  o.adjoint_tolerance = 1e-8;
+  o.gradient_tolerance = 0.5;
+  o.max_iterations = 50;
+  for (const auto& [stride, period] : {std::pair{0.5, 0.52}, {0.51, 0.52}, {0.53, 0.5}}) {
+    GaitSpec spec = testing::fiveLinkRunningSpec();
+    spec.stride = stride;
+    spec.period = period;
+    const GaitProblem q = makeGaitProblem(testing::fiveLinkRunner(), spec);
+    GaitSolution guess = defaultInitialGuess(q, o.nodes);
+    const GaitSolverSummary s = solveGait(q, o, guess);
+    SCOPED_TRACE("stride " + std::to_string(stride) + " m, period " + std::to_string(period));
+    EXPECT_TRUE(s.converged()) << s.fullReport();
+    EXPECT_LE(s.final_residual, o.continuity_tolerance);
+  }
+}
+
 // The solver checks its cancel flag and clock between integration steps; the sanitizers
 // (make test-sanitize) make each step longer, ThreadSanitizer 5 to 15 times, AddressSanitizer
 // 2 to 3 times, and so the second allowed.

@@ -63,6 +63,15 @@ bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
   double previous = INFINITY;
   int refreshes = 0;
   bool refreshed = false;  // c_prev_ and B are fresh at z: no Broyden update
+  double best = INFINITY, best_f = 0.0;
+  // Stalled corrections: the best point if it is within acceptable_residual, else undefined.
+  auto settle = [&] {
+    if (!(best <= options_.acceptable_residual)) return false;
+    z = best_z_;
+    *f = best_f;
+    last_residual_ = best;
+    return true;
+  };
   for (int k = 0;; ++k) {
     const bool ok = objective_.evaluate(z, f, nullptr);
     ++stats_.residual_evaluations;
@@ -75,6 +84,10 @@ bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
       return true;
     }
     if (k == 0 && !(norm <= options_.max_initial_residual)) return false;
+    if (norm < best) {
+      best = norm, best_f = *f;
+      best_z_ = z;
+    }
     const bool contracted = norm <= options_.min_contraction * previous;
     if (k > 0 && contracted && !refreshed) {
       // B <- B + (c - c_prev - B dz) (w dz)^T / (dz^T w dz)
@@ -85,9 +98,9 @@ bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
       normalB_.compute(BWinv_ * B_.transpose());
     }
     refreshed = false;
-    if (k >= options_.max_corrections) return false;
+    if (k >= options_.max_corrections) return settle();
     if (!contracted) {
-      if (k == 0 || refreshes >= options_.max_jacobian_refreshes) return false;
+      if (k == 0 || refreshes >= options_.max_jacobian_refreshes) return settle();
       z -= step_;  // back to the best point, with the exact Jacobian there
       const Stopwatch watch;
       const AdjointStatus status = objective_.takeoffJacobian(z, B_);

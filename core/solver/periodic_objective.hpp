@@ -40,6 +40,11 @@ struct PeriodicObjectiveOptions {
   // forward solve.
   double max_initial_residual = 5.0;
   int max_jacobian_refreshes = 1;
+  // When the corrections stop contracting above `tolerance`, the best point seen counts as
+  // restored if its ||c|| is at most this: the floor of the forward solve's own error, where c
+  // changes by its global error with any change of the step sequence, can lie above
+  // `tolerance` at a loose integration tolerance. 0: never.
+  double acceptable_residual = 0.0;
 };
 
 // Where the time goes, accumulated over the objective's life.
@@ -86,7 +91,7 @@ class PeriodicObjective : public Objective {
   Eigen::LDLT<Eigen::MatrixXd> normal_;  // J w^-1 J^T
   Eigen::MatrixXd B_, BWinv_;            // the restoration's Broyden Jacobian, B w^-1
   Eigen::LDLT<Eigen::MatrixXd> normalB_;
-  Eigen::VectorXd c_prev_;
+  Eigen::VectorXd c_prev_, best_z_;
   bool linearised_ = false;
   Eigen::VectorXd last_x_, last_z_, last_raw_gradient_, multipliers_, step_;
   Eigen::MatrixXd last_J_, trial_JWinv_;  // dc/dy at the last restored trial point, J w^-1
