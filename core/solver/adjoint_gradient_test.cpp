@@ -67,9 +67,11 @@ void checkGradient(const GradientCase& test) {
   AdjointGradient solver(p, M, options);
   // The finite differences need tighter tolerances than the adjoint: an adaptive integrator's
   // error is not smooth in the inputs, and the open-loop unstable step amplifies it (at 1e-10
-  // and h = 1e-6 the FD noise alone reached 1e-1 relative on small components).
+  // and h = 1e-6 the FD noise alone reached 1e-1 relative on small components). At 1e-13 one
+  // direction of the 3D biped's physical penalty came within 1 % of the bound under ASan's
+  // rounding; at 1e-14 the worst error of every case is below 4e-6.
   AdjointOptions fd_options = options;
-  fd_options.rtol = fd_options.atol = 1e-13;
+  fd_options.rtol = fd_options.atol = 1e-14;
   AdjointGradient fd_solver(p, M, fd_options);
   const double hrel = test.fd_step;
   const Eigen::VectorXd z0p = testing::runningTestPoint(p);

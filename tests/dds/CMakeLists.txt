@@ -16,6 +16,7 @@ if(GAITOPT_BUILD_TESTS)
 
   add_test(NAME gaitopt_dds
            COMMAND ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/dds_test.py)
-  set_tests_properties(gaitopt_dds PROPERTIES TIMEOUT 900 ENVIRONMENT
+  # A guard against a hang: about a minute here, 12 to 15 minutes under ThreadSanitizer.
+  set_tests_properties(gaitopt_dds PROPERTIES TIMEOUT 1800 ENVIRONMENT
       "GAITOPTD=$<TARGET_FILE:gaitoptd>;GAITOPT=$<TARGET_FILE:gaitopt>;GAITOPT_LISTEN=$<TARGET_FILE:gaitopt-listen>;GAITOPT_PLAY=$<TARGET_FILE:gaitopt-play>;ROS2_LISTENER=$<TARGET_FILE:ros2_listener>;PUBLISH_LARGE=$<TARGET_FILE:publish_large_trajectory>;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/work;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR};SERVICE_TESTS=${PROJECT_SOURCE_DIR}/tests/service")
 endif()
