@@ -70,6 +70,7 @@ bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
     z = best_z_;
     *f = best_f;
     last_residual_ = best;
+    status_ = {};  // a later correction's failure does not concern the point kept
     return true;
   };
   for (int k = 0;; ++k) {
