@@ -24,6 +24,7 @@
 #include <string>
 
 #include "api/model_catalog.hpp"
+#include "server/job_document_cache.hpp"
 #include "server/job_observer.hpp"
 #include "server/job_queue.hpp"
 #include "server/job_store.hpp"
@@ -91,6 +92,7 @@ class HttpApi {
   std::mt19937_64 random_;
   const std::uint32_t request_id_prefix_;
   std::atomic<std::uint64_t> request_count_{0};
+  JobDocumentCache documents_;  // GET /v1/jobs/{id}
   // The bundled models' JSON, rendered once: they do not change while the server runs.
   std::string model_list_json_;
   std::map<std::string, std::string> model_json_;

@@ -200,8 +200,10 @@ void HttpApi::listJobs(const httplib::Request& req, httplib::Response& res) {
 }
 
 void HttpApi::getJob(const httplib::Request& req, httplib::Response& res) {
-  if (const auto job = findJob(store_, req, res))
-    sendJson(res, 200, jobDetailJson(store_, *job, unixNow()));
+  if (const auto job = findJob(store_, req, res)) {
+    res.status = 200;
+    res.set_content(documents_.detail(store_, *job, unixNow()), kJsonType);
+  }
 }
 
 void HttpApi::cancelJob(const httplib::Request& req, httplib::Response& res) {

@@ -41,6 +41,7 @@ struct JobRecord {
   std::string termination;    // the solver's termination of the finished run, if it ran
   std::optional<JobProgress> progress;
   bool has_result = false;
+  std::int64_t version = 0;  // incremented by every change of the job, its result included
 };
 
 struct StatusChange {

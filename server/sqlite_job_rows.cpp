@@ -1,8 +1,11 @@
 #include "server/sqlite_job_rows.hpp"
 
 namespace gaitopt::server {
+namespace {
 
-const char* const kJobSchema = R"sql(
+// Version 1: written with IF NOT EXISTS, as files made before versions were recorded
+// (user_version 0) already have these tables.
+const char* const kSchemaV1 = R"sql(
 CREATE TABLE IF NOT EXISTS jobs (
   seq              INTEGER PRIMARY KEY AUTOINCREMENT,
   id               TEXT NOT NULL UNIQUE,
@@ -44,11 +47,40 @@ CREATE TABLE IF NOT EXISTS figures (
 );
 )sql";
 
-const char* const kJobColumns =
-    "id, seq, status, spec, COALESCE(idempotency_key, ''), created_at, started_at, finished_at, "
-    "attempts, cancel_requested, error_code, error_message, termination, progress_iteration, "
-    "progress_energy_J, progress_objective, progress_gradient_norm, progress_residual, "
-    "progress_elapsed_seconds, (SELECT COUNT(*) FROM results r WHERE r.job_id = jobs.id)";
+// Version 2: a counter that every change of a job's row (and so of its history, result and
+// figures, which change with it) increments, so a reader can tell a document it rendered
+// before is still current.
+const char* const kSchemaV2 = "ALTER TABLE jobs ADD COLUMN version INTEGER NOT NULL DEFAULT 0";
+
+}  // namespace
+
+int schemaVersion(Connection& db) {
+  Statement s(db, "PRAGMA user_version");
+  return s.step() ? static_cast<int>(s.integer(0)) : 0;
+}
+
+void migrateSchema(Connection& db, const std::string& path) {
+  Transaction tx(db);
+  const int version = schemaVersion(db);
+  if (version > kSchemaVersion)
+    throw StoreError("store: " + path + " has schema version " + std::to_string(version) +
+                     ", newer than this gaitoptd's " + std::to_string(kSchemaVersion));
+  if (version == kSchemaVersion) return;  // rolled back: nothing was written
+  if (version < 1) db.exec(kSchemaV1, path);
+  if (version < 2) db.exec(kSchemaV2, path);
+  db.exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str(), path);
+  tx.commit();
+}
+
+std::string jobColumns(bool versioned) {
+  return std::string(
+             "id, seq, status, spec, COALESCE(idempotency_key, ''), created_at, started_at, "
+             "finished_at, attempts, cancel_requested, error_code, error_message, termination, "
+             "progress_iteration, progress_energy_J, progress_objective, progress_gradient_norm, "
+             "progress_residual, progress_elapsed_seconds, "
+             "(SELECT COUNT(*) FROM results r WHERE r.job_id = jobs.id), ") +
+         (versioned ? "version" : "0");
+}
 
 JobRecord readJob(const Statement& s) {
   JobRecord r;
@@ -74,6 +106,7 @@ JobRecord readJob(const Statement& s) {
                              s.real(18)};
   }
   r.has_result = s.integer(19) > 0;
+  r.version = s.integer(20);
   return r;
 }
 

@@ -7,12 +7,22 @@
 
 namespace gaitopt::server {
 
-// CREATE TABLE IF NOT EXISTS for jobs, status_history, results and figures, with their
-// indexes: run at every open, so a new file gets them and an existing one is left as it is.
-extern const char* const kJobSchema;
+// The schema's version that this build writes (SQLite's user_version of the file).
+constexpr int kSchemaVersion = 2;
 
-// The SELECT list that readJob() reads, in its column order.
-extern const char* const kJobColumns;
+// Brings the database's tables up to kSchemaVersion in one immediate transaction, so servers
+// that start at once on one file migrate it once: version 1 created jobs, status_history,
+// results and figures; version 2 added jobs.version. A file of a newer version than this
+// build's is refused (StoreError), not written.
+void migrateSchema(Connection& db, const std::string& path);
+
+// The file's schema version (0 for one made before versions were recorded).
+int schemaVersion(Connection& db);
+
+// The SELECT list that readJob() reads, in its column order. A read-only file of schema
+// version 1 has no jobs.version: `versioned` false selects 0, the version of a job that never
+// changes.
+std::string jobColumns(bool versioned);
 
 // The JobRecord of the current row of a statement that selected kJobColumns.
 JobRecord readJob(const Statement& s);

@@ -13,10 +13,22 @@
 namespace gaitopt::server {
 namespace {
 
-void addHistory(sqlite3* db, const std::string& id, JobStatus status, double at,
+// Read connections: more than the machine's two cores gain nothing, fewer would let one slow
+// read (a long result document) hold up the status requests behind it.
+constexpr int kReaderConnections = 4;
+
+void addHistory(Connection& db, const std::string& id, JobStatus status, double at,
                 const std::string& reason) {
   Statement s(db, "INSERT INTO status_history (job_id, status, at, reason) VALUES (?, ?, ?, ?)");
   s.bind(id).bind(toString(status)).bind(at).bind(reason).step();
+}
+
+std::optional<JobRecord> findBy(Connection& db, const std::string& columns, const char* column,
+                                const std::string& value) {
+  Statement s(db, ("SELECT " + columns + " FROM jobs WHERE " + column + " = ?").c_str());
+  s.bind(value);
+  if (!s.step()) return std::nullopt;
+  return readJob(s);
 }
 
 // file:PATH?immutable=1, with the characters a URI gives a meaning escaped.
@@ -34,72 +46,93 @@ std::string immutableUri(const std::string& path) {
   return uri + "?immutable=1";
 }
 
+// Opens `name` with `flags`; the handle, also on failure (sqlite3_open_v2 makes one to carry
+// the error), with its result code in `rc`.
+sqlite3* open(const std::string& name, int flags, int& rc) {
+  sqlite3* db = nullptr;
+  rc = sqlite3_open_v2(name.c_str(), &db, flags, nullptr);
+  if (rc == SQLITE_OK) sqlite3_busy_timeout(db, 5000);
+  return db;
+}
+
 }  // namespace
 
+struct SqliteJobStore::Reader {
+  std::mutex mutex;
+  Connection connection;
+  explicit Reader(sqlite3* db) : connection(db) {}
+};
+
 SqliteJobStore::SqliteJobStore(const std::string& path) : path_(path) {
-  int rc =
-      sqlite3_open_v2(path.c_str(), &db_,
-                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, nullptr);
-  if (rc == SQLITE_OK) {
-    sqlite3_busy_timeout(db_, 5000);
-    rc = sqlite3_exec(db_, "PRAGMA journal_mode = WAL", nullptr, nullptr, nullptr);
-  }
-  read_only_ = rc == SQLITE_OK && sqlite3_db_readonly(db_, "main") == 1;
+  int rc = SQLITE_OK;
+  sqlite3* db = open(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, rc);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_exec(db, "PRAGMA journal_mode = WAL", nullptr, nullptr, nullptr);
+  read_only_ = rc == SQLITE_OK && sqlite3_db_readonly(db, "main") == 1;
+  std::string read_name = path;
+  int read_flags = SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX;
   if ((rc & 0xff) == SQLITE_CANTOPEN || (rc & 0xff) == SQLITE_READONLY) {
     // A WAL database on a read-only medium cannot be opened for reading either, since its
     // shared-memory file cannot be made: it is opened as immutable (nothing writes to it).
-    sqlite3_close(db_);
-    db_ = nullptr;
-    const int ro =
-        sqlite3_open_v2(immutableUri(path).c_str(), &db_,
-                        SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_FULLMUTEX, nullptr);
-    if (ro == SQLITE_OK &&
-        sqlite3_exec(db_, "SELECT count(*) FROM jobs", nullptr, nullptr, nullptr) == SQLITE_OK) {
-      rc = SQLITE_OK;
+    sqlite3_close(db);
+    read_name = immutableUri(path);
+    read_flags |= SQLITE_OPEN_URI;
+    db = open(read_name, read_flags, rc);
+    if (rc == SQLITE_OK &&
+        sqlite3_exec(db, "SELECT count(*) FROM jobs", nullptr, nullptr, nullptr) == SQLITE_OK) {
       read_only_ = true;
+    } else if (rc == SQLITE_OK) {
+      rc = SQLITE_CANTOPEN;
     }
   }
   if (rc != SQLITE_OK) {
-    const StoreError error = sqliteError(db_, rc, "cannot open database " + path);
-    sqlite3_close(db_);
+    const StoreError error = sqliteError(db, rc, "cannot open database " + path);
+    sqlite3_close(db);
     throw error;
   }
-  try {
-    exec("PRAGMA synchronous = FULL");
-    exec("PRAGMA foreign_keys = ON");
-    if (!read_only_) exec(kJobSchema);
-  } catch (...) {
-    sqlite3_close(db_);
-    throw;
+  writer_ = std::make_unique<Connection>(db);
+  writer_->exec("PRAGMA synchronous = FULL", path_);
+  writer_->exec("PRAGMA foreign_keys = ON", path_);
+  if (!read_only_) migrateSchema(*writer_, path_);
+  columns_ = jobColumns(schemaVersion(*writer_) >= 2);
+  for (int i = 0; i < kReaderConnections; ++i) {
+    sqlite3* r = open(read_name, read_flags, rc);
+    if (rc != SQLITE_OK) {
+      const StoreError error = sqliteError(r, rc, "cannot open database " + path + " to read");
+      sqlite3_close(r);
+      throw error;
+    }
+    readers_.push_back(std::make_unique<Reader>(r));
+    // A first read opens the connection's WAL and shared-memory files now, so that a broken
+    // file shows at the start and the server's descriptors stay the same while it serves.
+    readers_.back()->connection.exec("SELECT count(*) FROM jobs", path_);
   }
 }
 
-SqliteJobStore::~SqliteJobStore() { sqlite3_close(db_); }
+SqliteJobStore::~SqliteJobStore() = default;
 
-void SqliteJobStore::exec(const char* sql) {
-  const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, nullptr);
-  if (rc != SQLITE_OK) throw sqliteError(db_, rc, path_);
-}
-
-std::optional<JobRecord> SqliteJobStore::findLocked(const char* column, const std::string& value) {
-  Statement s(
-      db_, (std::string("SELECT ") + kJobColumns + " FROM jobs WHERE " + column + " = ?").c_str());
-  s.bind(value);
-  if (!s.step()) return std::nullopt;
-  return readJob(s);
+std::pair<std::unique_lock<std::mutex>, Connection*> SqliteJobStore::reader() {
+  const unsigned start = next_reader_.fetch_add(1, std::memory_order_relaxed);
+  for (unsigned i = 0; i < readers_.size(); ++i) {
+    Reader& r = *readers_[(start + i) % readers_.size()];
+    std::unique_lock<std::mutex> lock(r.mutex, std::try_to_lock);
+    if (lock.owns_lock()) return {std::move(lock), &r.connection};
+  }
+  Reader& r = *readers_[start % readers_.size()];
+  return {std::unique_lock<std::mutex>(r.mutex), &r.connection};
 }
 
 JobRecord SqliteJobStore::insert(const JobRecord& job, bool& inserted) {
   std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(db_);
+  Transaction tx(*writer_);
   if (!job.idempotency_key.empty()) {
-    if (auto existing = findLocked("idempotency_key", job.idempotency_key)) {
+    if (auto existing = findBy(*writer_, columns_, "idempotency_key", job.idempotency_key)) {
       inserted = false;
       return *existing;
     }
   }
   {
-    Statement s(db_,
+    Statement s(*writer_,
                 "INSERT INTO jobs (id, status, spec, idempotency_key, created_at) "
                 "VALUES (?, 'queued', ?, ?, ?)");
     s.bind(job.id).bind(job.spec);
@@ -110,30 +143,30 @@ JobRecord SqliteJobStore::insert(const JobRecord& job, bool& inserted) {
     }
     s.bind(job.created_at).step();
   }
-  addHistory(db_, job.id, JobStatus::kQueued, job.created_at, "");
-  JobRecord stored = *findLocked("id", job.id);
+  addHistory(*writer_, job.id, JobStatus::kQueued, job.created_at, "");
+  JobRecord stored = *findBy(*writer_, columns_, "id", job.id);
   tx.commit();
   inserted = true;
   return stored;
 }
 
 std::optional<JobRecord> SqliteJobStore::find(const std::string& id) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return findLocked("id", id);
+  auto [lock, db] = reader();
+  return findBy(*db, columns_, "id", id);
 }
 
 std::optional<JobRecord> SqliteJobStore::findByIdempotencyKey(const std::string& key) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return findLocked("idempotency_key", key);
+  auto [lock, db] = reader();
+  return findBy(*db, columns_, "idempotency_key", key);
 }
 
 JobPage SqliteJobStore::list(std::optional<JobStatus> status, std::optional<std::int64_t> before,
                              int limit) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE seq < ?";
+  auto [lock, db] = reader();
+  std::string sql = "SELECT " + columns_ + " FROM jobs WHERE seq < ?";
   if (status) sql += " AND status = ?";
   sql += " ORDER BY seq DESC LIMIT ?";
-  Statement s(db_, sql.c_str());
+  Statement s(*db, sql.c_str());
   s.bind(before.value_or(INT64_MAX));
   if (status) s.bind(toString(*status));
   s.bind(limit + 1);  // one more tells whether a next page exists
@@ -147,8 +180,8 @@ JobPage SqliteJobStore::list(std::optional<JobStatus> status, std::optional<std:
 }
 
 std::vector<StatusChange> SqliteJobStore::history(const std::string& id) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Statement s(db_, "SELECT status, at, reason FROM status_history WHERE job_id = ? ORDER BY rowid");
+  auto [lock, db] = reader();
+  Statement s(*db, "SELECT status, at, reason FROM status_history WHERE job_id = ? ORDER BY rowid");
   s.bind(id);
   std::vector<StatusChange> out;
   while (s.step())
@@ -158,20 +191,21 @@ std::vector<StatusChange> SqliteJobStore::history(const std::string& id) {
 
 bool SqliteJobStore::transition(const std::string& id, JobStatus from, JobStatus to, double at,
                                 const std::string& reason) {
-  Statement s(db_, "UPDATE jobs SET status = ? WHERE id = ? AND status = ?");
+  Statement s(*writer_,
+              "UPDATE jobs SET status = ?, version = version + 1 WHERE id = ? AND status = ?");
   s.bind(toString(to)).bind(id).bind(toString(from)).step();
-  if (sqlite3_changes(db_) == 0) return false;
-  addHistory(db_, id, to, at, reason);
+  if (sqlite3_changes(writer_->handle()) == 0) return false;
+  addHistory(*writer_, id, to, at, reason);
   return true;
 }
 
 bool SqliteJobStore::markRunning(const std::string& id, double at) {
   std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(db_);
+  Transaction tx(*writer_);
   if (!transition(id, JobStatus::kQueued, JobStatus::kRunning, at, "")) return false;
-  Statement s(db_,
-              "UPDATE jobs SET attempts = attempts + 1, started_at = ?, progress_iteration = NULL "
-              "WHERE id = ?");
+  Statement s(*writer_,
+              "UPDATE jobs SET attempts = attempts + 1, started_at = ?, progress_iteration = NULL, "
+              "version = version + 1 WHERE id = ?");
   s.bind(at).bind(id).step();
   tx.commit();
   return true;
@@ -179,10 +213,11 @@ bool SqliteJobStore::markRunning(const std::string& id, double at) {
 
 void SqliteJobStore::saveProgress(const std::string& id, const JobProgress& p) {
   std::lock_guard<std::mutex> lock(mutex_);
-  Statement s(db_,
-              "UPDATE jobs SET progress_iteration = ?, progress_energy_J = ?, "
-              "progress_objective = ?, progress_gradient_norm = ?, progress_residual = ?, "
-              "progress_elapsed_seconds = ? WHERE id = ? AND status = 'running'");
+  Statement s(
+      *writer_,
+      "UPDATE jobs SET progress_iteration = ?, progress_energy_J = ?, "
+      "progress_objective = ?, progress_gradient_norm = ?, progress_residual = ?, "
+      "progress_elapsed_seconds = ?, version = version + 1 WHERE id = ? AND status = 'running'");
   s.bind(p.iteration)
       .bind(p.energy_J)
       .bind(p.objective)
@@ -195,21 +230,21 @@ void SqliteJobStore::saveProgress(const std::string& id, const JobProgress& p) {
 
 void SqliteJobStore::finish(const std::string& id, const JobFinish& f, double at) {
   std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(db_);
+  Transaction tx(*writer_);
   const std::string reason = f.error_code.empty() ? "" : f.error_code + ": " + f.error_message;
   if (!transition(id, JobStatus::kRunning, f.status, at, reason))
     throw StoreError("store: job " + id + " is not running");
   {
-    Statement s(db_,
+    Statement s(*writer_,
                 "UPDATE jobs SET finished_at = ?, error_code = ?, error_message = ?, "
                 "termination = ? WHERE id = ?");
     s.bind(at).bind(f.error_code).bind(f.error_message).bind(f.termination).bind(id).step();
   }
   if (f.documents) {
-    Statement r(db_, "INSERT OR REPLACE INTO results (job_id, result_json) VALUES (?, ?)");
+    Statement r(*writer_, "INSERT OR REPLACE INTO results (job_id, result_json) VALUES (?, ?)");
     r.bind(id).bind(f.documents->result_json).step();
     for (const auto& [name, svg] : f.documents->figures) {
-      Statement s(db_, "INSERT OR REPLACE INTO figures (job_id, name, svg) VALUES (?, ?, ?)");
+      Statement s(*writer_, "INSERT OR REPLACE INTO figures (job_id, name, svg) VALUES (?, ?, ?)");
       s.bind(id).bind(name).bind(svg).step();
     }
   }
@@ -218,10 +253,10 @@ void SqliteJobStore::finish(const std::string& id, const JobFinish& f, double at
 
 bool SqliteJobStore::cancelQueued(const std::string& id, double at) {
   std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(db_);
+  Transaction tx(*writer_);
   if (!transition(id, JobStatus::kQueued, JobStatus::kCancelled, at, "cancelled while queued"))
     return false;
-  Statement s(db_,
+  Statement s(*writer_,
               "UPDATE jobs SET cancel_requested = 1, finished_at = ?, error_code = 'cancelled', "
               "error_message = 'cancelled by DELETE while queued' WHERE id = ?");
   s.bind(at).bind(id).step();
@@ -231,23 +266,24 @@ bool SqliteJobStore::cancelQueued(const std::string& id, double at) {
 
 void SqliteJobStore::requestCancel(const std::string& id) {
   std::lock_guard<std::mutex> lock(mutex_);
-  Statement s(db_, "UPDATE jobs SET cancel_requested = 1 WHERE id = ?");
+  Statement s(*writer_, "UPDATE jobs SET cancel_requested = 1, version = version + 1 WHERE id = ?");
   s.bind(id).step();
 }
 
 void SqliteJobStore::requeue(const std::string& id, double at, const std::string& reason) {
   std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(db_);
+  Transaction tx(*writer_);
   transition(id, JobStatus::kRunning, JobStatus::kQueued, at, reason);
   tx.commit();
 }
 
 std::vector<std::string> SqliteJobStore::recover(double at) {
   std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(db_);
+  Transaction tx(*writer_);
   std::vector<std::pair<std::string, bool>> running;  // id, cancel requested
   {
-    Statement s(db_, "SELECT id, cancel_requested FROM jobs WHERE status = 'running' ORDER BY seq");
+    Statement s(*writer_,
+                "SELECT id, cancel_requested FROM jobs WHERE status = 'running' ORDER BY seq");
     while (s.step()) running.emplace_back(s.text(0), s.integer(1) != 0);
   }
   for (const auto& [id, cancel] : running) {
@@ -259,14 +295,14 @@ std::vector<std::string> SqliteJobStore::recover(double at) {
     // A cancel the user asked for is kept, not undone by a rerun.
     transition(id, JobStatus::kRunning, JobStatus::kCancelled, at,
                "cancelled: the server stopped while the cancel was pending");
-    Statement s(db_,
+    Statement s(*writer_,
                 "UPDATE jobs SET finished_at = ?, error_code = 'cancelled', "
                 "error_message = 'cancelled by DELETE while running' WHERE id = ?");
     s.bind(at).bind(id).step();
   }
   std::vector<std::string> queued;
   {
-    Statement s(db_, "SELECT id FROM jobs WHERE status = 'queued' ORDER BY seq");
+    Statement s(*writer_, "SELECT id FROM jobs WHERE status = 'queued' ORDER BY seq");
     while (s.step()) queued.push_back(s.text(0));
   }
   tx.commit();
@@ -274,24 +310,24 @@ std::vector<std::string> SqliteJobStore::recover(double at) {
 }
 
 std::optional<std::string> SqliteJobStore::result(const std::string& id) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Statement s(db_, "SELECT result_json FROM results WHERE job_id = ?");
+  auto [lock, db] = reader();
+  Statement s(*db, "SELECT result_json FROM results WHERE job_id = ?");
   s.bind(id);
   if (!s.step()) return std::nullopt;
   return s.text(0);
 }
 
 std::optional<std::string> SqliteJobStore::figure(const std::string& id, const std::string& name) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Statement s(db_, "SELECT svg FROM figures WHERE job_id = ? AND name = ?");
+  auto [lock, db] = reader();
+  Statement s(*db, "SELECT svg FROM figures WHERE job_id = ? AND name = ?");
   s.bind(id).bind(name);
   if (!s.step()) return std::nullopt;
   return s.text(0);
 }
 
 std::vector<std::string> SqliteJobStore::figureNames(const std::string& id) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Statement s(db_, "SELECT name FROM figures WHERE job_id = ? ORDER BY rowid");
+  auto [lock, db] = reader();
+  Statement s(*db, "SELECT name FROM figures WHERE job_id = ? ORDER BY rowid");
   s.bind(id);
   std::vector<std::string> out;
   while (s.step()) out.push_back(s.text(0));

@@ -1,18 +1,23 @@
 // The embedded job store: one SQLite database file in WAL mode with synchronous=FULL, so a
 // job is durable once insert() returns (gaitoptd answers 202 only then) and survives kill -9.
-// One connection behind a mutex: the store's writes are a few per solver iteration, far below
-// what serialising them costs.
+// One writing connection behind a mutex: the store's writes are a few per solver iteration,
+// far below what serialising them costs. Reads go through a few read-only connections of
+// their own, which WAL lets read while a write waits for its fsync: a status request never
+// queues behind a solver's progress write.
 #pragma once
 
+#include <atomic>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "server/job_store.hpp"
 
-struct sqlite3;
-
 namespace gaitopt::server {
+
+class Connection;
 
 class SqliteJobStore final : public JobStore {
  public:
@@ -42,15 +47,19 @@ class SqliteJobStore final : public JobStore {
   bool readOnly() const override { return read_only_; }
 
  private:
-  void exec(const char* sql);
-  std::optional<JobRecord> findLocked(const char* column, const std::string& value);
+  struct Reader;
+  // A read-only connection for this thread's read, held until the lock goes out of scope.
+  std::pair<std::unique_lock<std::mutex>, Connection*> reader();
   bool transition(const std::string& id, JobStatus from, JobStatus to, double at,
                   const std::string& reason);
 
   std::string path_;
-  sqlite3* db_ = nullptr;
+  std::string columns_;  // of a jobs row (server/sqlite_job_rows)
+  std::unique_ptr<Connection> writer_;
+  std::mutex mutex_;  // the writer's
+  std::vector<std::unique_ptr<Reader>> readers_;
+  std::atomic<unsigned> next_reader_{0};
   bool read_only_ = false;
-  std::mutex mutex_;
 };
 
 }  // namespace gaitopt::server

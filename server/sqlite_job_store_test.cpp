@@ -1,8 +1,12 @@
 #include "server/sqlite_job_store.hpp"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <thread>
 
 namespace gaitopt::server {
 namespace {
@@ -98,7 +102,8 @@ TEST_F(SqliteJobStoreTest, TransitionsOnlyFromTheRightStatusAndKeepAHistory) {
 TEST_F(SqliteJobStoreTest, ListsNewestFirstWithStatusFilterAndCursor) {
   SqliteJobStore store(path_);
   bool inserted = false;
-  for (int i = 0; i < 7; ++i) store.insert(newJob("j" + std::to_string(i)), inserted);
+  for (int i = 0; i < 7; ++i)
+    store.insert(newJob(std::string("j").append(std::to_string(i))), inserted);
   store.markRunning("j2", 1.0);
   JobPage page = store.list(std::nullopt, std::nullopt, 3);
   ASSERT_EQ(page.jobs.size(), 3u);
@@ -141,6 +146,94 @@ TEST_F(SqliteJobStoreTest, ReopenedStoreHasEverythingAndRecoversInterruptedRuns)
   EXPECT_EQ(store.result("done"), "{\"r\": 2}");
   EXPECT_TRUE(store.markRunning("running", 11.0));
   EXPECT_EQ(store.find("running")->attempts, 2);
+}
+
+// Reads have connections of their own: a status read answers while a write waits for the
+// database's write lock (held here by a connection of another process's kind).
+TEST_F(SqliteJobStoreTest, AReadDoesNotWaitForAWriteInProgress) {
+  SqliteJobStore store(path_);
+  bool inserted = false;
+  store.insert(newJob("a"), inserted);
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+  std::atomic<bool> write_done{false};
+  std::thread writer([&] {
+    try {
+      store.markRunning("a", 1001.0);  // waits for the lock (busy timeout 5 s)
+    } catch (const StoreError&) {
+    }
+    write_done = true;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the write is now waiting
+  const std::optional<JobRecord> during = store.find("a");
+  const bool answered_during_the_write = !write_done;
+  EXPECT_EQ(sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  writer.join();
+  sqlite3_close(other);
+  EXPECT_TRUE(answered_during_the_write);
+  ASSERT_TRUE(during.has_value());
+  EXPECT_EQ(during->status, JobStatus::kQueued);
+  EXPECT_EQ(store.find("a")->status, JobStatus::kRunning);  // the committed write is seen
+  EXPECT_EQ(store.history("a").size(), 2u);
+}
+
+TEST_F(SqliteJobStoreTest, EveryChangeOfAJobIncrementsItsVersion) {
+  SqliteJobStore store(path_);
+  bool inserted = false;
+  store.insert(newJob("a"), inserted);
+  std::int64_t last = store.find("a")->version;
+  const auto changed = [&] {
+    const std::int64_t now = store.find("a")->version;
+    const bool grew = now > last;
+    last = now;
+    return grew;
+  };
+  ASSERT_TRUE(store.markRunning("a", 1001.0));
+  EXPECT_TRUE(changed());
+  store.saveProgress("a", JobProgress{1, 1.0, 2.0, 0.5, 1e-9, 0.2});
+  EXPECT_TRUE(changed());
+  store.requestCancel("a");
+  EXPECT_TRUE(changed());
+  store.requeue("a", 1002.0, "shutdown");
+  EXPECT_TRUE(changed());
+  ASSERT_TRUE(store.markRunning("a", 1003.0));
+  EXPECT_TRUE(changed());
+  JobFinish finish;
+  finish.status = JobStatus::kCancelled;
+  store.finish("a", finish, 1004.0);
+  EXPECT_TRUE(changed());
+  EXPECT_FALSE(changed());  // reads change nothing
+}
+
+// A file of the first schema (no versions recorded, no jobs.version) is migrated in place and
+// keeps its jobs; a file of a newer schema than this build's is refused, not written.
+TEST_F(SqliteJobStoreTest, MigratesAnOlderSchemaAndRefusesANewerOne) {
+  {
+    SqliteJobStore store(path_);
+    bool inserted = false;
+    store.insert(newJob("a"), inserted);
+  }
+  const auto run = [&](const char* sql) {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    EXPECT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+    sqlite3_close(db);
+  };
+  run("ALTER TABLE jobs DROP COLUMN version; PRAGMA user_version = 0");
+  {
+    SqliteJobStore store(path_);
+    EXPECT_EQ(store.find("a")->version, 0);
+    ASSERT_TRUE(store.markRunning("a", 1001.0));
+    EXPECT_GT(store.find("a")->version, 0);
+  }
+  run("PRAGMA user_version = 99");
+  try {
+    SqliteJobStore store(path_);
+    ADD_FAILURE() << "a newer schema was opened";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("schema version 99"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(SqliteJobStoreTest, AnUnopenableDatabaseIsAClearError) {

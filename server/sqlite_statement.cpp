@@ -26,12 +26,41 @@ StoreError sqliteError(sqlite3* db, int rc, const std::string& context) {
   return StoreError("store: " + context + ": " + message, unavailable);
 }
 
-Statement::Statement(sqlite3* db, const char* sql) : db_(db) {
-  const int rc = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
-  if (rc != SQLITE_OK) throw sqliteError(db, rc, "cannot prepare statement");
+Connection::~Connection() {
+  for (auto& entry : prepared_) sqlite3_finalize(entry.second.stmt);
+  sqlite3_close(db_);
 }
 
-Statement::~Statement() { sqlite3_finalize(stmt_); }
+void Connection::exec(const char* sql, const std::string& context) {
+  const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, nullptr);
+  if (rc != SQLITE_OK) throw sqliteError(db_, rc, context);
+}
+
+Statement::Statement(Connection& connection, const char* sql) : db_(connection.db_) {
+  Connection::Prepared& entry = connection.prepared_[sql];
+  if (entry.stmt != nullptr && !entry.in_use) {
+    stmt_ = entry.stmt;
+  } else {
+    const int rc = sqlite3_prepare_v3(db_, sql, -1, SQLITE_PREPARE_PERSISTENT, &stmt_, nullptr);
+    if (rc != SQLITE_OK) throw sqliteError(db_, rc, "cannot prepare statement");
+    if (entry.stmt == nullptr) entry.stmt = stmt_;
+  }
+  if (entry.stmt == stmt_) {
+    cached_ = &entry;
+    entry.in_use = true;
+  }
+}
+
+Statement::~Statement() {
+  if (cached_ == nullptr) {
+    sqlite3_finalize(stmt_);
+    return;
+  }
+  // Ends the statement's read of the database (its error, if any, was thrown by step()).
+  sqlite3_reset(stmt_);
+  sqlite3_clear_bindings(stmt_);
+  cached_->in_use = false;
+}
 
 Statement& Statement::bind(const std::string& v) {
   check(sqlite3_bind_text(stmt_, ++n_, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
@@ -75,7 +104,9 @@ void Statement::check(int rc) {
   if (rc != SQLITE_OK) throw sqliteError(db_, rc, "bind");
 }
 
-Transaction::Transaction(sqlite3* db) : db_(db) { run("BEGIN IMMEDIATE"); }
+Transaction::Transaction(Connection& connection) : db_(connection.handle()) {
+  run("BEGIN IMMEDIATE");
+}
 
 Transaction::~Transaction() {
   if (!done_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);

@@ -1,10 +1,12 @@
-// Thin RAII wrappers over SQLite's C API for the store (server/sqlite_job_store): a prepared
-// statement with counted binds and typed column reads, and an immediate transaction. Every
-// SQLite failure becomes a StoreError, so the store's queries need no return-code checks.
+// Thin RAII wrappers over SQLite's C API for the store (server/sqlite_job_store): a connection
+// that keeps its prepared statements, a statement with counted binds and typed column reads,
+// and an immediate transaction. Every SQLite failure becomes a StoreError, so the store's
+// queries need no return-code checks.
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 
 #include "server/sqlite_job_store.hpp"
 
@@ -18,10 +20,35 @@ namespace gaitopt::server {
 // NOTADB, PROTOCOL), which a later attempt may not meet.
 StoreError sqliteError(sqlite3* db, int rc, const std::string& context);
 
-// A prepared statement, finalised on scope exit; bind() counts the parameters from 1.
+// One open database handle (owned: closed on destruction) and the statements prepared on it,
+// each compiled once and reused, so that a query costs its execution only. Not thread-safe:
+// its user serialises the calls.
+class Connection {
+ public:
+  explicit Connection(sqlite3* db) : db_(db) {}
+  ~Connection();
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+  sqlite3* handle() const { return db_; }
+  // Runs SQL that returns no rows (pragmas, the schema); throws StoreError naming `context`.
+  void exec(const char* sql, const std::string& context);
+
+ private:
+  friend class Statement;
+  struct Prepared {
+    sqlite3_stmt* stmt = nullptr;
+    bool in_use = false;
+  };
+  sqlite3* db_;
+  std::unordered_map<std::string, Prepared> prepared_;
+};
+
+// A statement of `connection`'s cache, reset and its bindings cleared on scope exit; bind()
+// counts the parameters from 1. A statement whose text is already in use further up the stack
+// is prepared afresh and finalised on exit.
 class Statement {
  public:
-  Statement(sqlite3* db, const char* sql);
+  Statement(Connection& connection, const char* sql);
   ~Statement();
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
@@ -43,6 +70,7 @@ class Statement {
   void check(int rc);
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
+  Connection::Prepared* cached_ = nullptr;  // null for a statement prepared afresh
   int n_ = 0;
 };
 
@@ -50,7 +78,7 @@ class Statement {
 // transaction takes the lock at its start rather than failing half-way on a busy database.
 class Transaction {
  public:
-  explicit Transaction(sqlite3* db);
+  explicit Transaction(Connection& connection);
   ~Transaction();
   Transaction(const Transaction&) = delete;
   Transaction& operator=(const Transaction&) = delete;
