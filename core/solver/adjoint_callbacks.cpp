@@ -1,6 +1,6 @@
-// CVODES's right-hand sides of the state, its quadratures and of the costate,
-// and the linearisation of the dynamics that the costate's right-hand side and quadratures
-// share (core/solver/adjoint_gradient_impl.hpp).
+// CVODES's right-hand sides of the state with its cost integrals and of the costate with its
+// quadratures, and the linearisation of the dynamics that the costate's right-hand side and
+// quadratures share (core/solver/adjoint_gradient_impl.hpp).
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -11,8 +11,6 @@
 #include "core/solver/adjoint_gradient_impl.hpp"
 
 namespace gaitopt {
-
-using sundials::view;
 
 void AdjointGradient::Impl::controls(double t) { interpolateControls(V, t, v); }
 
@@ -68,44 +66,53 @@ void AdjointGradient::Impl::noteDynamicsFailure(double t) {
   dynamics_message = buffer;
 }
 
+// The Bolza state's right-hand side and, in the entries after it, the integrands of the cost
+// (running cost, net work, torque regularisation[, physical penalty]) from the same evaluation
+// of the phases' dynamics: integrated as part of the state, they cost no evaluation of their
+// own (a CVODES quadrature is evaluated at the corrected state, where the right-hand side has
+// not been called, and needed the dynamics again: about 40 % of a forward solve).
 int AdjointGradient::Impl::rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
   auto* self = static_cast<Impl*>(data);
   if (self->cancelRequested()) return -1;  // unrecoverable: CVODES stops
-  const Eigen::Map<Eigen::VectorXd> z = view(yv);
-  Eigen::Map<Eigen::VectorXd> f = view(ydot);
+  const int nz = self->nz;
+  const Eigen::Map<Eigen::VectorXd> z(N_VGetArrayPointer(yv), nz);
+  double* out = N_VGetArrayPointer(ydot);
+  Eigen::Map<Eigen::VectorXd> f(out, nz);
   self->controls(t);
   if (!bolzaDynamics(self->p, self->ws, z, self->v, f, nullptr, nullptr) || !f.allFinite()) {
     self->noteDynamicsFailure(t);
     return 1;  // recoverable: CVODES retries with a smaller step
   }
-  return 0;
-}
-
-// The quadratures (running cost, net work, torque regularisation[, physical penalty]). CVODES
-// evaluates them at the corrected state, where rhs has not been called: the phases' dynamics
-// are computed here.
-int AdjointGradient::Impl::quadrature(sunrealtype t, N_Vector yv, N_Vector qdot, void* data) {
-  auto* self = static_cast<Impl*>(data);
-  const Eigen::Map<Eigen::VectorXd> z = view(yv);
-  self->controls(t);
-  if (!phaseDynamics(self->p, self->ws, z, self->v, false)) {
-    self->noteDynamicsFailure(t);
-    return 1;
-  }
-  double* q = N_VGetArrayPointer(qdot);
+  // bolzaDynamics left both phases' dynamics at (z, v) in ws.
+  double* q = out + nz;
   q[0] = runningCost(self->p, self->opt.cost, self->ws, z, nullptr, nullptr);
   q[1] = netWorkIntegrand(self->p, self->ws, z, nullptr, nullptr);
   q[2] = torqueRegularisation(self->p, self->opt.torque_weight, self->ws, nullptr, nullptr);
-  double penalty = 0.0;
-  if (self->physical.active() &&
-      !self->physical.integrand(self->ws, z, penalty, nullptr, nullptr)) {
+  if (self->physical.active() && !self->physical.integrand(self->ws, z, q[3], nullptr, nullptr)) {
     self->noteDynamicsFailure(t);
     return 1;
   }
-  if (self->physical.active()) q[3] = penalty;
-  return std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(penalty)
-             ? 0
-             : 1;
+  for (int i = 0; i < self->n_integrals; ++i)
+    if (!std::isfinite(q[i])) return 1;
+  return 0;
+}
+
+// CVODES's error weights, 1 / (rtol |y_i| + atol), scaled by sqrt(n / nz) on the state and by
+// sqrt(n / n_integrals) on the cost integrals (n = nz + n_integrals): the error test is one RMS
+// over y, which these make sqrt(e_z^2 + e_q^2), e_z and e_q the RMS errors of the state alone
+// and of the integrals alone. Each part is held as tightly as in CVODES's own test of a state
+// with quadratures, max(e_z, e_q) <= 1, or more (by at most sqrt(2)).
+int AdjointGradient::Impl::errorWeights(N_Vector yv, N_Vector ewt, void* data) {
+  auto* self = static_cast<Impl*>(data);
+  const long n = N_VGetLength(yv);
+  const double* y = N_VGetArrayPointer(yv);
+  double* w = N_VGetArrayPointer(ewt);
+  const double state_scale = std::sqrt(static_cast<double>(n) / self->nz);
+  const double integral_scale = std::sqrt(static_cast<double>(n) / self->n_integrals);
+  for (long i = 0; i < n; ++i)
+    w[i] = (i < self->nz ? state_scale : integral_scale) /
+           (self->forward_rtol * std::abs(y[i]) + self->forward_atol);
+  return 0;
 }
 
 // Lambda' = -A^T Lambda, minus (df0/dz)^T (running cost and physical penalty) in the
@@ -114,7 +121,7 @@ int AdjointGradient::Impl::rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vecto
                                 void* data) {
   auto* self = static_cast<Impl*>(data);
   if (self->cancelRequested()) return -1;
-  const Eigen::Map<Eigen::VectorXd> z = view(yv);
+  const Eigen::Map<Eigen::VectorXd> z(N_VGetArrayPointer(yv), self->nz);  // y's state part
   const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(lv), self->nz, self->ncol);
   Eigen::Map<Eigen::MatrixXd> out(N_VGetArrayPointer(ldot), self->nz, self->ncol);
   if (!self->linearise(t, z)) return 1;
@@ -133,7 +140,7 @@ int AdjointGradient::Impl::rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vecto
 int AdjointGradient::Impl::quadratureB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector qdot,
                                        void* data) {
   auto* self = static_cast<Impl*>(data);
-  const Eigen::Map<Eigen::VectorXd> z = view(yv);
+  const Eigen::Map<Eigen::VectorXd> z(N_VGetArrayPointer(yv), self->nz);
   const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(lv), self->nz, self->ncol);
   if (!self->linearise(t, z)) return 1;
   const int nv = self->nv;

@@ -1,5 +1,5 @@
 // The forward solve of the adjoint method: the landing state (eq. 22-25), the Bolza state on
-// tau in [0, 1] with CVODES keeping checkpoints for the costate, the cost quadratures, and the
+// tau in [0, 1] with CVODES keeping checkpoints for the costate, the cost integrals, and the
 // take-off residual with its derivative at z1 (core/solver/adjoint_gradient_impl.hpp).
 #include <cmath>
 #include <cstdio>
@@ -15,7 +15,8 @@ using sundials::view;
 
 AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                                              const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
-                                             ObjectiveValue& value, bool gradient) {
+                                             ObjectiveValue& value, bool gradient, double rtol,
+                                             double atol) {
   const Stopwatch watch;
   dynamics_failed = false;
   cancelled = false;
@@ -23,6 +24,8 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   cvodes_message.clear();
   cache_valid = false;
   stats = AdjointStats{};
+  forward_rtol = rtol;  // read by errorWeights
+  forward_atol = atol;
   if (z0p.size() != p.nz0()) return failure("z0' has the wrong size", 0);
   if (controlsV.rows() != M || controlsV.cols() != nv)
     return failure("the control matrix V has the wrong shape", 0);
@@ -31,23 +34,20 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   if (!landingState(p, ws, z0p, z0, gradient ? &D : nullptr) || !z0.allFinite())
     return failure("the landing state (eq. 22-25) failed", 0);
 
-  view(y.get()) = z0;
-  view(q.get()).setZero();
+  Eigen::Map<Eigen::VectorXd> y_all = view(y.get());
+  y_all.head(nz) = z0;
+  y_all.tail(n_integrals).setZero();
   if (!forward_ready) {
     GAITOPT_CV(CVodeInit(mem.get(), &Impl::rhs, 0.0, y.get()));
     GAITOPT_CV(CVodeSetUserData(mem.get(), this));
     GAITOPT_CV(CVodeSetErrHandlerFn(mem.get(), &Impl::errorHandler, this));
-    GAITOPT_CV(CVodeSStolerances(mem.get(), opt.rtol, opt.atol));
+    GAITOPT_CV(CVodeWFtolerances(mem.get(), &Impl::errorWeights));
     GAITOPT_CV(CVodeSetMaxNumSteps(mem.get(), opt.max_steps));
     GAITOPT_CV(CVodeSetNonlinearSolver(mem.get(), nls.get()));
-    GAITOPT_CV(CVodeQuadInit(mem.get(), &Impl::quadrature, q.get()));
-    GAITOPT_CV(CVodeQuadSStolerances(mem.get(), opt.rtol, opt.atol));
-    GAITOPT_CV(CVodeSetQuadErrCon(mem.get(), SUNTRUE));
     GAITOPT_CV(CVodeAdjInit(mem.get(), opt.checkpoint_steps, CV_HERMITE));
     forward_ready = true;
   } else {
     GAITOPT_CV(CVodeReInit(mem.get(), 0.0, y.get()));
-    GAITOPT_CV(CVodeQuadReInit(mem.get(), q.get()));
     GAITOPT_CV(CVodeAdjReInit(mem.get()));
   }
 
@@ -63,14 +63,13 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
     std::snprintf(where, sizeof(where), "forward solve failed at tau = %.6g", t);
     return failure(where, flag);
   }
-  GAITOPT_CV(CVodeGetQuad(mem.get(), &t, q.get()));
   stats.forward_seconds = watch.seconds();
   CVodeGetNumSteps(mem.get(), &stats.forward_steps);
   CVodeGetNumRhsEvals(mem.get(), &stats.forward_rhs_evals);
 
-  z1 = view(y.get());
+  z1 = y_all.head(nz);
   takeoffResidual(p, ws, z1, c, gradient ? &dc : nullptr);
-  const double* integrals = N_VGetArrayPointer(q.get());
+  const double* integrals = y_all.data() + nz;
   value.running_cost = integrals[0];
   value.net_work = integrals[1];
   value.regularisation = integrals[2];

@@ -18,6 +18,7 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       nz(p.nz),
       nv(p.nv()),
       nc(2 * p.nq),
+      n_integrals(physical.active() ? 4 : 3),
       ncol(1 + nc),
       V(Eigen::MatrixXd::Zero(nodes, p.nv())),
       v(Eigen::VectorXd::Zero(p.nv())),
@@ -38,11 +39,7 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       node_moments(Eigen::MatrixXd::Zero(2 * p.nv() * ncol, nodes)),
       scratch_V(Eigen::MatrixXd::Zero(nodes, p.nv())),
       ctx(sundials::makeContext()),
-      y(sundials::makeVector(nz, ctx.get())),
-      // (running cost, net work, regularisation[, physical penalty]): the fourth only when a
-      // condition is on, so that the error test, an RMS over the quadratures, is unchanged
-      // without it.
-      q(sundials::makeVector(physical.active() ? 4 : 3, ctx.get())),
+      y(sundials::makeVector(nz + n_integrals, ctx.get())),
       yB(sundials::makeVector(static_cast<long>(nz) * ncol, ctx.get())),
       qB(sundials::makeVector(2L * nv * ncol, ctx.get())),
       nls(sundials::makeFixedPointSolver(y.get(), ctx.get())),
@@ -89,7 +86,14 @@ const Eigen::VectorXd& AdjointGradient::finalState() const { return impl_->z1; }
 AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                                         const Eigen::Ref<const Eigen::MatrixXd>& V,
                                         ObjectiveValue& value) {
-  return impl_->forward(z0p, V, value, false);
+  return impl_->forward(z0p, V, value, false, impl_->opt.rtol, impl_->opt.atol);
+}
+
+AdjointStatus AdjointGradient::evaluateAtTolerance(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                                                   const Eigen::Ref<const Eigen::MatrixXd>& V,
+                                                   double tolerance, ObjectiveValue& value) {
+  if (!(tolerance > 0.0)) return {false, false, "the tolerance must be positive"};
+  return impl_->forward(z0p, V, value, false, tolerance, tolerance);
 }
 
 AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
@@ -97,7 +101,7 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
                                         ObjectiveValue& value, Eigen::VectorXd& grad_z0p,
                                         Eigen::MatrixXd& grad_V) {
   Impl& m = *impl_;
-  AdjointStatus status = m.forward(z0p, V, value, true);
+  AdjointStatus status = m.forward(z0p, V, value, true, m.opt.rtol, m.opt.atol);
   if (!status.ok) return status;
   status = m.backward(0, 1, m.opt.rtol_adjoint);
   if (!status.ok) return status;
@@ -110,7 +114,7 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
                                         Eigen::MatrixXd& grad_V, Eigen::MatrixXd& dc_dz0p,
                                         Eigen::MatrixXd& dc_dV) {
   Impl& m = *impl_;
-  AdjointStatus status = m.forward(z0p, V, value, true);
+  AdjointStatus status = m.forward(z0p, V, value, true, m.opt.rtol, m.opt.atol);
   if (!status.ok) return status;
   status = m.backward(0, m.ncol, m.opt.rtol_adjoint);
   if (!status.ok) return status;
@@ -124,7 +128,7 @@ AdjointStatus AdjointGradient::takeoffJacobian(const Eigen::Ref<const Eigen::Vec
                                                ObjectiveValue& value, Eigen::MatrixXd& dc_dz0p,
                                                Eigen::MatrixXd& dc_dV) {
   Impl& m = *impl_;
-  AdjointStatus status = m.forward(z0p, V, value, true);
+  AdjointStatus status = m.forward(z0p, V, value, true, m.opt.rtol, m.opt.atol);
   if (!status.ok) return status;
   status = m.backward(1, m.nc, m.opt.jacobian_tolerance);
   if (!status.ok) return status;

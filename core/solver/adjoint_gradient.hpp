@@ -42,8 +42,8 @@ struct AdjointOptions {
   // Physical-validity conditions held by a penalty in the running cost (none by default;
   // core/problem/physical_penalty.hpp).
   PhysicalConstraints physical;
-  // Integration tolerances of the state and the net-work quadrature (forward), and of the
-  // costate and the gradient quadratures (backward); quadratures are in the error test.
+  // Integration tolerances of the state and the cost integrals (forward), and of the costate
+  // and the gradient quadratures (backward); the integrals are in the error test.
   double rtol = 1e-10;
   double atol = 1e-10;
   double rtol_adjoint = 1e-10;
@@ -108,6 +108,12 @@ class AdjointGradient {
   // J at (z0' (nz0), V (M x 2N)) by a forward solve only.
   AdjointStatus evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                          const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value);
+
+  // J at (z0', V) by a forward solve at rtol = atol = `tolerance` (> 0) instead of the
+  // options': a cheaper c where less accuracy serves (a restoration's first corrections).
+  AdjointStatus evaluateAtTolerance(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& V, double tolerance,
+                                    ObjectiveValue& value);
 
   // J and its gradient: grad_z0p (nz0) and grad_V (M x 2N), resized if needed.
   AdjointStatus evaluate(const Eigen::Ref<const Eigen::VectorXd>& z0p,

@@ -18,9 +18,10 @@ struct AdjointGradient::Impl {
   Impl(const GaitProblem& problem, int nodes, const AdjointOptions& options);
 
   // ---- adjoint_forward.cpp ----
+  // At the tolerances rtol, atol (the options' but for evaluateAtTolerance).
   AdjointStatus forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                         const Eigen::Ref<const Eigen::MatrixXd>& controlsV, ObjectiveValue& value,
-                        bool gradient);
+                        bool gradient, double rtol, double atol);
 
   // ---- adjoint_backward.cpp ----
   // The costates of the columns [first, first + count) after a forward solve with its
@@ -47,7 +48,7 @@ struct AdjointGradient::Impl {
   void noteDynamicsFailure(double t);
   // CVODES's callbacks (no allocation: everything lives here).
   static int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data);
-  static int quadrature(sunrealtype t, N_Vector yv, N_Vector qdot, void* data);
+  static int errorWeights(N_Vector yv, N_Vector ewt, void* data);
   static int rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldot, void* data);
   static int quadratureB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector qdot, void* data);
   static void errorHandler(int code, const char* module, const char* function, char* msg,
@@ -62,12 +63,16 @@ struct AdjointGradient::Impl {
   AdjointOptions opt;
   PhysicalPenalty physical;  // the penalty of AdjointOptions::physical
   int M, nz, nv, nc;
+  // The cost integrals integrated after the state in y (running cost, net work,
+  // regularisation[, physical penalty]): the fourth only when a condition is on.
+  int n_integrals;
   // The backward problem's ncol = 1 + nc columns: the gradient's costate and one per row of c,
   // so that one backward solve gives the gradient, the take-off Jacobian or both, each
   // linearisation A, B of the dynamics shared by all of them; [first_column, + column_count)
   // are integrated, the others stay zero.
   int ncol;
   AdjointStats stats;
+  double forward_rtol = 0.0, forward_atol = 0.0;  // of the forward solve in progress
   int first_column = 0, column_count = 1;
   double backward_tolerance = 0.0;  // rtol the backward problem is set to
 
@@ -93,7 +98,7 @@ struct AdjointGradient::Impl {
 
   // Creation order (sundials_handles.hpp): destroyed in reverse.
   sundials::Context ctx;
-  sundials::Vector y, q, yB, qB;
+  sundials::Vector y, yB, qB;           // y = (z, the cost integrals)
   sundials::NonlinearSolver nls, nlsB;  // the state's and the costate's fixed-point iterations
   sundials::Cvode mem;
   int which = -1;

@@ -353,6 +353,32 @@ TEST(AdjointGradient, RepeatedEvaluationsAgree) {
   EXPECT_EQ(a.physical_penalty, 0.0);  // no physical condition by default
 }
 
+// A forward solve at another tolerance: at the options' own it is the same solve, bit for bit;
+// at 1e-9 (the restoration's coarse stage) c agrees to its global error with fewer steps.
+TEST(AdjointGradient, AForwardSolveAtAnotherTolerance) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  AdjointOptions options;
+  options.rtol = options.atol = 1e-12;
+  AdjointGradient solver(p, 10, options);
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+  const Eigen::MatrixXd V = testControls(p, 10);
+  ObjectiveValue fine, same, coarse;
+  ASSERT_TRUE(solver.evaluate(z0p, V, fine).ok);
+  const Eigen::VectorXd c_fine = solver.lastTakeoffResidual();
+  const long fine_steps = solver.stats().forward_steps;
+  ASSERT_TRUE(solver.evaluateAtTolerance(z0p, V, 1e-12, same).ok);
+  EXPECT_EQ(same.objective, fine.objective);
+  EXPECT_EQ(solver.lastTakeoffResidual(), c_fine);
+  ASSERT_TRUE(solver.evaluateAtTolerance(z0p, V, 1e-9, coarse).ok);
+  std::printf("forward steps at 1e-12: %ld, at 1e-9: %ld; |c| %.3e, change %.3e\n", fine_steps,
+              solver.stats().forward_steps, c_fine.norm(),
+              (solver.lastTakeoffResidual() - c_fine).norm());
+  EXPECT_LT(solver.stats().forward_steps, fine_steps);
+  EXPECT_LT((solver.lastTakeoffResidual() - c_fine).norm(), 1e-5 * c_fine.norm());
+  EXPECT_NEAR(coarse.net_work, fine.net_work, 1e-6 * std::abs(fine.net_work));
+  EXPECT_FALSE(solver.evaluateAtTolerance(z0p, V, 0.0, coarse).ok);
+}
+
 // Bad inputs and failing integrations come back as a status with a message, not an exception.
 TEST(AdjointGradient, FailuresAreReported) {
   const GaitProblem p = testing::fiveLinkRunningProblem();

@@ -91,6 +91,16 @@ bool GaitObjective::evaluate(const Eigen::VectorXd& y, double* f, Eigen::VectorX
   return true;
 }
 
+bool GaitObjective::evaluateAtTolerance(const Eigen::VectorXd& y, double tolerance, double* f) {
+  unpack(y, z0p_, V_);
+  ObjectiveValue value;
+  status_ = adjoint_.evaluateAtTolerance(z0p_, V_, tolerance, value);
+  if (!status_.ok) return false;
+  value_ = value;
+  *f = value.objective;
+  return true;
+}
+
 bool GaitObjective::evaluateWithJacobian(const Eigen::VectorXd& y, double* f,
                                          Eigen::VectorXd& gradient, Eigen::MatrixXd& dc_dy) {
   unpack(y, z0p_, V_);

@@ -31,6 +31,9 @@ class GaitObjective : public Objective {
   Eigen::VectorXd metric() const;
 
   bool evaluate(const Eigen::VectorXd& y, double* f, Eigen::VectorXd* gradient) override;
+  // evaluate() without the gradient, its forward solve at rtol = atol = `tolerance`
+  // (AdjointGradient::evaluateAtTolerance).
+  bool evaluateAtTolerance(const Eigen::VectorXd& y, double tolerance, double* f);
   // The take-off residual c (AdjointGradient::lastTakeoffResidual) and its Jacobian in y,
   // dc_dy (2 nq x size of y), the logit of alpha included.
   AdjointStatus takeoffJacobian(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy);

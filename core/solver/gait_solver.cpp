@@ -201,6 +201,11 @@ GaitSolverSummary solveFrom(const GaitProblem& problem, const GaitSolverOptions&
       hold_support_ratio);
   PeriodicObjectiveOptions periodic_options;
   periodic_options.tolerance = 0.1 * options.continuity_tolerance;
+  // A forward solve at 1e-9 takes about 60 % of the steps of one at 1e-12, and its c is exact
+  // to about 3e-7, 300 times below the coarse stage's end at ||c|| = 1e-4 (docs/solver.md).
+  constexpr double kCoarseTolerance = 1e-9;
+  if (options.integration_tolerance < kCoarseTolerance)
+    periodic_options.coarse_tolerance = kCoarseTolerance;
   periodic_options.acceptable_residual = options.continuity_tolerance;
   periodic_options.max_corrections = options.max_corrections;
   PeriodicObjective periodic(objective, periodic_options);

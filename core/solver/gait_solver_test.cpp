@@ -13,6 +13,7 @@
 #include "core/problem/control_nodes.hpp"
 #include "core/problem/landing_state.hpp"
 #include "core/problem/problem_workspace.hpp"
+#include "core/solver/periodic_objective.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace gaitopt {
@@ -168,6 +169,55 @@ TEST(ContinuityRestoration, ReachesAPeriodicStepWhoseWorkEqualsTheImpactLoss) {
       << "E " << value.net_work << " J, impact loss " << loss << " J";
 }
 
+// A trial point restored with coarse first corrections ends at the objective's full accuracy:
+// its residual is within the tolerance and its objective is that of a full-accuracy solve at
+// the restored point, bit for bit; without the coarse stage it ends at the same point to well
+// within the tolerance's scale.
+TEST(PeriodicObjective, CoarseCorrectionsEndAtFullAccuracy) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  const int M = 10;
+  AdjointOptions options;
+  options.rtol = options.atol = 1e-12;  // the solver's
+  options.rtol_adjoint = options.atol_adjoint = 1e-10;
+  options.jacobian_tolerance = 1e-8;
+  AdjointGradient adjoint(p, M, options);
+  GaitObjective objective(adjoint, 16.0);
+  const GaitSolution guess = nearGuess(p, M);
+  Eigen::VectorXd y = objective.pack(guess.z0p, guess.V);
+  RestorationOptions ro;
+  ro.max_iterations = 60;
+  ro.tolerance = 1e-8;
+  ASSERT_LT(restoreContinuity(objective, y, ro).final_residual, 1e-8);
+
+  // A step along the controls that leaves the manifold by ||c|| ~ 1e-2 or more.
+  Eigen::VectorXd step = Eigen::VectorXd::Zero(y.size());
+  step.tail(M * p.nv()).setConstant(0.2);
+  double f_step = 0.0;
+  ASSERT_TRUE(objective.evaluate(y + step, &f_step, nullptr));
+  const double off = adjoint.lastTakeoffResidual().norm();
+  EXPECT_GT(off, 1e-2);  // so the coarse stage (above 1e-4) is used
+  EXPECT_LT(off, 1.0);
+  Eigen::VectorXd restored[2];
+  for (int coarse = 0; coarse < 2; ++coarse) {
+    PeriodicObjectiveOptions po;
+    po.tolerance = 1e-7;
+    po.coarse_tolerance = coarse ? 1e-9 : 0.0;
+    PeriodicObjective periodic(objective, po);
+    ASSERT_TRUE(periodic.linearise(y).ok);
+    Eigen::VectorXd x = y + step;
+    double f = 0.0;
+    ASSERT_TRUE(periodic.retract(x, &f, nullptr)) << periodic.lastStatus().message;
+    EXPECT_GT(periodic.stats().residual_evaluations, 2);  // it did correct
+    EXPECT_LE(periodic.acceptedResidual(), 1e-7);
+    double exact = 0.0;
+    ASSERT_TRUE(objective.evaluate(x, &exact, nullptr));
+    EXPECT_EQ(f, exact);
+    EXPECT_LE(adjoint.lastTakeoffResidual().norm(), 1e-7);
+    restored[coarse] = x;
+  }
+  EXPECT_LT((restored[0] - restored[1]).norm(), 1e-5 * restored[0].norm());
+}
+
 // Cancellation from another thread and the time limit are both honoured within 1 s.
 // A warm start from a converged result stops at once at the same step, and a neighbouring
 // gait (stride + 5 %) warm-started from it needs at most a third of its cold start's
@@ -186,7 +236,11 @@ TEST(GaitSolver, AWarmStartFromAnOptimumStopsThereAndANeighbourFollowsQuickly) {
               warm.briefReport().c_str());
   ASSERT_TRUE(warm.converged()) << warm.fullReport();
   EXPECT_LE(warm.iterations, 3);
-  EXPECT_NEAR(warm.final_objective, cold.final_objective, 1e-6 * cold.final_objective);
+  // The warm start restores its start further (to the restoration's 1e-8 from the cold end's
+  // ||c|| up to 1e-7): along the normal the objective moves by about |multipliers| ||c||,
+  // 15 x 5e-8 here, a few parts in 1e-6 of it.
+  EXPECT_NEAR(warm.final_objective, cold.final_objective, 1e-5 * cold.final_objective);
+  EXPECT_NEAR(warm.final_energy, cold.final_energy, 1e-6);  // [J]
   EXPECT_NEAR(warm.support_ratio, cold.support_ratio, 1e-6);
   EXPECT_LT(warm.final_residual, o.continuity_tolerance);
 

@@ -73,19 +73,25 @@ bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
     status_ = {};  // a later correction's failure does not concern the point kept
     return true;
   };
+  bool coarse =
+      options_.coarse_tolerance > 0.0 && !(last_initial_residual_ <= options_.coarse_residual);
   for (int k = 0;; ++k) {
-    const bool ok = objective_.evaluate(z, f, nullptr);
+    const bool ok = coarse ? objective_.evaluateAtTolerance(z, options_.coarse_tolerance, f)
+                           : objective_.evaluate(z, f, nullptr);
+    const bool exact = !coarse;  // c and f at the objective's own accuracy
     ++stats_.residual_evaluations;
     stats_.forward_seconds += adjoint.stats().forward_seconds;
     status_ = objective_.lastStatus();
     if (status_.cancelled) return false;
     const double norm = ok ? adjoint.lastTakeoffResidual().norm() : INFINITY;
-    if (norm <= options_.tolerance) {
+    if (k == 0) last_initial_residual_ = norm;
+    if (coarse && norm <= options_.coarse_residual) coarse = false;  // the rest at full accuracy
+    if (exact && norm <= options_.tolerance) {
       last_residual_ = norm;
       return true;
     }
     if (k == 0 && !(norm <= options_.max_initial_residual)) return false;
-    if (norm < best) {
+    if (exact && norm < best) {
       best = norm, best_f = *f;
       best_z_ = z;
     }

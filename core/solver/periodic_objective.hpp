@@ -23,6 +23,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <cmath>
 
 #include "core/solver/gait_objective.hpp"
 
@@ -45,6 +46,12 @@ struct PeriodicObjectiveOptions {
   // changes by its global error with any change of the step sequence, can lie above
   // `tolerance` at a loose integration tolerance. 0: never.
   double acceptable_residual = 0.0;
+  // While ||c|| exceeds coarse_residual, the corrections' forward solves run at rtol = atol =
+  // coarse_tolerance instead of the objective's own, when that is larger (0: never). Their
+  // residual is exact to about that tolerance's global error, far below coarse_residual, and
+  // only a point restored at full accuracy is ever accepted.
+  double coarse_tolerance = 0.0;
+  double coarse_residual = 1e-4;
 };
 
 // Where the time goes, accumulated over the objective's life.
@@ -92,6 +99,9 @@ class PeriodicObjective : public Objective {
   Eigen::MatrixXd B_, BWinv_;            // the restoration's Broyden Jacobian, B w^-1
   Eigen::LDLT<Eigen::MatrixXd> normalB_;
   Eigen::VectorXd c_prev_, best_z_;
+  // ||c|| of the last trial point before its corrections: when below coarse_residual, the next
+  // trial point starts at full accuracy (a coarse solve there would be one solve too many).
+  double last_initial_residual_ = INFINITY;
   bool linearised_ = false;
   Eigen::VectorXd last_x_, last_z_, last_raw_gradient_, multipliers_, step_;
   Eigen::MatrixXd last_J_, trial_JWinv_;  // dc/dy at the last restored trial point, J w^-1
