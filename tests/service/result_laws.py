@@ -24,8 +24,10 @@ RESIDUAL_LIMIT = 1e-5
 ENERGY_TOLERANCE = 1e-3
 # |sum over joints of metrics.joints[j].mean_power * period - metrics.energy_J| <= this times
 # metrics.abs_work_J: the per-joint quadratures and the total are integrated together, so they
-# agree to rounding. Measured: at most 8e-16.
-JOINT_SUM_TOLERANCE = 1e-12
+# agree to rounding. Measured: at most 8e-16 by BDF; by Adams (orders up to 12, whose history is
+# rescaled at every change of step) up to 1.6e-12 on one random-kill job (2026-12-18), most
+# below 2e-13.
+JOINT_SUM_TOLERANCE = 1e-10
 # power == qd * tau for each actuated joint and sample: the sampler computes the product, the
 # JSON writer prints round-trip doubles, so the re-computed product is exact (measured: 0).
 POWER_TOLERANCE = 1e-12  # relative, per sample and joint
