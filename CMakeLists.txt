@@ -36,6 +36,9 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
+# libpq: the PostgreSQL store (server/) and the tests' own PostgreSQL server (tests/support).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 
 # Bundled models, found by tests and benchmarks without a working-directory convention.
 set(GAITOPT_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")

@@ -13,7 +13,7 @@ RUN apt-get update -q \
  && apt-get install -y -q --no-install-recommends \
       build-essential cmake pkg-config \
       libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libsundials-dev \
-      nlohmann-json3-dev libcli11-dev libcpp-httplib-dev libsqlite3-dev \
+      nlohmann-json3-dev libcli11-dev libcpp-httplib-dev libsqlite3-dev libpq-dev \
       libfastrtps-dev libfastcdr-dev fastddsgen \
  && rm -rf /var/lib/apt/lists/*
 COPY . /src
@@ -29,7 +29,7 @@ ARG DEBIAN_FRONTEND=noninteractive
 RUN apt-get update -q \
  && apt-get install -y -q --no-install-recommends \
       libsundials-cvodes6 liburdfdom-model3.0 libconsole-bridge1.0 libtinyxml2-9 \
-      libcpp-httplib0.11 libsqlite3-0 libfastrtps2.9 libfastcdr1 libfoonathan-memory0.7.2 \
+      libcpp-httplib0.11 libsqlite3-0 libpq5 libfastrtps2.9 libfastcdr1 libfoonathan-memory0.7.2 \
       curl ca-certificates \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/gaitopt /usr/local

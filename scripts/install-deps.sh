@@ -11,8 +11,9 @@ packages=(
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libsundials-dev
   # api and clients: JSON, command lines
   nlohmann-json3-dev libcli11-dev
-  # server: HTTP, the job store
-  libcpp-httplib-dev libsqlite3-dev
+  # server: HTTP, the job stores (SQLite embedded; PostgreSQL's libpq, and the server itself
+  # for the store's tests)
+  libcpp-httplib-dev libsqlite3-dev libpq-dev postgresql
   # DDS: Fast DDS, its CDR library, the IDL code generator (Java) and tools; ip netns for the
   # two-namespace test
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools iproute2

@@ -19,7 +19,14 @@ GaitoptServer::GaitoptServer(ServerConfig config, JobExecutor executor)
   catalog_ = std::make_shared<const api::ModelCatalog>(api::ModelCatalog::load(
       config_.models_dir.empty() ? api::defaultModelsDir() : config_.models_dir));
   if (!executor) executor = makeSolverExecutor(catalog_, config_.caps);
-  store_ = std::make_unique<SqliteJobStore>(config_.db);
+  if (isPostgresConninfo(config_.db)) {
+    // A connection for every solver thread and every HTTP thread kept idle; more HTTP threads
+    // than that wait for one.
+    store_ = std::make_unique<PostgresJobStore>(config_.db,
+                                                config_.workers + config_.connections.idle_threads);
+  } else {
+    store_ = std::make_unique<SqliteJobStore>(config_.db);
+  }
   queue_ = std::make_unique<JobQueue>(config_.queue_size);
   if (config_.dds) publisher_ = std::make_unique<DdsPublisher>(config_.dds_settings, metrics_);
   pool_ = std::make_unique<SolverPool>(*store_, *queue_, metrics_, std::move(executor),

@@ -14,6 +14,7 @@
 #include "server/http_connections.hpp"
 #include "server/job_executor.hpp"
 #include "server/job_queue.hpp"
+#include "server/postgres_job_store.hpp"
 #include "server/server_metrics.hpp"
 #include "server/solver_pool.hpp"
 #include "server/sqlite_job_store.hpp"
@@ -27,7 +28,7 @@ namespace gaitopt::server {
 struct ServerConfig {
   std::string host = "127.0.0.1";  // loopback only unless asked
   int port = 8080;                 // 0: any free port
-  std::string db = "gaitopt.db";   // SQLite file, created if missing
+  std::string db = "gaitopt.db";   // SQLite file (created if missing) or PostgreSQL conninfo
   int workers = 0;                 // solver threads; 0: one per core
   ConnectionLimits connections;    // HTTP threads, connection cap, timeouts
   std::size_t queue_size = 64;
@@ -58,7 +59,7 @@ class GaitoptServer {
  private:
   ServerConfig config_;
   std::shared_ptr<const api::ModelCatalog> catalog_;
-  std::unique_ptr<SqliteJobStore> store_;
+  std::unique_ptr<JobStore> store_;
   std::unique_ptr<JobQueue> queue_;
   ServerMetrics metrics_;
   std::unique_ptr<DdsPublisher> publisher_;

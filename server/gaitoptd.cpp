@@ -52,7 +52,9 @@ int main(int argc, char** argv) {
       ->envname("GAITOPT_PORT")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
-  app.add_option("--db", config.db, "SQLite database of jobs and results (created if missing)")
+  app.add_option("--db", config.db,
+                 "where jobs and results are kept: an SQLite file (created if missing), or a "
+                 "PostgreSQL database as a postgresql:// URI or libpq keyword string")
       ->envname("GAITOPT_DB")
       ->capture_default_str();
   app.add_option("--workers", config.workers, "solver threads; 0: one per core")

@@ -2,11 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-
 #include "server/http_response.hpp"
 #include "server/job_json.hpp"
 #include "server/sqlite_job_store.hpp"
+#include "server/store_test_support.hpp"
 
 namespace gaitopt::server {
 namespace {
@@ -61,20 +60,8 @@ class CountingStore final : public JobStore {
 
 class JobDocumentCacheTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    path_ = (std::filesystem::path(::testing::TempDir()) /
-             (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".db"))
-                .string();
-    removeFiles();
-    store_ = std::make_unique<CountingStore>(path_);
-  }
-  void TearDown() override {
-    store_.reset();
-    removeFiles();
-  }
-  void removeFiles() {
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
-  }
+  void SetUp() override { store_ = std::make_unique<CountingStore>(file_.path()); }
+  void TearDown() override { store_.reset(); }
   void insert(const std::string& id) {
     JobRecord j;
     j.id = id;
@@ -91,7 +78,7 @@ class JobDocumentCacheTest : public ::testing::Test {
   std::string cached(JobDocumentCache& cache, const std::string& id, double now) {
     return cache.detail(*store_, *store_->find(id), now);
   }
-  std::string path_;
+  testing::TestDatabaseFile file_;
   std::unique_ptr<CountingStore> store_;
 };
 

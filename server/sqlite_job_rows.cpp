@@ -72,42 +72,4 @@ void migrateSchema(Connection& db, const std::string& path) {
   tx.commit();
 }
 
-std::string jobColumns(bool versioned) {
-  return std::string(
-             "id, seq, status, spec, COALESCE(idempotency_key, ''), created_at, started_at, "
-             "finished_at, attempts, cancel_requested, error_code, error_message, termination, "
-             "progress_iteration, progress_energy_J, progress_objective, progress_gradient_norm, "
-             "progress_residual, progress_elapsed_seconds, "
-             "(SELECT COUNT(*) FROM results r WHERE r.job_id = jobs.id), ") +
-         (versioned ? "version" : "0");
-}
-
-JobRecord readJob(const Statement& s) {
-  JobRecord r;
-  r.id = s.text(0);
-  r.seq = s.integer(1);
-  r.status = parseJobStatus(s.text(2)).value_or(JobStatus::kFailed);
-  r.spec = s.text(3);
-  r.idempotency_key = s.text(4);
-  r.created_at = s.real(5);
-  r.started_at = s.real(6);
-  r.finished_at = s.real(7);
-  r.attempts = static_cast<int>(s.integer(8));
-  r.cancel_requested = s.integer(9) != 0;
-  r.error_code = s.text(10);
-  r.error_message = s.text(11);
-  r.termination = s.text(12);
-  if (!s.isNull(13)) {
-    r.progress = JobProgress{static_cast<int>(s.integer(13)),
-                             s.real(14),
-                             s.real(15),
-                             s.real(16),
-                             s.real(17),
-                             s.real(18)};
-  }
-  r.has_result = s.integer(19) > 0;
-  r.version = s.integer(20);
-  return r;
-}
-
 }  // namespace gaitopt::server

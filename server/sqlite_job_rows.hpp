@@ -1,8 +1,8 @@
-// The store's tables (server/sqlite_job_store) and how a row of `jobs` becomes a JobRecord:
-// the one place that knows the columns, so the queries select them by name only here.
+// The SQLite store's tables (server/sqlite_job_store) and their migrations; the row mapping
+// both stores share is server/job_row.hpp.
 #pragma once
 
-#include "server/job_record.hpp"
+#include "server/job_row.hpp"
 #include "server/sqlite_statement.hpp"
 
 namespace gaitopt::server {
@@ -18,13 +18,5 @@ void migrateSchema(Connection& db, const std::string& path);
 
 // The file's schema version (0 for one made before versions were recorded).
 int schemaVersion(Connection& db);
-
-// The SELECT list that readJob() reads, in its column order. A read-only file of schema
-// version 1 has no jobs.version: `versioned` false selects 0, the version of a job that never
-// changes.
-std::string jobColumns(bool versioned);
-
-// The JobRecord of the current row of a statement that selected kJobColumns.
-JobRecord readJob(const Statement& s);
 
 }  // namespace gaitopt::server

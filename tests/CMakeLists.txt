@@ -1,6 +1,10 @@
 # Tests that span several algorithms or use an independent peer; the unit tests of each
 # algorithm sit beside it in core/.
 add_library(gaitopt_test_support STATIC support/test_models.cpp)
+# A PostgreSQL server of each test's own (initdb, pg_ctl) for the store tests.
+add_library(gaitopt_postgres_support STATIC support/postgres_server.cpp)
+target_include_directories(gaitopt_postgres_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gaitopt_postgres_support PUBLIC PkgConfig::LIBPQ)
 find_package(GTest REQUIRED)
 target_link_libraries(gaitopt_test_support PUBLIC gaitopt_core GTest::gtest)
 target_compile_definitions(gaitopt_test_support PUBLIC GAITOPT_MODELS_DIR="${GAITOPT_MODELS_DIR}")
@@ -117,6 +121,12 @@ if(GAITOPT_BUILD_TESTS)
            COMMAND unshare -m ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/service/storage_faults_test.py)
   set_tests_properties(gaitoptd_storage_faults PROPERTIES TIMEOUT 600 ENVIRONMENT
       "GAITOPTD=$<TARGET_FILE:gaitoptd>;GAITOPT=$<TARGET_FILE:gaitopt>;OPENAPI=${PROJECT_SOURCE_DIR}/api/openapi.yaml;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
+  # The jobs on a PostgreSQL server the test starts itself (initdb, pg_ctl; as nobody when
+  # root): real solves across kill -9 and a restart, a second server refused (about 30 s).
+  add_test(NAME gaitoptd_postgres_store
+           COMMAND ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/service/postgres_store_test.py)
+  set_tests_properties(gaitoptd_postgres_store PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "GAITOPTD=$<TARGET_FILE:gaitoptd>;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
   # kill -9 at 10 random instants under a stream of 50 real jobs, DDS on (about 2 minutes;
   # GAITOPT_KILLS, GAITOPT_SEED from the environment; `make soak` runs 100 kills).
   add_test(NAME gaitoptd_random_kill

@@ -126,3 +126,53 @@ def remove_db(db):
     for f in db_files(db):
         if os.path.exists(f):
             os.remove(f)
+
+
+class Postgres:
+    """A PostgreSQL server of the test's own (Debian's postgresql): initdb into a temporary
+    folder, started by pg_ctl on a Unix socket in it (no TCP port), stopped and removed by
+    stop(). PostgreSQL refuses to run as root: as root, its tools run as `nobody`."""
+
+    PORT = 5432  # names the socket file in the server's own folder only
+
+    def __init__(self):
+        import pwd
+        import shutil
+        import tempfile
+        self._shutil = shutil
+        bindir = subprocess.run(["pg_config", "--bindir"], capture_output=True, text=True)
+        self.bindir = bindir.stdout.strip() if bindir.returncode == 0 else ""
+        if not os.path.exists(os.path.join(self.bindir, "initdb")):
+            self.bindir = "/usr/lib/postgresql/15/bin"  # Debian's postgresql-15
+        self.dir = tempfile.mkdtemp(prefix="gaitopt-pg-")
+        self.as_user = []
+        if os.geteuid() == 0:
+            nobody = pwd.getpwnam("nobody")
+            os.chown(self.dir, nobody.pw_uid, nobody.pw_gid)
+            self.as_user = ["runuser", "-u", "nobody", "--"]
+        self._tool("initdb", "-D", self.dir + "/data", "-U", "postgres", "--auth=trust",
+                   "-E", "UTF8", "--no-locale", "-N")
+        self.start()
+
+    def _tool(self, name, *args):
+        subprocess.run([*self.as_user, os.path.join(self.bindir, name), *args], check=True,
+                       stdout=subprocess.DEVNULL)
+
+    def start(self):
+        self._tool("pg_ctl", "-D", self.dir + "/data", "-l", self.dir + "/log", "-w", "-o",
+                   f"-k {self.dir} -c listen_addresses='' -p {self.PORT}", "start")
+
+    def conninfo(self, dbname="postgres"):
+        return f"host={self.dir} port={self.PORT} user=postgres dbname={dbname}"
+
+    def create_database(self, name):
+        subprocess.run(["psql", "-q", "-v", "ON_ERROR_STOP=1", self.conninfo(), "-c",
+                        f"CREATE DATABASE {name}"], check=True)
+
+    def halt(self):
+        """Stops the server, keeping its data for start()."""
+        self._tool("pg_ctl", "-D", self.dir + "/data", "-m", "fast", "-w", "stop")
+
+    def stop(self):
+        self.halt()
+        self._shutil.rmtree(self.dir, ignore_errors=True)

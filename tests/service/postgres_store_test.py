@@ -1,0 +1,97 @@
+"""gaitoptd with its jobs on PostgreSQL: a server the test starts itself (initdb into a
+temporary folder, a Unix socket in it). Real solves are submitted, read, cancelled and
+recovered across kill -9 and a restart, served again after the database restarts; a second gaitoptd on the same database is refused with
+a clear message and a non-zero exit.
+
+Run by ctest (tests/CMakeLists.txt) with GAITOPTD and WORKDIR set.
+"""
+import json
+import os
+import subprocess
+import unittest
+
+from gaitoptd_harness import Postgres, Server, quick_job
+
+GAITOPTD = os.environ["GAITOPTD"]
+WORKDIR = os.environ["WORKDIR"]
+LOG = os.path.join(WORKDIR, "postgres_store_gaitoptd.log")
+
+
+class PostgresStoreTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        os.makedirs(WORKDIR, exist_ok=True)
+        cls.pg = Postgres()
+        cls.pg.create_database("gaitopt")
+        cls.db = cls.pg.conninfo("gaitopt")
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.pg.stop()
+
+    def server(self):
+        return Server(GAITOPTD, self.db, "--workers", "1", log=LOG).start()
+
+    def test_jobs_survive_kill_and_restart_and_a_second_server_is_refused(self):
+        s = self.server()
+        try:
+            status, done = s.json("POST", "/v1/jobs", quick_job(),
+                                  headers={"Idempotency-Key": "pg-1"})
+            self.assertEqual(status, 202, done)
+            status, again = s.json("POST", "/v1/jobs", quick_job(),
+                                   headers={"Idempotency-Key": "pg-1"})
+            self.assertEqual(again["id"], done["id"])
+            finished = s.wait_status(done["id"], {"succeeded"})
+            self.assertEqual(finished["attempts"], 1)
+            status, _, result = s.request("GET", f"/v1/jobs/{done['id']}/result")
+            self.assertEqual(status, 200)
+            self.assertTrue(json.loads(result)["convergence"]["converged"])
+
+            # A second server on the same database stops at once, saying why.
+            second = subprocess.run([GAITOPTD, "--port", "0", "--db", self.db],
+                                    capture_output=True, text=True, timeout=60)
+            self.assertEqual(second.returncode, 1)
+            self.assertIn("another gaitoptd already uses this PostgreSQL database",
+                          second.stderr)
+
+            # kill -9 while a job runs: the restarted server runs it again, from the store.
+            status, running = s.json("POST", "/v1/jobs", quick_job())
+            s.wait_status(running["id"], {"running"})
+            s.kill9()
+            s = self.server()
+            status, job = s.json("GET", f"/v1/jobs/{done['id']}")
+            self.assertEqual(job["status"], "succeeded")
+            status, _, result_again = s.request("GET", f"/v1/jobs/{done['id']}/result")
+            self.assertEqual(result_again, result)
+            rerun = s.wait_status(running["id"], {"succeeded"})
+            self.assertEqual(rerun["attempts"], 2)
+            status, detail = s.json("GET", f"/v1/jobs/{running['id']}")
+            self.assertIn("re-queued: the server stopped while it ran",
+                          [h["reason"] for h in detail["history"]])
+
+            # The database down: reads get 503 store_unavailable; back up, they are served
+            # again without a restart of gaitoptd (its connections reconnect).
+            self.pg.halt()
+            status, error = s.json("GET", f"/v1/jobs/{done['id']}")
+            self.assertEqual(status, 503, error)
+            self.assertEqual(error["error"]["code"], "store_unavailable")
+            self.pg.start()
+            status, job = s.json("GET", f"/v1/jobs/{done['id']}")
+            self.assertEqual(status, 200, job)
+
+            # A cancel of a queued job, and the list across both runs.
+            status, queued = s.json("POST", "/v1/jobs", quick_job())
+            status, cancelled = s.json("DELETE", f"/v1/jobs/{queued['id']}")
+            self.assertIn(status, (200, 202))
+            s.wait_status(queued["id"], {"cancelled"})
+            status, page = s.json("GET", "/v1/jobs?limit=10")
+            self.assertEqual([j["id"] for j in page["jobs"]],
+                             [queued["id"], running["id"], done["id"]])
+            code, _ = s.terminate()
+            self.assertEqual(code, 0)
+        finally:
+            s.stop()
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
