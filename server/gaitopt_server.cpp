@@ -6,9 +6,11 @@
 #include <netinet/tcp.h>
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
+#include <thread>
 
 namespace gaitopt::server {
 
@@ -19,14 +21,7 @@ GaitoptServer::GaitoptServer(ServerConfig config, JobExecutor executor)
   catalog_ = std::make_shared<const api::ModelCatalog>(api::ModelCatalog::load(
       config_.models_dir.empty() ? api::defaultModelsDir() : config_.models_dir));
   if (!executor) executor = makeSolverExecutor(catalog_, config_.caps);
-  if (isPostgresConninfo(config_.db)) {
-    // A connection for every solver thread and every HTTP thread kept idle; more HTTP threads
-    // than that wait for one.
-    store_ = std::make_unique<PostgresJobStore>(config_.db,
-                                                config_.workers + config_.connections.idle_threads);
-  } else {
-    store_ = std::make_unique<SqliteJobStore>(config_.db);
-  }
+  store_ = openStore();
   queue_ = std::make_unique<JobQueue>(config_.queue_size);
   if (config_.dds) publisher_ = std::make_unique<DdsPublisher>(config_.dds_settings, metrics_);
   pool_ = std::make_unique<SolverPool>(*store_, *queue_, metrics_, std::move(executor),
@@ -45,6 +40,34 @@ GaitoptServer::GaitoptServer(ServerConfig config, JobExecutor executor)
     listen_fd_ = fd;
   });
   api_->mount(*http_);
+}
+
+std::unique_ptr<JobStore> GaitoptServer::openStore() const {
+  if (!isPostgresConninfo(config_.db)) return std::make_unique<SqliteJobStore>(config_.db);
+  // A connection for every solver thread and every HTTP thread kept idle; more HTTP threads
+  // than that wait for one.
+  const int connections = config_.workers + config_.connections.idle_threads;
+  const auto start = std::chrono::steady_clock::now();
+  double pause = 0.1;  // [s], doubling to 2 s
+  for (bool told = false;; told = true) {
+    try {
+      return std::make_unique<PostgresJobStore>(config_.db, connections);
+    } catch (const StoreError& e) {
+      const double waited =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (!e.unavailable()) throw;  // refused, not unreachable: waiting would not help
+      if (waited + pause > config_.db_wait_seconds) {
+        char buffer[64];
+        std::snprintf(buffer, sizeof(buffer), " (tried for %.1f s, --db-wait)", waited);
+        throw StoreError(e.what() + std::string(buffer), true);
+      }
+      if (!told)
+        std::fprintf(stderr, "gaitoptd: waiting up to %g s for the database: %s\n",
+                     config_.db_wait_seconds, e.what());
+      std::this_thread::sleep_for(std::chrono::duration<double>(pause));
+      pause = std::min(2.0, 2.0 * pause);
+    }
+  }
 }
 
 GaitoptServer::~GaitoptServer() { stop(); }

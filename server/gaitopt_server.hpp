@@ -29,6 +29,7 @@ struct ServerConfig {
   std::string host = "127.0.0.1";  // loopback only unless asked
   int port = 8080;                 // 0: any free port
   std::string db = "gaitopt.db";   // SQLite file (created if missing) or PostgreSQL conninfo
+  double db_wait_seconds = 30.0;   // how long to retry an unreachable PostgreSQL at start
   int workers = 0;                 // solver threads; 0: one per core
   ConnectionLimits connections;    // HTTP threads, connection cap, timeouts
   std::size_t queue_size = 64;
@@ -59,6 +60,10 @@ class GaitoptServer {
  private:
   ServerConfig config_;
   std::shared_ptr<const api::ModelCatalog> catalog_;
+  // The store `config_.db` names; a PostgreSQL server that cannot be reached is retried with
+  // backoff for db_wait_seconds, then its error is thrown, saying how long it was tried.
+  std::unique_ptr<JobStore> openStore() const;
+
   std::unique_ptr<JobStore> store_;
   std::unique_ptr<JobQueue> queue_;
   ServerMetrics metrics_;

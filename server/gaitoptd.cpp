@@ -57,6 +57,11 @@ int main(int argc, char** argv) {
                  "PostgreSQL database as a postgresql:// URI or libpq keyword string")
       ->envname("GAITOPT_DB")
       ->capture_default_str();
+  app.add_option("--db-wait", config.db_wait_seconds,
+                 "how long to retry a PostgreSQL database that cannot be reached at start [s]")
+      ->envname("GAITOPT_DB_WAIT")
+      ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
   app.add_option("--workers", config.workers, "solver threads; 0: one per core")
       ->envname("GAITOPT_WORKERS")
       ->check(CLI::Range(0, 256))

@@ -1,6 +1,7 @@
 """gaitoptd with its jobs on PostgreSQL: a server the test starts itself (initdb into a
 temporary folder, a Unix socket in it). Real solves are submitted, read, cancelled and
-recovered across kill -9 and a restart, served again after the database restarts; a second gaitoptd on the same database is refused with
+recovered across kill -9 and a restart, served again after the database restarts; a start
+waits for the database up to --db-wait; a second gaitoptd on the same database is refused with
 a clear message and a non-zero exit.
 
 Run by ctest (tests/CMakeLists.txt) with GAITOPTD and WORKDIR set.
@@ -8,6 +9,7 @@ Run by ctest (tests/CMakeLists.txt) with GAITOPTD and WORKDIR set.
 import json
 import os
 import subprocess
+import time
 import unittest
 
 from gaitoptd_harness import Postgres, Server, quick_job
@@ -31,6 +33,37 @@ class PostgresStoreTest(unittest.TestCase):
 
     def server(self):
         return Server(GAITOPTD, self.db, "--workers", "1", log=LOG).start()
+
+    def test_a_start_waits_for_the_database_up_to_db_wait(self):
+        self.pg.halt()
+        try:
+            # Not there for longer than --db-wait: a clear message and status 1.
+            t0 = time.monotonic()
+            gone = subprocess.run([GAITOPTD, "--port", "0", "--db", self.db, "--db-wait", "1"],
+                                  capture_output=True, text=True, timeout=60)
+            self.assertEqual(gone.returncode, 1)
+            self.assertIn("cannot connect to PostgreSQL", gone.stderr)
+            self.assertIn("--db-wait", gone.stderr)
+            self.assertLess(time.monotonic() - t0, 30)
+            # Back within --db-wait: the server starts and serves.
+            waiting = subprocess.Popen(
+                [GAITOPTD, "--port", "0", "--db", self.db, "--db-wait", "60", "--workers", "1"],
+                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            time.sleep(1.5)
+            self.assertIsNone(waiting.poll())
+        finally:
+            self.pg.start()
+        try:
+            line = waiting.stdout.readline()
+            self.assertTrue(line.startswith("gaitoptd listening on http://"), line)
+            waiting.terminate()
+            self.assertEqual(waiting.wait(timeout=60), 0)
+            self.assertIn("waiting up to 60 s for the database", waiting.stderr.read())
+        finally:
+            if waiting.poll() is None:
+                waiting.kill()
+            waiting.stdout.close()
+            waiting.stderr.close()
 
     def test_jobs_survive_kill_and_restart_and_a_second_server_is_refused(self):
         s = self.server()
