@@ -1,6 +1,7 @@
 """gaitoptd with its jobs on PostgreSQL: a server the test starts itself (initdb into a
 temporary folder, a Unix socket in it). Real solves are submitted, read, cancelled and
-recovered across kill -9 and a restart, served again after the database restarts; a start
+recovered across kill -9 and a restart; served again after the database restarts, and a solve
+runs through such a restart and is stored once the database is back; a start
 waits for the database up to --db-wait; a second gaitoptd on the same database is refused with
 a clear message and a non-zero exit.
 
@@ -112,6 +113,20 @@ class PostgresStoreTest(unittest.TestCase):
             status, job = s.json("GET", f"/v1/jobs/{done['id']}")
             self.assertEqual(status, 200, job)
 
+            # The database restarts while a job solves: the solve goes on, its start and end
+            # are written once the database is back, and the job succeeds with its result.
+            status, during = s.json("POST", "/v1/jobs", quick_job())
+            self.assertEqual(status, 202, during)
+            s.wait_status(during["id"], {"running"})
+            self.pg.halt()
+            time.sleep(2.0)
+            self.pg.start()
+            through = s.wait_status(during["id"], {"succeeded", "failed"})
+            self.assertEqual(through["status"], "succeeded", through)
+            self.assertEqual(through["attempts"], 1)
+            status, _, _ = s.request("GET", f"/v1/jobs/{during['id']}/result")
+            self.assertEqual(status, 200)
+
             # A cancel of a queued job, and the list across both runs.
             status, queued = s.json("POST", "/v1/jobs", quick_job())
             status, cancelled = s.json("DELETE", f"/v1/jobs/{queued['id']}")
@@ -119,7 +134,7 @@ class PostgresStoreTest(unittest.TestCase):
             s.wait_status(queued["id"], {"cancelled"})
             status, page = s.json("GET", "/v1/jobs?limit=10")
             self.assertEqual([j["id"] for j in page["jobs"]],
-                             [queued["id"], running["id"], done["id"]])
+                             [queued["id"], during["id"], running["id"], done["id"]])
             code, _ = s.terminate()
             self.assertEqual(code, 0)
         finally:
