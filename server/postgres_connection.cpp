@@ -46,6 +46,10 @@ void PgConnection::reconnect() {
   if (PQstatus(conn_) != CONNECTION_OK) {
     std::string message = conn_ != nullptr ? PQerrorMessage(conn_) : "out of memory";
     while (!message.empty() && message.back() == '\n') message.pop_back();
+    // libpq made a connection object to carry the error: freed here, since a constructor that
+    // throws runs no destructor (every failed attempt of a waiting start would leak one).
+    PQfinish(conn_);
+    conn_ = nullptr;
     throw StoreError("store: cannot connect to PostgreSQL: " + message, true);
   }
   // The schema's CREATE ... IF NOT EXISTS would print a notice to stderr at every start.
