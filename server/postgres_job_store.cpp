@@ -5,7 +5,6 @@
 #include <libpq-fe.h>
 
 #include <climits>
-#include <cstring>
 
 #include "server/job_row.hpp"
 #include "server/postgres_connection.hpp"
@@ -95,16 +94,24 @@ void addHistory(PgConnection& db, const std::string& id, JobStatus status, doubl
           {id, toString(status), at, reason});
 }
 
-const std::string& columns() {
-  static const std::string c = jobColumns(true);
-  return c;
+// The SELECTs of whole jobs rows, built once.
+struct JobSelects {
+  std::string by_id, by_key, list, list_by_status;
+};
+const JobSelects& selects() {
+  static const JobSelects s = [] {
+    const std::string select = "SELECT " + jobColumns(true) + " FROM jobs";
+    return JobSelects{select + " WHERE id = $1", select + " WHERE idempotency_key = $1",
+                      select + " WHERE seq < $1 ORDER BY seq DESC LIMIT $2",
+                      select + " WHERE seq < $1 AND status = $3 ORDER BY seq DESC LIMIT $2"};
+  }();
+  return s;
 }
 
-std::optional<JobRecord> findBy(PgConnection& db, const char* column, const std::string& value) {
-  // One statement text per column, so each is prepared once.
-  static const std::string by_id = "SELECT " + columns() + " FROM jobs WHERE id = $1";
-  static const std::string by_key = "SELECT " + columns() + " FROM jobs WHERE idempotency_key = $1";
-  PgResult r = db.exec(std::strcmp(column, "id") == 0 ? by_id.c_str() : by_key.c_str(), {value});
+// The job `select` (selects().by_id or by_key) finds for `value`.
+std::optional<JobRecord> findBy(PgConnection& db, const std::string& select,
+                                const std::string& value) {
+  PgResult r = db.exec(select.c_str(), {value});
   if (r.rows() == 0) return std::nullopt;
   return readJob(r.row(0));
 }
@@ -148,12 +155,12 @@ JobRecord PostgresJobStore::insert(const JobRecord& job, bool& inserted) {
        job.created_at});
   if (r.affected() == 0) {
     inserted = false;
-    std::optional<JobRecord> existing = findBy(*db, "idempotency_key", job.idempotency_key);
+    std::optional<JobRecord> existing = findBy(*db, selects().by_key, job.idempotency_key);
     if (!existing) throw StoreError("store: job " + job.id + " was neither inserted nor found");
     return *existing;
   }
   addHistory(*db, job.id, JobStatus::kQueued, job.created_at, "");
-  JobRecord stored = *findBy(*db, "id", job.id);
+  JobRecord stored = *findBy(*db, selects().by_id, job.id);
   tx.commit();
   inserted = true;
   return stored;
@@ -161,26 +168,22 @@ JobRecord PostgresJobStore::insert(const JobRecord& job, bool& inserted) {
 
 std::optional<JobRecord> PostgresJobStore::find(const std::string& id) {
   auto db = pool_->acquire();
-  return findBy(*db, "id", id);
+  return findBy(*db, selects().by_id, id);
 }
 
 std::optional<JobRecord> PostgresJobStore::findByIdempotencyKey(const std::string& key) {
   auto db = pool_->acquire();
-  return findBy(*db, "idempotency_key", key);
+  return findBy(*db, selects().by_key, key);
 }
 
 JobPage PostgresJobStore::list(std::optional<JobStatus> status, std::optional<std::int64_t> before,
                                int limit) {
-  static const std::string all =
-      "SELECT " + columns() + " FROM jobs WHERE seq < $1 ORDER BY seq DESC LIMIT $2";
-  static const std::string by_status = "SELECT " + columns() +
-                                       " FROM jobs WHERE seq < $1 AND status = $3 "
-                                       "ORDER BY seq DESC LIMIT $2";
   auto db = pool_->acquire();
   const std::int64_t cursor = before.value_or(INT64_MAX);
   // One more row than asked tells whether a next page exists.
-  PgResult r = status ? db->exec(by_status.c_str(), {cursor, limit + 1, toString(*status)})
-                      : db->exec(all.c_str(), {cursor, limit + 1});
+  PgResult r =
+      status ? db->exec(selects().list_by_status.c_str(), {cursor, limit + 1, toString(*status)})
+             : db->exec(selects().list.c_str(), {cursor, limit + 1});
   JobPage page;
   for (int i = 0; i < r.rows(); ++i) page.jobs.push_back(readJob(r.row(i)));
   if (static_cast<int>(page.jobs.size()) > limit) {

@@ -23,9 +23,10 @@ void addHistory(Connection& db, const std::string& id, JobStatus status, double 
   s.bind(id).bind(toString(status)).bind(at).bind(reason).step();
 }
 
-std::optional<JobRecord> findBy(Connection& db, const std::string& columns, const char* column,
+// The job `select` (one of the store's prebuilt SELECTs with one parameter) finds for `value`.
+std::optional<JobRecord> findBy(Connection& db, const std::string& select,
                                 const std::string& value) {
-  Statement s(db, ("SELECT " + columns + " FROM jobs WHERE " + column + " = ?").c_str());
+  Statement s(db, select.c_str());
   s.bind(value);
   if (!s.step()) return std::nullopt;
   return readJob(s);
@@ -94,7 +95,11 @@ SqliteJobStore::SqliteJobStore(const std::string& path) : path_(path) {
   writer_->exec("PRAGMA synchronous = FULL", path_);
   writer_->exec("PRAGMA foreign_keys = ON", path_);
   if (!read_only_) migrateSchema(*writer_, path_);
-  columns_ = jobColumns(schemaVersion(*writer_) >= 2);
+  const std::string select = "SELECT " + jobColumns(schemaVersion(*writer_) >= 2) + " FROM jobs";
+  find_by_id_sql_ = select + " WHERE id = ?";
+  find_by_key_sql_ = select + " WHERE idempotency_key = ?";
+  list_sql_ = select + " WHERE seq < ? ORDER BY seq DESC LIMIT ?";
+  list_by_status_sql_ = select + " WHERE seq < ? AND status = ? ORDER BY seq DESC LIMIT ?";
   for (int i = 0; i < kReaderConnections; ++i) {
     sqlite3* r = open(read_name, read_flags, rc);
     if (rc != SQLITE_OK) {
@@ -126,7 +131,7 @@ JobRecord SqliteJobStore::insert(const JobRecord& job, bool& inserted) {
   std::lock_guard<std::mutex> lock(mutex_);
   Transaction tx(*writer_);
   if (!job.idempotency_key.empty()) {
-    if (auto existing = findBy(*writer_, columns_, "idempotency_key", job.idempotency_key)) {
+    if (auto existing = findBy(*writer_, find_by_key_sql_, job.idempotency_key)) {
       inserted = false;
       return *existing;
     }
@@ -144,7 +149,7 @@ JobRecord SqliteJobStore::insert(const JobRecord& job, bool& inserted) {
     s.bind(job.created_at).step();
   }
   addHistory(*writer_, job.id, JobStatus::kQueued, job.created_at, "");
-  JobRecord stored = *findBy(*writer_, columns_, "id", job.id);
+  JobRecord stored = *findBy(*writer_, find_by_id_sql_, job.id);
   tx.commit();
   inserted = true;
   return stored;
@@ -152,21 +157,18 @@ JobRecord SqliteJobStore::insert(const JobRecord& job, bool& inserted) {
 
 std::optional<JobRecord> SqliteJobStore::find(const std::string& id) {
   auto [lock, db] = reader();
-  return findBy(*db, columns_, "id", id);
+  return findBy(*db, find_by_id_sql_, id);
 }
 
 std::optional<JobRecord> SqliteJobStore::findByIdempotencyKey(const std::string& key) {
   auto [lock, db] = reader();
-  return findBy(*db, columns_, "idempotency_key", key);
+  return findBy(*db, find_by_key_sql_, key);
 }
 
 JobPage SqliteJobStore::list(std::optional<JobStatus> status, std::optional<std::int64_t> before,
                              int limit) {
   auto [lock, db] = reader();
-  std::string sql = "SELECT " + columns_ + " FROM jobs WHERE seq < ?";
-  if (status) sql += " AND status = ?";
-  sql += " ORDER BY seq DESC LIMIT ?";
-  Statement s(*db, sql.c_str());
+  Statement s(*db, status ? list_by_status_sql_.c_str() : list_sql_.c_str());
   s.bind(before.value_or(INT64_MAX));
   if (status) s.bind(toString(*status));
   s.bind(limit + 1);  // one more tells whether a next page exists

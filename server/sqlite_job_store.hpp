@@ -54,7 +54,9 @@ class SqliteJobStore final : public JobStore {
                   const std::string& reason);
 
   std::string path_;
-  std::string columns_;  // of a jobs row (server/sqlite_job_rows)
+  // The SELECTs of whole jobs rows, built once: their column list depends on the file's schema
+  // version (server/job_row.hpp).
+  std::string find_by_id_sql_, find_by_key_sql_, list_sql_, list_by_status_sql_;
   std::unique_ptr<Connection> writer_;
   std::mutex mutex_;  // the writer's
   std::vector<std::unique_ptr<Reader>> readers_;
