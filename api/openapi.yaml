@@ -446,9 +446,16 @@ components:
           $ref: '#/components/schemas/Timestamp'
         finished_at: {$ref: '#/components/schemas/Timestamp'}
         attempts:
-          description: Runs started; a job that was running when the server died runs again.
+          description: >
+            Runs started; a job that was running when its server died runs again (on any
+            server sharing the database), up to the server's --max-attempts runs.
           type: integer
           minimum: 0
+        server:
+          description: >
+            The id of the server that runs (or ran) the latest attempt (gaitoptd --server-id);
+            null before the first run.
+          type: [string, 'null']
         cancel_requested: {type: boolean}
         progress:
           description: >

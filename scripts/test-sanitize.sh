@@ -40,7 +40,7 @@ asan_exclude='^(Minimizers/FiveLinkRunning\.|FreeBase\.ThePlanarRunnerOnTheFreeB
 # connection guard), the shared-model thread test, the solver's cancellation from another
 # thread, and DDS end to end (gaitoptd's publisher thread, gaitopt-listen, gaitopt-play).
 tsan_tests='^(HttpApiTest\.|JobQueue\.|SqliteJobStoreTest\.|Stores/JobStoreContract\.|JobDocumentCacheTest\.|HttpConnections[A-Za-z]*\.|Models/ThreadSafety\.|GaitSolver\.CancellationAndTimeLimitWithinOneSecond$|gaitopt_dds$)'
-tsan_targets='http_api_test http_connections_test job_queue_test sqlite_job_store_test job_store_test job_document_cache_test thread_safety_test gait_solver_test gaitoptd gaitopt gaitopt-listen gaitopt-play ros2_listener publish_large_trajectory'
+tsan_targets='http_api_test http_connections_test sqlite_job_store_test job_store_test job_document_cache_test thread_safety_test gait_solver_test gaitoptd gaitopt gaitopt-listen gaitopt-play ros2_listener publish_large_trajectory'
 
 stamp() { date -u '+%H:%M:%S'; }
 # ":suppressions=FILE" when tests/sanitizers/FILE exists (reports inside uninstrumented system

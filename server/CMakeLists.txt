@@ -21,9 +21,9 @@ add_custom_command(
   COMMENT "Embedding the web page (server/web/)"
   VERBATIM)
 
-add_library(gaitopt_server job_record.cpp job_row.cpp sqlite_statement.cpp sqlite_job_rows.cpp
-            sqlite_job_store.cpp postgres_connection.cpp postgres_job_store.cpp job_queue.cpp
-            server_metrics.cpp job_executor.cpp solver_pool.cpp http_response.cpp job_json.cpp
+add_library(gaitopt_server job_record.cpp job_row.cpp job_store.cpp sqlite_statement.cpp
+            sqlite_job_rows.cpp sqlite_job_store.cpp sqlite_job_runs.cpp postgres_connection.cpp
+            postgres_job_rows.cpp postgres_job_store.cpp postgres_job_runs.cpp server_metrics.cpp job_executor.cpp solver_pool.cpp http_response.cpp job_json.cpp
             job_document_cache.cpp http_api.cpp http_connections.cpp http_jobs.cpp http_models.cpp http_web.cpp dds_publisher.cpp
             gaitopt_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
 target_include_directories(gaitopt_server PUBLIC ${PROJECT_SOURCE_DIR})
@@ -34,7 +34,6 @@ add_executable(gaitoptd gaitoptd.cpp)
 target_link_libraries(gaitoptd PRIVATE gaitopt_server CLI11::CLI11)
 
 if(GAITOPT_BUILD_TESTS)
-  gaitopt_add_test(job_queue_test SOURCES job_queue_test.cpp LIBS gaitopt_server)
   gaitopt_add_test(sqlite_job_store_test SOURCES sqlite_job_store_test.cpp LIBS gaitopt_server)
   gaitopt_add_test(job_store_test SOURCES job_store_test.cpp
                    LIBS gaitopt_server gaitopt_postgres_support)

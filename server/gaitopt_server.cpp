@@ -5,6 +5,7 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -22,12 +23,11 @@ GaitoptServer::GaitoptServer(ServerConfig config, JobExecutor executor)
       config_.models_dir.empty() ? api::defaultModelsDir() : config_.models_dir));
   if (!executor) executor = makeSolverExecutor(catalog_, config_.caps);
   store_ = openStore();
-  queue_ = std::make_unique<JobQueue>(config_.queue_size);
   if (config_.dds) publisher_ = std::make_unique<DdsPublisher>(config_.dds_settings, metrics_);
-  pool_ = std::make_unique<SolverPool>(*store_, *queue_, metrics_, std::move(executor),
-                                       config_.workers, publisher_.get());
-  api_ = std::make_unique<HttpApi>(*store_, *queue_, *pool_, metrics_, *catalog_, config_.http,
-                                   publisher_.get());
+  pool_ = std::make_unique<SolverPool>(*store_, metrics_, std::move(executor), config_.workers,
+                                       config_.lease, publisher_.get());
+  api_ = std::make_unique<HttpApi>(*store_, config_.queue_size, *pool_, metrics_, *catalog_,
+                                   config_.http, publisher_.get());
   http_ = makeGuardedHttpServer(config_.connections, metrics_);
   // httplib listens with a backlog of 5; a deeper one keeps bursts of connections from
   // stalling about a second (../shared/ENVIRONMENT.md).
@@ -73,31 +73,31 @@ std::unique_ptr<JobStore> GaitoptServer::openStore() const {
 GaitoptServer::~GaitoptServer() { stop(); }
 
 int GaitoptServer::start() {
-  if (store_->readOnly()) {
-    std::fprintf(stderr,
-                 "gaitoptd: the store %s is read-only: its jobs and results are served, "
-                 "submissions and cancels get 503, nothing runs\n",
-                 config_.db.c_str());
-  } else {
-    const std::vector<std::string> queued = store_->recover(unixNow());
-    for (const std::string& id : queued) queue_->push(id, /*force=*/true);
-    if (!queued.empty())
-      std::fprintf(stderr, "gaitoptd: %zu job(s) from the store queued again\n", queued.size());
-  }
-  pool_->start();
-
   int port = 0;
   if (config_.port == 0) {
     port = http_->bind_to_any_port(config_.host);
   } else {
     port = http_->bind_to_port(config_.host, config_.port) ? config_.port : -1;
   }
-  if (port < 0) {
-    pool_->shutdown(false, 0.0);
+  if (port < 0)
     throw std::runtime_error("cannot listen on " + config_.host + ":" +
                              std::to_string(config_.port) +
                              " (in use, or not this host's address)");
+  if (store_->readOnly())
+    std::fprintf(stderr,
+                 "gaitoptd: the store %s is read-only: its jobs and results are served, "
+                 "submissions and cancels get 503, nothing runs\n",
+                 config_.db.c_str());
+  // Two live servers cannot listen on one host and port, and a server restarted on its port
+  // has its old id back: its runs left from before are then ended at once (SolverPool::start).
+  server_id_ = config_.lease.server_id;
+  if (server_id_.empty()) {
+    char host[256] = {};
+    ::gethostname(host, sizeof(host) - 1);
+    server_id_ = std::string(host).append(":").append(std::to_string(port));
   }
+  pool_->start(server_id_);
+
   if (listen_fd_ >= 0) ::listen(listen_fd_, 1024);
   listener_ = std::thread([this] { http_->listen_after_bind(); });
   while (!http_->is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));

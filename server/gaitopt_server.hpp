@@ -13,7 +13,6 @@
 #include "server/http_api.hpp"
 #include "server/http_connections.hpp"
 #include "server/job_executor.hpp"
-#include "server/job_queue.hpp"
 #include "server/postgres_job_store.hpp"
 #include "server/server_metrics.hpp"
 #include "server/solver_pool.hpp"
@@ -30,6 +29,7 @@ struct ServerConfig {
   int port = 8080;                 // 0: any free port
   std::string db = "gaitopt.db";   // SQLite file (created if missing) or PostgreSQL conninfo
   double db_wait_seconds = 30.0;   // how long to retry an unreachable PostgreSQL at start
+  LeaseSettings lease;             // server_id empty: this host's name and the bound port
   int workers = 0;                 // solver threads; 0: one per core
   ConnectionLimits connections;    // HTTP threads, connection cap, timeouts
   std::size_t queue_size = 64;
@@ -49,13 +49,16 @@ class GaitoptServer {
   explicit GaitoptServer(ServerConfig config, JobExecutor executor = {});
   ~GaitoptServer();
 
-  // Re-queues what a previous run left, starts the solver threads, binds and serves in a
-  // thread; returns the bound port once requests are answered. Throws when it cannot bind.
+  // Binds, ends the runs a previous life of this server left, starts the solver threads and
+  // serves in a thread; returns the bound port once requests are answered. Throws when it
+  // cannot bind.
   int start();
   // Stops accepting requests, then stops the solver threads as configured and closes the store.
   void stop();
 
   const ServerConfig& config() const { return config_; }
+  // The id its leases carry (ServerConfig::lease.server_id, or the default), once started.
+  const std::string& serverId() const { return server_id_; }
 
  private:
   ServerConfig config_;
@@ -65,7 +68,6 @@ class GaitoptServer {
   std::unique_ptr<JobStore> openStore() const;
 
   std::unique_ptr<JobStore> store_;
-  std::unique_ptr<JobQueue> queue_;
   ServerMetrics metrics_;
   std::unique_ptr<DdsPublisher> publisher_;
   std::unique_ptr<SolverPool> pool_;
@@ -74,6 +76,7 @@ class GaitoptServer {
   std::thread listener_;
   int listen_fd_ = -1;
   bool stopped_ = false;
+  std::string server_id_;
 };
 
 }  // namespace gaitopt::server

@@ -62,6 +62,22 @@ int main(int argc, char** argv) {
       ->envname("GAITOPT_DB_WAIT")
       ->check(CLI::Range(0.0, 86400.0))
       ->capture_default_str();
+  app.add_option("--server-id", config.lease.server_id,
+                 "this server's name in the leases of the jobs it runs, unique among the servers "
+                 "on one database; default: the host's name and the port")
+      ->envname("GAITOPT_SERVER_ID");
+  app.add_option("--lease", config.lease.lease_seconds,
+                 "a running job's lease, renewed by its server; a job whose lease ran out "
+                 "(its server died) is run again by any server [s]")
+      ->envname("GAITOPT_LEASE")
+      ->check(CLI::Range(0.5, 3600.0))
+      ->capture_default_str();
+  app.add_option("--max-attempts", config.lease.max_attempts,
+                 "runs of a job that end without their server (a crash, an expired lease) "
+                 "before the job fails")
+      ->envname("GAITOPT_MAX_ATTEMPTS")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   app.add_option("--workers", config.workers, "solver threads; 0: one per core")
       ->envname("GAITOPT_WORKERS")
       ->check(CLI::Range(0, 256))
@@ -167,6 +183,7 @@ int main(int argc, char** argv) {
     if (!token_file.empty()) config.http.auth_token = gaitopt::api::readTokenFile(token_file);
     gaitopt::server::GaitoptServer server(config);
     const int port = server.start();
+    std::fprintf(stderr, "gaitoptd: server id %s\n", server.serverId().c_str());
     std::printf("gaitoptd listening on http://%s:%d\n", config.host.c_str(), port);
     std::fflush(stdout);
     int signal = 0;

@@ -131,10 +131,11 @@ class Router {
 
 }  // namespace
 
-HttpApi::HttpApi(JobStore& store, JobQueue& queue, SolverPool& pool, ServerMetrics& metrics,
-                 const api::ModelCatalog& catalog, HttpOptions options, JobObserver* observer)
+HttpApi::HttpApi(JobStore& store, std::size_t queue_capacity, SolverPool& pool,
+                 ServerMetrics& metrics, const api::ModelCatalog& catalog, HttpOptions options,
+                 JobObserver* observer)
     : store_(store),
-      queue_(queue),
+      queue_capacity_(queue_capacity),
       pool_(pool),
       metrics_(metrics),
       catalog_(catalog),
@@ -219,9 +220,16 @@ void HttpApi::getHealth(const httplib::Request&, httplib::Response& res) {
 }
 
 void HttpApi::getMetrics(const httplib::Request&, httplib::Response& res) {
-  res.set_content(
-      metrics_.render(queue_.size(), queue_.capacity(), pool_.running(), pool_.workers()),
-      "text/plain; version=0.0.4; charset=utf-8");
+  // The queue is the store's, shared with every server on it; the other figures are this
+  // server's own, and are served while the store is away.
+  std::optional<std::size_t> depth;
+  try {
+    depth = static_cast<std::size_t>(store_.queuedCount());
+  } catch (const StoreError& e) {
+    if (!e.unavailable()) throw;
+  }
+  res.set_content(metrics_.render(depth, queue_capacity_, pool_.running(), pool_.workers()),
+                  "text/plain; version=0.0.4; charset=utf-8");
 }
 
 void HttpApi::getOpenApi(const httplib::Request&, httplib::Response& res) {

@@ -26,7 +26,6 @@
 #include "api/model_catalog.hpp"
 #include "server/job_document_cache.hpp"
 #include "server/job_observer.hpp"
-#include "server/job_queue.hpp"
 #include "server/job_store.hpp"
 #include "server/server_metrics.hpp"
 #include "server/solver_pool.hpp"
@@ -46,7 +45,9 @@ struct HttpOptions {
 
 class HttpApi {
  public:
-  HttpApi(JobStore& store, JobQueue& queue, SolverPool& pool, ServerMetrics& metrics,
+  // Submissions get 503 while `queue_capacity` jobs are queued in the store (on every server
+  // sharing it).
+  HttpApi(JobStore& store, std::size_t queue_capacity, SolverPool& pool, ServerMetrics& metrics,
           const api::ModelCatalog& catalog, HttpOptions options, JobObserver* observer = nullptr);
   // Installs the routes, the error shapes, authentication and request counting.
   void mount(httplib::Server& server);
@@ -82,13 +83,15 @@ class HttpApi {
   std::string newRequestId();
 
   JobStore& store_;
-  JobQueue& queue_;
+  const std::size_t queue_capacity_;
   SolverPool& pool_;
   ServerMetrics& metrics_;
   const api::ModelCatalog& catalog_;
   HttpOptions options_;
   JobObserver* observer_;
-  std::mutex submit_mutex_;  // one submission at a time: the queue check and the insert agree
+  // One submission at a time: the queue check and the insert agree on this server (servers
+  // sharing a store may together exceed the capacity by a few jobs).
+  std::mutex submit_mutex_;
   std::mt19937_64 random_;
   const std::uint32_t request_id_prefix_;
   std::atomic<std::uint64_t> request_count_{0};

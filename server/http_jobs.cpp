@@ -158,11 +158,11 @@ void HttpApi::submitJob(const httplib::Request& req, httplib::Response& res) {
   std::optional<JobRecord> stored;
   if (!key.empty()) stored = store_.findByIdempotencyKey(key);
   if (!stored) {
-    if (queue_.full()) {
+    if (store_.queuedCount() >= static_cast<std::int64_t>(queue_capacity_)) {
       res.set_header("Retry-After", "30");
-      sendError(res, 503, "queue_full",
-                "the job queue is full (" + std::to_string(queue_.capacity()) +
-                    " jobs); try again later");
+      sendError(
+          res, 503, "queue_full",
+          "the job queue is full (" + std::to_string(queue_capacity_) + " jobs); try again later");
       return;
     }
     bool inserted = false;
@@ -170,7 +170,7 @@ void HttpApi::submitJob(const httplib::Request& req, httplib::Response& res) {
     if (inserted) {
       if (observer_)
         observer_->statusChanged(stored->id, JobStatus::kQueued, stored->created_at, "");
-      queue_.push(stored->id);
+      pool_.jobQueued();
     }
   }
   if (stored->id != job.id) {

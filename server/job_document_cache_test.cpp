@@ -30,21 +30,32 @@ class CountingStore final : public JobStore {
     ++history_reads;
     return store_.history(id);
   }
-  bool markRunning(const std::string& id, double at) override { return store_.markRunning(id, at); }
-  void saveProgress(const std::string& id, const JobProgress& p) override {
-    store_.saveProgress(id, p);
+  std::optional<JobRecord> claim(const std::string& owner, double at, double lease_until) override {
+    return store_.claim(owner, at, lease_until);
   }
-  void finish(const std::string& id, const JobFinish& f, double at) override {
-    store_.finish(id, f, at);
+  std::optional<bool> renewLease(const std::string& id, int attempt, double until) override {
+    return store_.renewLease(id, attempt, until);
+  }
+  void saveProgress(const std::string& id, int attempt, const JobProgress& p) override {
+    store_.saveProgress(id, attempt, p);
+  }
+  bool finish(const std::string& id, int attempt, const JobFinish& f, double at) override {
+    return store_.finish(id, attempt, f, at);
   }
   bool cancelQueued(const std::string& id, double at) override {
     return store_.cancelQueued(id, at);
   }
   void requestCancel(const std::string& id) override { store_.requestCancel(id); }
-  void requeue(const std::string& id, double at, const std::string& reason) override {
-    store_.requeue(id, at, reason);
+  bool requeue(const std::string& id, int attempt, double at, const std::string& reason) override {
+    return store_.requeue(id, attempt, at, reason);
   }
-  std::vector<std::string> recover(double at) override { return store_.recover(at); }
+  std::vector<std::string> expireLeases(double at, int max_attempts) override {
+    return store_.expireLeases(at, max_attempts);
+  }
+  std::vector<std::string> recover(const std::string& owner, double at, int max_attempts) override {
+    return store_.recover(owner, at, max_attempts);
+  }
+  std::int64_t queuedCount() override { return store_.queuedCount(); }
   std::optional<std::string> result(const std::string& id) override { return store_.result(id); }
   std::optional<std::string> figure(const std::string& id, const std::string& name) override {
     return store_.figure(id, name);
@@ -91,9 +102,9 @@ TEST_F(JobDocumentCacheTest, AnUnchangedJobIsServedFromTheCacheAndEveryChangeIsS
   EXPECT_EQ(store_->history_reads, 1);  // the fresh rendering's only
 
   // Every change of the job reaches the next read.
-  ASSERT_TRUE(store_->markRunning("a", 1003.0));
+  ASSERT_TRUE(store_->claim("s", 1003.0, 1013.0).has_value());
   EXPECT_EQ(cached(cache, "a", 1004.0), fresh("a", 1004.0));
-  store_->saveProgress("a", JobProgress{3, 1.5, 2.5, 0.1, 1e-8, 0.9});
+  store_->saveProgress("a", 1, JobProgress{3, 1.5, 2.5, 0.1, 1e-8, 0.9});
   EXPECT_EQ(cached(cache, "a", 1005.0), fresh("a", 1005.0));
   // A running job's elapsed time is its own per read, without a new read of the store.
   store_->history_reads = 0;
@@ -107,7 +118,7 @@ TEST_F(JobDocumentCacheTest, AnUnchangedJobIsServedFromTheCacheAndEveryChangeIsS
   finish.status = JobStatus::kSucceeded;
   finish.termination = "converged";
   finish.documents = JobDocuments{"{}", {{"energy", "<svg/>"}}};
-  store_->finish("a", finish, 1012.0);
+  store_->finish("a", 1, finish, 1012.0);
   const std::string done = cached(cache, "a", 1013.0);
   EXPECT_EQ(done, fresh("a", 1013.0));
   EXPECT_NE(done.find("/v1/jobs/a/plots/energy.svg"), std::string::npos) << done;

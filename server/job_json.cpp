@@ -50,6 +50,7 @@ json jobJson(const JobRecord& job, double now) {
   out["started_at"] = timestamp(job.started_at);
   out["finished_at"] = timestamp(job.finished_at);
   out["attempts"] = job.attempts;
+  out["server"] = job.server.empty() ? json(nullptr) : json(job.server);
   out["cancel_requested"] = job.cancel_requested;
   if (job.status == JobStatus::kRunning) {
     json p = {{"elapsed_seconds", now - job.started_at}};

@@ -42,6 +42,7 @@ struct JobRecord {
   std::optional<JobProgress> progress;
   bool has_result = false;
   std::int64_t version = 0;  // incremented by every change of the job, its result included
+  std::string server;        // the id of the server that runs (or ran) its latest attempt
 };
 
 struct StatusChange {

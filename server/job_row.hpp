@@ -9,9 +9,24 @@
 
 namespace gaitopt::server {
 
-// The SELECT list that readJob() reads, in its column order. `versioned` false selects 0 for
-// jobs.version (an SQLite file of schema version 1 opened read-only has no such column).
-std::string jobColumns(bool versioned);
+// The SELECT list that readJob() reads, in its column order. An SQLite file of an older schema
+// opened read-only lacks the later columns: `versioned` false selects 0 for jobs.version,
+// `leased` false '' for jobs.lease_owner.
+std::string jobColumns(bool versioned, bool leased);
+
+// How a run that ended without its server (it died, or stopped renewing its lease) ends the
+// job: a pending cancel is kept, not undone by a rerun; a job that has had max_attempts runs
+// fails (so that a job which takes its server down cannot take every server down in turn);
+// otherwise it is queued again, with `requeue_reason` in its history.
+struct RunEnd {
+  JobStatus status;
+  std::string reason;  // of the history
+  std::string error_code, error_message;
+};
+RunEnd interruptedRunEnd(bool cancel_requested, int attempts, int max_attempts,
+                         const std::string& requeue_reason);
+inline const std::string kServerStoppedReason = "re-queued: the server stopped while it ran";
+inline const std::string kLeaseExpiredReason = "re-queued: its server stopped renewing its lease";
 
 template <typename Row>
 JobRecord readJob(const Row& s) {
@@ -39,6 +54,7 @@ JobRecord readJob(const Row& s) {
   }
   r.has_result = s.integer(19) > 0;
   r.version = s.integer(20);
+  r.server = s.text(21);
   return r;
 }
 

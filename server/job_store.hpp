@@ -4,7 +4,9 @@
 // A method returns only after its change is durable.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -33,6 +35,12 @@ struct JobPage {
   std::optional<std::int64_t> next;  // the cursor of the next page (a seq), if there is one
 };
 
+// What other servers did: submitted jobs (a claim may find one), cancels they asked for.
+struct StoreEvents {
+  bool submitted = false;
+  std::vector<std::string> cancelled;  // ids
+};
+
 class JobStore {
  public:
   virtual ~JobStore() = default;
@@ -48,21 +56,43 @@ class JobStore {
                        int limit) = 0;
   virtual std::vector<StatusChange> history(const std::string& id) = 0;
 
-  // queued -> running (attempts + 1, started_at = at); false when the job is not queued.
-  virtual bool markRunning(const std::string& id, double at) = 0;
-  virtual void saveProgress(const std::string& id, const JobProgress& progress) = 0;
-  // running -> the run's end, with its documents, in one transaction.
-  virtual void finish(const std::string& id, const JobFinish& finish, double at) = 0;
+  // The run of a job: the oldest queued job moves to running, owned by the server `owner`
+  // (attempts + 1, started_at = at, its lease until `lease_until`); nullopt when none is
+  // queued. Servers claiming at once get different jobs. Each later write of the run names its
+  // attempt: once the job has another run (its lease expired and another server took it) or
+  // has ended, the old run's writes change nothing.
+  virtual std::optional<JobRecord> claim(const std::string& owner, double at,
+                                         double lease_until) = 0;
+  // The run's lease extended to `until`: nullopt when the run no longer owns the job, else
+  // whether a cancel was requested (by any server).
+  virtual std::optional<bool> renewLease(const std::string& id, int attempt, double until) = 0;
+  virtual void saveProgress(const std::string& id, int attempt, const JobProgress& progress) = 0;
+  // running -> the run's end, with its documents, in one transaction; false (nothing written)
+  // when the run no longer owns the job. The one place that decides whose result counts.
+  virtual bool finish(const std::string& id, int attempt, const JobFinish& finish, double at) = 0;
   // queued -> cancelled; false when the job is not queued.
   virtual bool cancelQueued(const std::string& id, double at) = 0;
-  // Marks a running job's cancel request (the solver thread finishes it as cancelled).
+  // Marks a running job's cancel request (its server's run finishes it as cancelled).
   virtual void requestCancel(const std::string& id) = 0;
   // running -> queued (a run interrupted by a shutdown), with the reason in the history.
-  virtual void requeue(const std::string& id, double at, const std::string& reason) = 0;
-  // After a start: every running job (the server died while it ran) back to queued, or to
-  // cancelled when a cancel was pending; returns the
-  // ids of all queued jobs, oldest first, to be run.
-  virtual std::vector<std::string> recover(double at) = 0;
+  virtual bool requeue(const std::string& id, int attempt, double at,
+                       const std::string& reason) = 0;
+  // Every running job whose lease ended before `at` (its server stopped renewing it) ends its
+  // run: back to queued, cancelled when a cancel was pending, failed when it has had
+  // max_attempts runs. Returns the ids, oldest first.
+  virtual std::vector<std::string> expireLeases(double at, int max_attempts) = 0;
+  // After a start of the server `owner`: the runs it left (it died while they ran) end as
+  // expireLeases ends them, at once rather than when their leases end.
+  virtual std::vector<std::string> recover(const std::string& owner, double at,
+                                           int max_attempts) = 0;
+  // Jobs queued now (on every server).
+  virtual std::int64_t queuedCount() = 0;
+  // Waits up to `timeout` [s] for news from other servers sharing the store, and returns it.
+  // A store no other server can share has none: it returns after the timeout, or at once
+  // when wake() is called.
+  virtual StoreEvents awaitEvents(double timeout);
+  // Ends an awaitEvents() now (a shutdown).
+  virtual void wake();
 
   virtual std::optional<std::string> result(const std::string& id) = 0;
   virtual std::optional<std::string> figure(const std::string& id, const std::string& name) = 0;
@@ -71,6 +101,11 @@ class JobStore {
   // True when the store can only be read (a read-only file or medium): its jobs and results
   // are served, nothing runs, and every write is a StoreError marked unavailable.
   virtual bool readOnly() const { return false; }
+
+ private:
+  std::mutex events_mutex_;  // the default awaitEvents()'s
+  std::condition_variable events_woken_;
+  bool woken_ = false;
 };
 
 }  // namespace gaitopt::server

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <libpq-fe.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <memory>
@@ -73,21 +74,27 @@ TEST_P(JobStoreContract, InsertFindAndIdempotencyKeys) {
   EXPECT_FALSE(store->findByIdempotencyKey("").has_value());
 }
 
+// A claim as server "s1" at `at`, with a lease of 10 s.
+std::optional<JobRecord> claim(JobStore& store, double at, const std::string& owner = "s1") {
+  return store.claim(owner, at, at + 10.0);
+}
+
 TEST_P(JobStoreContract, TransitionsOnlyFromTheRightStatusAndKeepAHistory) {
   const auto store = open();
   bool inserted = false;
   store->insert(newJob("a"), inserted);
   store->insert(newJob("b"), inserted);
-  EXPECT_TRUE(store->markRunning("a", 1001.0));
-  EXPECT_FALSE(store->markRunning("a", 1002.0));  // already running
+  EXPECT_FALSE(store->cancelQueued("c", 1002.0));  // no such job
+  EXPECT_EQ(claim(*store, 1001.0)->id, "a");       // the oldest first
   EXPECT_FALSE(store->cancelQueued("a", 1002.0));
   EXPECT_TRUE(store->cancelQueued("b", 1003.0));
-  EXPECT_FALSE(store->markRunning("b", 1004.0));  // cancelled jobs never start
-  store->saveProgress("a", {7, 1.5, 1.6, 0.01, 1e-8, 12.0});
+  EXPECT_FALSE(claim(*store, 1004.0).has_value());  // cancelled jobs never start
+  store->saveProgress("a", 1, {7, 1.5, 1.6, 0.01, 1e-8, 12.0});
   JobRecord a = *store->find("a");
   EXPECT_EQ(a.status, JobStatus::kRunning);
   EXPECT_EQ(a.attempts, 1);
   EXPECT_EQ(a.started_at, 1001.0);
+  EXPECT_EQ(a.server, "s1");
   ASSERT_TRUE(a.progress.has_value());
   EXPECT_EQ(a.progress->iteration, 7);
   EXPECT_EQ(a.progress->residual, 1e-8);
@@ -96,8 +103,8 @@ TEST_P(JobStoreContract, TransitionsOnlyFromTheRightStatusAndKeepAHistory) {
   f.status = JobStatus::kSucceeded;
   f.termination = "converged";
   f.documents = JobDocuments{"{\"x\": 1}", {{"joint_angles", "<svg/>"}, {"snapshots", "<svg2/>"}}};
-  store->finish("a", f, 1010.0);
-  EXPECT_THROW(store->finish("a", f, 1011.0), StoreError);  // finishes once
+  EXPECT_TRUE(store->finish("a", 1, f, 1010.0));
+  EXPECT_FALSE(store->finish("a", 1, f, 1011.0));  // finishes once
   a = *store->find("a");
   EXPECT_EQ(a.status, JobStatus::kSucceeded);
   EXPECT_EQ(a.finished_at, 1010.0);
@@ -115,6 +122,7 @@ TEST_P(JobStoreContract, TransitionsOnlyFromTheRightStatusAndKeepAHistory) {
   EXPECT_EQ(h[2].status, JobStatus::kSucceeded);
   EXPECT_EQ(h[2].at, 1010.0);
   EXPECT_EQ(store->find("b")->error_code, "cancelled");
+  EXPECT_EQ(store->queuedCount(), 0);
 }
 
 TEST_P(JobStoreContract, ListsNewestFirstWithStatusFilterAndCursor) {
@@ -122,7 +130,8 @@ TEST_P(JobStoreContract, ListsNewestFirstWithStatusFilterAndCursor) {
   bool inserted = false;
   for (int i = 0; i < 7; ++i)
     store->insert(newJob(std::string("j").append(std::to_string(i))), inserted);
-  store->markRunning("j2", 1.0);
+  EXPECT_EQ(store->queuedCount(), 7);
+  EXPECT_EQ(claim(*store, 1.0)->id, "j0");
   JobPage page = store->list(std::nullopt, std::nullopt, 3);
   ASSERT_EQ(page.jobs.size(), 3u);
   EXPECT_EQ(page.jobs[0].id, "j6");
@@ -136,8 +145,9 @@ TEST_P(JobStoreContract, ListsNewestFirstWithStatusFilterAndCursor) {
   EXPECT_FALSE(page.next.has_value());
   page = store->list(JobStatus::kRunning, std::nullopt, 10);
   ASSERT_EQ(page.jobs.size(), 1u);
-  EXPECT_EQ(page.jobs[0].id, "j2");
+  EXPECT_EQ(page.jobs[0].id, "j0");
   EXPECT_EQ(store->list(JobStatus::kQueued, std::nullopt, 10).jobs.size(), 6u);
+  EXPECT_EQ(store->queuedCount(), 6);
 }
 
 TEST_P(JobStoreContract, ReopenedStoreHasEverythingAndRecoversInterruptedRuns) {
@@ -146,24 +156,122 @@ TEST_P(JobStoreContract, ReopenedStoreHasEverythingAndRecoversInterruptedRuns) {
     bool inserted = false;
     for (const char* id : {"done", "running", "cancelling", "queued"})
       store->insert(newJob(id), inserted);
-    store->markRunning("done", 1.0);
+    ASSERT_EQ(claim(*store, 1.0)->id, "done");
     JobFinish f;
     f.documents = JobDocuments{"{\"r\": 2}", {}};
-    store->finish("done", f, 2.0);
-    store->markRunning("running", 3.0);
-    store->markRunning("cancelling", 3.0);
+    store->finish("done", 1, f, 2.0);
+    ASSERT_EQ(claim(*store, 3.0)->id, "running");
+    ASSERT_EQ(claim(*store, 3.0)->id, "cancelling");
     store->requestCancel("cancelling");
   }  // closed as a killed process would leave it: jobs marked running
   const auto store = open();
-  const std::vector<std::string> queued = store->recover(10.0);
-  EXPECT_EQ(queued, (std::vector<std::string>{"running", "queued"}));
+  EXPECT_EQ(store->recover("s1", 10.0, 3), (std::vector<std::string>{"running", "cancelling"}));
   EXPECT_EQ(store->find("running")->status, JobStatus::kQueued);
   EXPECT_EQ(store->history("running").back().reason, "re-queued: the server stopped while it ran");
   EXPECT_EQ(store->find("cancelling")->status, JobStatus::kCancelled);
+  EXPECT_EQ(store->find("cancelling")->error_code, "cancelled");
   EXPECT_EQ(store->find("done")->status, JobStatus::kSucceeded);
   EXPECT_EQ(store->result("done"), "{\"r\": 2}");
-  EXPECT_TRUE(store->markRunning("running", 11.0));
-  EXPECT_EQ(store->find("running")->attempts, 2);
+  const std::optional<JobRecord> rerun = claim(*store, 11.0);
+  ASSERT_TRUE(rerun.has_value());
+  EXPECT_EQ(rerun->id, "running");
+  EXPECT_EQ(rerun->attempts, 2);
+  EXPECT_EQ(claim(*store, 11.0)->id, "queued");
+}
+
+// A run holds its job by its lease: renewed, it keeps it; left to expire, the job ends its run
+// (queued again, or failed after max_attempts runs) and the old run's writes change nothing.
+TEST_P(JobStoreContract, AnExpiredLeaseEndsTheRunAndTheOldRunWritesNothing) {
+  const auto store = open();
+  bool inserted = false;
+  store->insert(newJob("a"), inserted);
+  ASSERT_TRUE(claim(*store, 1000.0).has_value());  // lease until 1010
+  EXPECT_EQ(store->renewLease("a", 1, 1020.0), std::optional<bool>(false));
+  EXPECT_FALSE(store->renewLease("a", 2, 1020.0).has_value());  // no such run
+  EXPECT_TRUE(store->expireLeases(1015.0, 3).empty());          // renewed to 1020
+  EXPECT_EQ(store->expireLeases(1021.0, 3), (std::vector<std::string>{"a"}));
+  EXPECT_EQ(store->find("a")->status, JobStatus::kQueued);
+  EXPECT_EQ(store->history("a").back().reason, "re-queued: its server stopped renewing its lease");
+
+  const std::optional<JobRecord> second = claim(*store, 1022.0, "s2");
+  ASSERT_TRUE(second.has_value());
+  EXPECT_EQ(second->attempts, 2);
+  EXPECT_EQ(second->server, "s2");
+  // The first run, back from a pause: its lease is gone, its writes are dropped.
+  EXPECT_FALSE(store->renewLease("a", 1, 1030.0).has_value());
+  store->saveProgress("a", 1, {9, 1.0, 1.0, 1.0, 1.0, 1.0});
+  EXPECT_FALSE(store->find("a")->progress.has_value());
+  JobFinish f;
+  f.documents = JobDocuments{"{\"first\": 1}", {}};
+  EXPECT_FALSE(store->finish("a", 1, f, 1030.0));
+  EXPECT_FALSE(store->requeue("a", 1, 1030.0, "shutdown"));
+  EXPECT_EQ(store->find("a")->status, JobStatus::kRunning);
+  EXPECT_FALSE(store->result("a").has_value());
+  f.documents = JobDocuments{"{\"second\": 2}", {}};
+  EXPECT_TRUE(store->finish("a", 2, f, 1031.0));
+  EXPECT_EQ(store->result("a"), "{\"second\": 2}");
+}
+
+TEST_P(JobStoreContract, AJobWhoseRunsAllDieFailsAfterMaxAttemptsAndAPendingCancelIsKept) {
+  const auto store = open();
+  bool inserted = false;
+  store->insert(newJob("poison"), inserted);
+  store->insert(newJob("cancelled"), inserted);
+  for (int attempt = 1; attempt <= 2; ++attempt) {
+    ASSERT_EQ(claim(*store, 100.0 * attempt)->id, "poison");
+    EXPECT_EQ(store->expireLeases(100.0 * attempt + 11.0, 2), (std::vector<std::string>{"poison"}));
+  }
+  const JobRecord poison = *store->find("poison");
+  EXPECT_EQ(poison.status, JobStatus::kFailed);
+  EXPECT_EQ(poison.attempts, 2);
+  EXPECT_EQ(poison.error_code, "attempts_exhausted");
+  EXPECT_GT(poison.finished_at, 0.0);
+  EXPECT_NE(poison.error_message.find("each of its 2 runs"), std::string::npos)
+      << poison.error_message;
+
+  ASSERT_EQ(claim(*store, 500.0)->id, "cancelled");
+  store->requestCancel("cancelled");
+  EXPECT_EQ(store->renewLease("cancelled", 1, 515.0), std::optional<bool>(true));
+  EXPECT_EQ(store->expireLeases(520.0, 3), (std::vector<std::string>{"cancelled"}));
+  EXPECT_EQ(store->find("cancelled")->status, JobStatus::kCancelled);
+  EXPECT_EQ(store->find("cancelled")->error_code, "cancelled");
+}
+
+TEST_P(JobStoreContract, SimultaneousClaimsTakeDifferentJobs) {
+  const auto store = open();
+  constexpr int kJobs = 8;
+  bool inserted = false;
+  for (int i = 0; i < kJobs; ++i)
+    store->insert(newJob(std::string("j").append(std::to_string(i))), inserted);
+  std::vector<std::string> ids(kJobs + 2);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kJobs + 2; ++i) {
+    threads.emplace_back([&, i] {
+      if (auto job = claim(*store, 1.0, std::string("s").append(std::to_string(i))))
+        ids[i] = job->id;
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids[0], "");  // two claims found nothing
+  EXPECT_EQ(ids[1], "");
+  for (int i = 2; i < kJobs + 2; ++i)
+    EXPECT_EQ(ids[i], std::string("j").append(std::to_string(i - 2)));
+  EXPECT_EQ(store->queuedCount(), 0);
+}
+
+// A shutdown ends a wait for other servers' news at once (were it not so, this test would
+// wait an hour and time out).
+TEST_P(JobStoreContract, AWakeEndsAWaitForEvents) {
+  const auto store = open();
+  std::thread waker([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    store->wake();
+  });
+  const StoreEvents events = store->awaitEvents(3600.0);
+  waker.join();
+  EXPECT_FALSE(events.submitted);
+  EXPECT_TRUE(events.cancelled.empty());
 }
 
 TEST_P(JobStoreContract, EveryChangeOfAJobIncrementsItsVersion) {
@@ -177,19 +285,19 @@ TEST_P(JobStoreContract, EveryChangeOfAJobIncrementsItsVersion) {
     last = now;
     return grew;
   };
-  ASSERT_TRUE(store->markRunning("a", 1001.0));
+  ASSERT_TRUE(claim(*store, 1001.0).has_value());
   EXPECT_TRUE(changed());
-  store->saveProgress("a", JobProgress{1, 1.0, 2.0, 0.5, 1e-9, 0.2});
+  store->saveProgress("a", 1, JobProgress{1, 1.0, 2.0, 0.5, 1e-9, 0.2});
   EXPECT_TRUE(changed());
   store->requestCancel("a");
   EXPECT_TRUE(changed());
-  store->requeue("a", 1002.0, "shutdown");
+  EXPECT_TRUE(store->requeue("a", 1, 1002.0, "shutdown"));
   EXPECT_TRUE(changed());
-  ASSERT_TRUE(store->markRunning("a", 1003.0));
+  ASSERT_TRUE(claim(*store, 1003.0).has_value());
   EXPECT_TRUE(changed());
   JobFinish finish;
   finish.status = JobStatus::kCancelled;
-  store->finish("a", finish, 1004.0);
+  EXPECT_TRUE(store->finish("a", 2, finish, 1004.0));
   EXPECT_TRUE(changed());
   EXPECT_FALSE(changed());  // reads change nothing
 }
@@ -219,19 +327,27 @@ TEST_P(JobStoreContract, SimultaneousSubmissionsWithOneKeyMakeOneJob) {
 
 class PostgresJobStoreTest : public JobStoreContract {};
 
-// One server per database until the queue is shared: a second store is refused, saying why.
-TEST_P(PostgresJobStoreTest, ASecondStoreOnOneDatabaseIsRefused) {
-  const auto first = open();
-  try {
-    const auto second = open();
-    ADD_FAILURE() << "a second store opened";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("another gaitoptd"), std::string::npos) << e.what();
-    EXPECT_FALSE(e.unavailable());
-  }
+// Two stores on one database are two servers: they claim different jobs, each hears of the
+// other's submissions and cancels, and a start recovers only its own server's runs.
+TEST_P(PostgresJobStoreTest, TwoServersShareTheQueue) {
+  const auto a = open();
+  const auto b = open();
   bool inserted = false;
-  first->insert(newJob("a"), inserted);  // the first goes on
-  EXPECT_TRUE(inserted);
+  a->insert(newJob("j1"), inserted);
+  StoreEvents heard = b->awaitEvents(5.0);
+  EXPECT_TRUE(heard.submitted);
+  b->insert(newJob("j2"), inserted);
+  EXPECT_EQ(claim(*a, 1.0, "server-a")->id, "j1");
+  EXPECT_EQ(claim(*b, 1.0, "server-b")->id, "j2");
+  b->requestCancel("j1");
+  std::vector<std::string> cancelled;  // after the submissions' notifications, the cancel's
+  for (int i = 0; i < 10 && cancelled.empty(); ++i) cancelled = a->awaitEvents(5.0).cancelled;
+  EXPECT_EQ(cancelled, (std::vector<std::string>{"j1"}));
+  EXPECT_EQ(a->renewLease("j1", 1, 20.0), std::optional<bool>(true));
+  // server-a restarts: its run ends, server-b's goes on.
+  EXPECT_EQ(b->recover("server-a", 5.0, 3), (std::vector<std::string>{"j1"}));
+  EXPECT_EQ(a->find("j1")->status, JobStatus::kCancelled);
+  EXPECT_EQ(a->find("j2")->status, JobStatus::kRunning);
 }
 
 TEST_P(PostgresJobStoreTest, AnUnreachableServerIsUnavailableAndANewerSchemaRefused) {

@@ -3,6 +3,7 @@
 #include <libpq-fe.h>
 #include <poll.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -64,6 +65,20 @@ bool PgConnection::alive() {
   // the socket's end): anything to read means it is gone.
   pollfd p{PQsocket(conn_), POLLIN, 0};
   return ::poll(&p, 1, 0) == 0;
+}
+
+std::vector<PgNotification> PgConnection::awaitNotifications(double timeout, int wake_fd) {
+  pollfd p[2] = {{PQsocket(conn_), POLLIN, 0}, {wake_fd, POLLIN, 0}};
+  if (::poll(p, 2, static_cast<int>(timeout * 1000.0)) < 0 && errno != EINTR)
+    throw StoreError("store: poll: " + std::string(std::strerror(errno)), true);
+  if ((p[0].revents & (POLLIN | POLLHUP | POLLERR)) != 0 && PQconsumeInput(conn_) == 0)
+    throw failure("waiting for notifications", nullptr);
+  std::vector<PgNotification> out;
+  while (PGnotify* n = PQnotifies(conn_)) {
+    out.push_back({n->relname, n->extra});
+    PQfreemem(n);
+  }
+  return out;
 }
 
 StoreError PgConnection::failure(const std::string& context, pg_result* result) const {

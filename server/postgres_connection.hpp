@@ -63,6 +63,11 @@ class PgResult {
   int row_ = 0;
 };
 
+// A NOTIFY received: its channel and payload.
+struct PgNotification {
+  std::string channel, payload;
+};
+
 class PgConnection {
  public:
   // Connects with a libpq connection string or URI; throws StoreError (unavailable).
@@ -81,6 +86,10 @@ class PgConnection {
   // healthy(), and nothing arrived while the connection was idle: a server that shut down or
   // restarted has sent its end, which shows here without a round trip.
   bool alive();
+  // Waits up to `timeout` [s] for notifications of the channels this session LISTENs to, or
+  // for `wake_fd` to become readable; returns those that arrived (none after a timeout or a
+  // wake). Throws StoreError (unavailable) when the connection is lost.
+  std::vector<PgNotification> awaitNotifications(double timeout, int wake_fd);
   // Reconnects (the prepared statements are gone with the old session); throws StoreError.
   void reconnect();
 

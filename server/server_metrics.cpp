@@ -41,12 +41,15 @@ void ServerMetrics::countDdsFailure() {
   ++dds_failures_;
 }
 
-std::string ServerMetrics::render(std::size_t queue_depth, std::size_t queue_capacity, int running,
-                                  int workers) const {
+std::string ServerMetrics::render(std::optional<std::size_t> queue_depth,
+                                  std::size_t queue_capacity, int running, int workers) const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::string out;
-  appendf(out, "# HELP gaitopt_queue_depth Jobs waiting for a solver thread.\n");
-  appendf(out, "# TYPE gaitopt_queue_depth gauge\ngaitopt_queue_depth %zu\n", queue_depth);
+  appendf(out,
+          "# HELP gaitopt_queue_depth Jobs queued in the store, for the solver threads of every "
+          "server on it.\n");
+  if (queue_depth)
+    appendf(out, "# TYPE gaitopt_queue_depth gauge\ngaitopt_queue_depth %zu\n", *queue_depth);
   appendf(out, "# HELP gaitopt_queue_capacity Jobs the queue holds before submissions get 503.\n");
   appendf(out, "# TYPE gaitopt_queue_capacity gauge\ngaitopt_queue_capacity %zu\n", queue_capacity);
   appendf(out, "# HELP gaitopt_jobs_running Jobs being solved now.\n");

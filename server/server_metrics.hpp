@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "server/job_record.hpp"
@@ -30,8 +31,10 @@ class ServerMetrics {
   void httpThreadsChanged(int delta) { http_threads_ += delta; }
 
   // The exposition text; queue depth, running and capacity are the gauges' current values.
-  std::string render(std::size_t queue_depth, std::size_t queue_capacity, int running,
-                     int workers) const;
+  // queue_depth (the store's, shared by every server on it) is left out when the store could
+  // not be read.
+  std::string render(std::optional<std::size_t> queue_depth, std::size_t queue_capacity,
+                     int running, int workers) const;
 
  private:
   mutable std::mutex mutex_;

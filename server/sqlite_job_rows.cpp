@@ -52,7 +52,27 @@ CREATE TABLE IF NOT EXISTS figures (
 // before is still current.
 const char* const kSchemaV2 = "ALTER TABLE jobs ADD COLUMN version INTEGER NOT NULL DEFAULT 0";
 
+// Version 3: the lease of a running job, by which the server running it holds it: its id and
+// until when (Unix time [s]).
+const char* const kSchemaV3 =
+    "ALTER TABLE jobs ADD COLUMN lease_owner TEXT NOT NULL DEFAULT '';"
+    "ALTER TABLE jobs ADD COLUMN lease_until REAL NOT NULL DEFAULT 0";
+
 }  // namespace
+
+void addHistory(Connection& db, const std::string& id, JobStatus status, double at,
+                const std::string& reason) {
+  Statement s(db, "INSERT INTO status_history (job_id, status, at, reason) VALUES (?, ?, ?, ?)");
+  s.bind(id).bind(toString(status)).bind(at).bind(reason).step();
+}
+
+std::optional<JobRecord> findBy(Connection& db, const std::string& select,
+                                const std::string& value) {
+  Statement s(db, select.c_str());
+  s.bind(value);
+  if (!s.step()) return std::nullopt;
+  return readJob(s);
+}
 
 int schemaVersion(Connection& db) {
   Statement s(db, "PRAGMA user_version");
@@ -68,6 +88,7 @@ void migrateSchema(Connection& db, const std::string& path) {
   if (version == kSchemaVersion) return;  // rolled back: nothing was written
   if (version < 1) db.exec(kSchemaV1, path);
   if (version < 2) db.exec(kSchemaV2, path);
+  if (version < 3) db.exec(kSchemaV3, path);
   db.exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str(), path);
   tx.commit();
 }

@@ -1,5 +1,6 @@
-// The store's queries: each JobStore method one transaction. The tables and the row mapping
-// are in sqlite_job_rows, the statement and transaction wrappers in sqlite_statement.
+// The store's queries: each JobStore method one transaction. The runs of jobs (claims, leases,
+// their ends) are in sqlite_job_runs, the tables and the row mapping in sqlite_job_rows, the
+// statement and transaction wrappers in sqlite_statement.
 #include "server/sqlite_job_store.hpp"
 
 #include <sqlite3.h>
@@ -16,21 +17,6 @@ namespace {
 // Read connections: more than the machine's two cores gain nothing, fewer would let one slow
 // read (a long result document) hold up the status requests behind it.
 constexpr int kReaderConnections = 4;
-
-void addHistory(Connection& db, const std::string& id, JobStatus status, double at,
-                const std::string& reason) {
-  Statement s(db, "INSERT INTO status_history (job_id, status, at, reason) VALUES (?, ?, ?, ?)");
-  s.bind(id).bind(toString(status)).bind(at).bind(reason).step();
-}
-
-// The job `select` (one of the store's prebuilt SELECTs with one parameter) finds for `value`.
-std::optional<JobRecord> findBy(Connection& db, const std::string& select,
-                                const std::string& value) {
-  Statement s(db, select.c_str());
-  s.bind(value);
-  if (!s.step()) return std::nullopt;
-  return readJob(s);
-}
 
 // file:PATH?immutable=1, with the characters a URI gives a meaning escaped.
 std::string immutableUri(const std::string& path) {
@@ -95,7 +81,8 @@ SqliteJobStore::SqliteJobStore(const std::string& path) : path_(path) {
   writer_->exec("PRAGMA synchronous = FULL", path_);
   writer_->exec("PRAGMA foreign_keys = ON", path_);
   if (!read_only_) migrateSchema(*writer_, path_);
-  const std::string select = "SELECT " + jobColumns(schemaVersion(*writer_) >= 2) + " FROM jobs";
+  const int schema = schemaVersion(*writer_);
+  const std::string select = "SELECT " + jobColumns(schema >= 2, schema >= 3) + " FROM jobs";
   find_by_id_sql_ = select + " WHERE id = ?";
   find_by_key_sql_ = select + " WHERE idempotency_key = ?";
   list_sql_ = select + " WHERE seq < ? ORDER BY seq DESC LIMIT ?";
@@ -191,68 +178,6 @@ std::vector<StatusChange> SqliteJobStore::history(const std::string& id) {
   return out;
 }
 
-bool SqliteJobStore::transition(const std::string& id, JobStatus from, JobStatus to, double at,
-                                const std::string& reason) {
-  Statement s(*writer_,
-              "UPDATE jobs SET status = ?, version = version + 1 WHERE id = ? AND status = ?");
-  s.bind(toString(to)).bind(id).bind(toString(from)).step();
-  if (sqlite3_changes(writer_->handle()) == 0) return false;
-  addHistory(*writer_, id, to, at, reason);
-  return true;
-}
-
-bool SqliteJobStore::markRunning(const std::string& id, double at) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(*writer_);
-  if (!transition(id, JobStatus::kQueued, JobStatus::kRunning, at, "")) return false;
-  Statement s(*writer_,
-              "UPDATE jobs SET attempts = attempts + 1, started_at = ?, progress_iteration = NULL, "
-              "version = version + 1 WHERE id = ?");
-  s.bind(at).bind(id).step();
-  tx.commit();
-  return true;
-}
-
-void SqliteJobStore::saveProgress(const std::string& id, const JobProgress& p) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Statement s(
-      *writer_,
-      "UPDATE jobs SET progress_iteration = ?, progress_energy_J = ?, "
-      "progress_objective = ?, progress_gradient_norm = ?, progress_residual = ?, "
-      "progress_elapsed_seconds = ?, version = version + 1 WHERE id = ? AND status = 'running'");
-  s.bind(p.iteration)
-      .bind(p.energy_J)
-      .bind(p.objective)
-      .bind(p.gradient_norm)
-      .bind(p.residual)
-      .bind(p.elapsed_seconds)
-      .bind(id)
-      .step();
-}
-
-void SqliteJobStore::finish(const std::string& id, const JobFinish& f, double at) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(*writer_);
-  const std::string reason = f.error_code.empty() ? "" : f.error_code + ": " + f.error_message;
-  if (!transition(id, JobStatus::kRunning, f.status, at, reason))
-    throw StoreError("store: job " + id + " is not running");
-  {
-    Statement s(*writer_,
-                "UPDATE jobs SET finished_at = ?, error_code = ?, error_message = ?, "
-                "termination = ? WHERE id = ?");
-    s.bind(at).bind(f.error_code).bind(f.error_message).bind(f.termination).bind(id).step();
-  }
-  if (f.documents) {
-    Statement r(*writer_, "INSERT OR REPLACE INTO results (job_id, result_json) VALUES (?, ?)");
-    r.bind(id).bind(f.documents->result_json).step();
-    for (const auto& [name, svg] : f.documents->figures) {
-      Statement s(*writer_, "INSERT OR REPLACE INTO figures (job_id, name, svg) VALUES (?, ?, ?)");
-      s.bind(id).bind(name).bind(svg).step();
-    }
-  }
-  tx.commit();
-}
-
 bool SqliteJobStore::cancelQueued(const std::string& id, double at) {
   std::lock_guard<std::mutex> lock(mutex_);
   Transaction tx(*writer_);
@@ -272,43 +197,11 @@ void SqliteJobStore::requestCancel(const std::string& id) {
   s.bind(id).step();
 }
 
-void SqliteJobStore::requeue(const std::string& id, double at, const std::string& reason) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(*writer_);
-  transition(id, JobStatus::kRunning, JobStatus::kQueued, at, reason);
-  tx.commit();
-}
-
-std::vector<std::string> SqliteJobStore::recover(double at) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(*writer_);
-  std::vector<std::pair<std::string, bool>> running;  // id, cancel requested
-  {
-    Statement s(*writer_,
-                "SELECT id, cancel_requested FROM jobs WHERE status = 'running' ORDER BY seq");
-    while (s.step()) running.emplace_back(s.text(0), s.integer(1) != 0);
-  }
-  for (const auto& [id, cancel] : running) {
-    if (!cancel) {
-      transition(id, JobStatus::kRunning, JobStatus::kQueued, at,
-                 "re-queued: the server stopped while it ran");
-      continue;
-    }
-    // A cancel the user asked for is kept, not undone by a rerun.
-    transition(id, JobStatus::kRunning, JobStatus::kCancelled, at,
-               "cancelled: the server stopped while the cancel was pending");
-    Statement s(*writer_,
-                "UPDATE jobs SET finished_at = ?, error_code = 'cancelled', "
-                "error_message = 'cancelled by DELETE while running' WHERE id = ?");
-    s.bind(at).bind(id).step();
-  }
-  std::vector<std::string> queued;
-  {
-    Statement s(*writer_, "SELECT id FROM jobs WHERE status = 'queued' ORDER BY seq");
-    while (s.step()) queued.push_back(s.text(0));
-  }
-  tx.commit();
-  return queued;
+std::int64_t SqliteJobStore::queuedCount() {
+  auto [lock, db] = reader();
+  Statement s(*db, "SELECT COUNT(*) FROM jobs WHERE status = 'queued'");
+  s.step();
+  return s.integer(0);
 }
 
 std::optional<std::string> SqliteJobStore::result(const std::string& id) {

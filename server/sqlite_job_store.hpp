@@ -34,13 +34,17 @@ class SqliteJobStore final : public JobStore {
   JobPage list(std::optional<JobStatus> status, std::optional<std::int64_t> before,
                int limit) override;
   std::vector<StatusChange> history(const std::string& id) override;
-  bool markRunning(const std::string& id, double at) override;
-  void saveProgress(const std::string& id, const JobProgress& progress) override;
-  void finish(const std::string& id, const JobFinish& finish, double at) override;
+  std::optional<JobRecord> claim(const std::string& owner, double at, double lease_until) override;
+  std::optional<bool> renewLease(const std::string& id, int attempt, double until) override;
+  void saveProgress(const std::string& id, int attempt, const JobProgress& progress) override;
+  bool finish(const std::string& id, int attempt, const JobFinish& finish, double at) override;
   bool cancelQueued(const std::string& id, double at) override;
   void requestCancel(const std::string& id) override;
-  void requeue(const std::string& id, double at, const std::string& reason) override;
-  std::vector<std::string> recover(double at) override;
+  bool requeue(const std::string& id, int attempt, double at, const std::string& reason) override;
+  std::vector<std::string> expireLeases(double at, int max_attempts) override;
+  // One server per file: every job left running is from a run that died.
+  std::vector<std::string> recover(const std::string& owner, double at, int max_attempts) override;
+  std::int64_t queuedCount() override;
   std::optional<std::string> result(const std::string& id) override;
   std::optional<std::string> figure(const std::string& id, const std::string& name) override;
   std::vector<std::string> figureNames(const std::string& id) override;
@@ -50,8 +54,14 @@ class SqliteJobStore final : public JobStore {
   struct Reader;
   // A read-only connection for this thread's read, held until the lock goes out of scope.
   std::pair<std::unique_lock<std::mutex>, Connection*> reader();
+  // The job's status `from` -> `to` with its history, only if it is `from` (and, when
+  // attempt > 0, in that attempt); false when not. On the writer, under mutex_.
   bool transition(const std::string& id, JobStatus from, JobStatus to, double at,
-                  const std::string& reason);
+                  const std::string& reason, int attempt = 0);
+  // Ends the runs of the running jobs `where` selects (an SQL condition on jobs with the one
+  // parameter `value`), as expireLeases() says.
+  std::vector<std::string> endRuns(const char* where, double value, double at, int max_attempts,
+                                   const std::string& reason);
 
   std::string path_;
   // The SELECTs of whole jobs rows, built once: their column list depends on the file's schema

@@ -33,7 +33,7 @@ TEST_F(SqliteJobStoreTest, AReadDoesNotWaitForAWriteInProgress) {
   std::atomic<bool> write_done{false};
   std::thread writer([&] {
     try {
-      store.markRunning("a", 1001.0);  // waits for the lock (busy timeout 5 s)
+      store.claim("s", 1001.0, 1011.0);  // waits for the lock (busy timeout 5 s)
     } catch (const StoreError&) {
     }
     write_done = true;
@@ -51,8 +51,8 @@ TEST_F(SqliteJobStoreTest, AReadDoesNotWaitForAWriteInProgress) {
   EXPECT_EQ(store.history("a").size(), 2u);
 }
 
-// A file of the first schema (no versions recorded, no jobs.version) is migrated in place and
-// keeps its jobs; a file of a newer schema than this build's is refused, not written.
+// A file of the first schema (no versions recorded, no jobs.version, no lease) is migrated in place
+// and keeps its jobs; a file of a newer schema than this build's is refused, not written.
 TEST_F(SqliteJobStoreTest, MigratesAnOlderSchemaAndRefusesANewerOne) {
   {
     SqliteJobStore store(path_);
@@ -65,12 +65,15 @@ TEST_F(SqliteJobStoreTest, MigratesAnOlderSchemaAndRefusesANewerOne) {
     EXPECT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
     sqlite3_close(db);
   };
-  run("ALTER TABLE jobs DROP COLUMN version; PRAGMA user_version = 0");
+  run("ALTER TABLE jobs DROP COLUMN version; ALTER TABLE jobs DROP COLUMN lease_owner; "
+      "ALTER TABLE jobs DROP COLUMN lease_until; PRAGMA user_version = 0");
   {
     SqliteJobStore store(path_);
     EXPECT_EQ(store.find("a")->version, 0);
-    ASSERT_TRUE(store.markRunning("a", 1001.0));
+    ASSERT_TRUE(store.claim("s", 1001.0, 1011.0).has_value());
     EXPECT_GT(store.find("a")->version, 0);
+    EXPECT_EQ(store.find("a")->server, "s");
+    EXPECT_EQ(store.renewLease("a", 1, 1020.0), std::optional<bool>(false));
   }
   run("PRAGMA user_version = 99");
   try {

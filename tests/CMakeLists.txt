@@ -127,6 +127,12 @@ if(GAITOPT_BUILD_TESTS)
            COMMAND ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/service/postgres_store_test.py)
   set_tests_properties(gaitoptd_postgres_store PROPERTIES TIMEOUT 600 ENVIRONMENT
       "GAITOPTD=$<TARGET_FILE:gaitoptd>;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
+  # Three gaitoptd sharing one PostgreSQL database: leases, takeovers, cancels across servers,
+  # a database restart (about 1-2 minutes).
+  add_test(NAME gaitoptd_several_servers
+           COMMAND ${GAITOPT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/service/several_servers_test.py)
+  set_tests_properties(gaitoptd_several_servers PROPERTIES TIMEOUT 900 ENVIRONMENT
+      "GAITOPTD=$<TARGET_FILE:gaitoptd>;GAITOPT_LISTEN=$<TARGET_FILE:gaitopt-listen>;WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/service;GAITOPT_MODELS_DIR=${GAITOPT_MODELS_DIR}")
   # kill -9 at 10 random instants under a stream of 50 real jobs, DDS on (about 2 minutes;
   # GAITOPT_KILLS, GAITOPT_SEED from the environment; `make soak` runs 100 kills).
   add_test(NAME gaitoptd_random_kill

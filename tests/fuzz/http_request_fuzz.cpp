@@ -4,7 +4,8 @@
 // solver pool whose stand-in executor finishes each job at once. The input is what a client
 // sends on one connection: up to kRequestsPerConnection requests, kept alive as httplib would.
 // Two jobs are in the store from the start, so the fuzzer can reach the per-job routes: a
-// finished one with the documents of a real (unsolved) five-link step, and a queued one.
+// finished one with the documents of a real (unsolved) five-link step, and one queued, which the
+// stand-in solver runs.
 // A crash, a sanitizer report or a 500 (an exception a handler let through) is a finding.
 #include <unistd.h>
 
@@ -24,7 +25,6 @@
 #include "api/step_figures.hpp"
 #include "core/result/step_sampler.hpp"
 #include "server/http_api.hpp"
-#include "server/job_queue.hpp"
 #include "server/server_metrics.hpp"
 #include "server/solver_pool.hpp"
 #include "server/sqlite_job_store.hpp"
@@ -131,7 +131,6 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   // Kept for the process's life: the pool's thread uses them until exit.
   auto* catalog = new api::ModelCatalog(api::ModelCatalog::load(GAITOPT_MODELS_DIR));
   auto* store = new server::SqliteJobStore((*folder / "jobs.db").string());
-  auto* queue = new server::JobQueue(16);
   auto* metrics = new server::ServerMetrics();
   // No documents: each submitted job would otherwise add a result to the database.
   server::JobExecutor executor = [](const server::JobRecord&, const std::atomic<bool>& cancel,
@@ -141,8 +140,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     f.termination = cancel ? "cancelled" : "converged";
     return f;
   };
-  auto* pool = new server::SolverPool(*store, *queue, *metrics, executor, 1);
-  pool->start();
+  auto* pool = new server::SolverPool(*store, *metrics, executor, 1, server::LeaseSettings{});
 
   const std::string spec =
       api::readTextFile(std::string(GAITOPT_EXAMPLES_DIR) + "/five_link_running.json");
@@ -152,11 +150,11 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   done.spec = spec;
   done.created_at = 1.8e9;
   store->insert(done, inserted);
-  store->markRunning(done.id, 1.8e9 + 1.0);
+  store->claim("fuzz", 1.8e9 + 1.0, 1.8e9 + 11.0);
   server::JobFinish finish;
   finish.termination = "converged";
   finish.documents = realDocuments(*catalog);
-  store->finish(done.id, finish, 1.8e9 + 2.0);
+  store->finish(done.id, 1, finish, 1.8e9 + 2.0);
   server::JobRecord queued;
   queued.id = "jf000000000000002";
   queued.spec = spec;
@@ -166,7 +164,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   server::HttpOptions options;
   options.max_body_bytes = 256 * 1024;
   options.auth_token = kToken;
-  auto* api = new server::HttpApi(*store, *queue, *pool, *metrics, *catalog, options);
+  auto* api = new server::HttpApi(*store, 16, *pool, *metrics, *catalog, options);
+  pool->start("fuzz");  // after the finished job is made: the pool claims the queued one
   http = new FuzzServer();
   api->mount(*http);
   return 0;

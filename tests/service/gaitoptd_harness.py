@@ -162,6 +162,12 @@ class Postgres:
         self._tool("pg_ctl", "-D", self.dir + "/data", "-l", self.dir + "/log", "-w", "-o",
                    f"-k {self.dir} -c listen_addresses='' -p {self.PORT}", "start")
 
+    def restart(self):
+        """pg_ctl restart: every connection is ended, the data kept."""
+        self._tool("pg_ctl", "-D", self.dir + "/data", "-l", self.dir + "/log", "-w", "-m",
+                   "fast", "-o", f"-k {self.dir} -c listen_addresses='' -p {self.PORT}",
+                   "restart")
+
     def conninfo(self, dbname="postgres"):
         return f"host={self.dir} port={self.PORT} user=postgres dbname={dbname}"
 

@@ -2,8 +2,8 @@
 temporary folder, a Unix socket in it). Real solves are submitted, read, cancelled and
 recovered across kill -9 and a restart; served again after the database restarts, and a solve
 runs through such a restart and is stored once the database is back; a start
-waits for the database up to --db-wait; a second gaitoptd on the same database is refused with
-a clear message and a non-zero exit.
+waits for the database up to --db-wait. Several servers on one database:
+several_servers_test.py.
 
 Run by ctest (tests/CMakeLists.txt) with GAITOPTD and WORKDIR set.
 """
@@ -33,7 +33,10 @@ class PostgresStoreTest(unittest.TestCase):
         cls.pg.stop()
 
     def server(self):
-        return Server(GAITOPTD, self.db, "--workers", "1", log=LOG).start()
+        # One id across restarts: a restarted server ends its own runs at once, not when their
+        # leases expire.
+        return Server(GAITOPTD, self.db, "--workers", "1", "--server-id", "pg-store-test",
+                      log=LOG).start()
 
     def test_a_start_waits_for_the_database_up_to_db_wait(self):
         self.pg.halt()
@@ -66,7 +69,7 @@ class PostgresStoreTest(unittest.TestCase):
             waiting.stdout.close()
             waiting.stderr.close()
 
-    def test_jobs_survive_kill_and_restart_and_a_second_server_is_refused(self):
+    def test_jobs_survive_kill_and_restart(self):
         s = self.server()
         try:
             status, done = s.json("POST", "/v1/jobs", quick_job(),
@@ -80,13 +83,6 @@ class PostgresStoreTest(unittest.TestCase):
             status, _, result = s.request("GET", f"/v1/jobs/{done['id']}/result")
             self.assertEqual(status, 200)
             self.assertTrue(json.loads(result)["convergence"]["converged"])
-
-            # A second server on the same database stops at once, saying why.
-            second = subprocess.run([GAITOPTD, "--port", "0", "--db", self.db],
-                                    capture_output=True, text=True, timeout=60)
-            self.assertEqual(second.returncode, 1)
-            self.assertIn("another gaitoptd already uses this PostgreSQL database",
-                          second.stderr)
 
             # kill -9 while a job runs: the restarted server runs it again, from the store.
             status, running = s.json("POST", "/v1/jobs", quick_job())
