@@ -28,6 +28,9 @@ services:
       <<: *dds
     volumes:
       - received:/var/lib/gaitopt/received
+    # The image's database volume, unused here: a tmpfs, so that no anonymous volume is left
+    # behind (podman-compose down does not remove those).
+    tmpfs: [/var/lib/gaitopt/db]
     networks: [gaitopt]
 
   e2e:

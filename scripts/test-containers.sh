@@ -9,7 +9,11 @@
 #     runtime image (no compiler, no -dev package, non-root) and reports its size.
 #   - Starts gaitoptd and the listener, runs the e2e container (a bad request, the five-link
 #     example, the DDS copy equal to the REST one), restarts gaitoptd on its volume, runs e2e
-#     again (job and result intact). Tears everything down, also on failure.
+#     again (job and result intact).
+#   - Then docker/compose.replicas.yaml: PostgreSQL 15 (docker/postgres.Dockerfile, from the same
+#     Debian base) and two gaitoptd replicas on it; its e2e container submits to one replica and
+#     reads, cancels and replays an Idempotency-Key on the other (docker/e2e-replicas.sh).
+#   - Tears both down, also on failure.
 # Exit codes: 0 pass, 1 fail, 77 containers cannot run on this machine for a reason outside
 # the project: no root (to install what is missing), no user namespaces, a kernel without
 # namespaces, cgroups or netfilter. The reason is printed; .ci/run reports it and goes on.
@@ -19,8 +23,10 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 image=localhost/gaitopt:latest
+pg_image=localhost/gaitopt-postgres:15
 base=localhost/debian:bookworm
 project=gaitopt-e2e
+replicas_project=gaitopt-e2e-replicas
 start=$(date +%s)
 
 say() { echo "test-containers: $*"; }
@@ -80,6 +86,7 @@ apt_install docker-compose
 if docker info >/dev/null 2>&1; then
   engine=docker
   compose=(docker compose -p "$project" -f docker/compose.yaml)
+  replicas=(docker compose -p "$replicas_project" -f docker/compose.replicas.yaml)
   base=debian:bookworm
 else
   check_kernel
@@ -105,6 +112,7 @@ default_ulimits = ["nofile=4096:4096", "nproc=4096:4096"]
 CONF
   export CONTAINERS_CONF="$conf_dir/containers.conf"
   compose=(podman-compose -p "$project" -f docker/compose.yaml)
+  replicas=(podman-compose -p "$replicas_project" -f docker/compose.replicas.yaml)
   if ! podman image exists "$base"; then
     [ "$(id -u)" -eq 0 ] || cannot_run "no image $base, and debootstrap needs root to make it"
     say "making $base with debootstrap (once; kept for later runs)"
@@ -119,12 +127,20 @@ CONF
     || fail "podman cannot start a container from $base: $(echo "$out" | tail -1)"
 fi
 say "engine: $engine; base image $base"
-trap 'code=$?; say "tearing down"; "${compose[@]}" down -v >/dev/null 2>&1 || true; result $code' EXIT
-
 export GAITOPT_IMAGE=$image
+export GAITOPT_POSTGRES_IMAGE=$pg_image
 export GAITOPT_HOST_PORT=${GAITOPT_HOST_PORT:-18080}
+export GAITOPT_A_HOST_PORT=${GAITOPT_A_HOST_PORT:-18081}
+export GAITOPT_B_HOST_PORT=${GAITOPT_B_HOST_PORT:-18082}
+# A new database password each run: the database and its volume live for this run only.
+GAITOPT_PG_PASSWORD=$(od -An -tx1 -N16 /dev/urandom | tr -d ' \n')
+export GAITOPT_PG_PASSWORD
+trap 'code=$?; say "tearing down"; "${compose[@]}" down -v >/dev/null 2>&1 || true
+      "${replicas[@]}" down -v >/dev/null 2>&1 || true; result $code' EXIT
+
 docker-compose -f docker/compose.yaml config -q
-say "docker/compose.yaml passes docker-compose config"
+docker-compose -f docker/compose.replicas.yaml config -q
+say "docker/compose.yaml and docker/compose.replicas.yaml pass docker-compose config"
 
 t0=$(date +%s)
 $engine build -f docker/Dockerfile --build-arg BASE_IMAGE="$base" -t "$image" . \
@@ -138,6 +154,14 @@ check=$($engine run --rm --entrypoint /bin/sh "$image" -c \
   'command -v gcc cc g++ c++ clang; dpkg-query -W -f="\${Package}\n" | grep -- "-dev$"; id -u' || true)
 [ "$check" = 10001 ] || { say "runtime image check failed: $check"; exit 1; }
 say "runtime image: no compiler, no -dev packages, runs as uid 10001"
+
+t0=$(date +%s)
+$engine build -f docker/postgres.Dockerfile --build-arg BASE_IMAGE="$base" -t "$pg_image" docker \
+  >/tmp/gaitopt-postgres-image-build.log 2>&1 \
+  || { tail -30 /tmp/gaitopt-postgres-image-build.log
+       say "PostgreSQL image build failed (/tmp/gaitopt-postgres-image-build.log)"; exit 1; }
+size=$($engine image inspect --format '{{.Size}}' "$pg_image")
+say "built $pg_image in $(( $(date +%s) - t0 )) s: $(( size / 1000000 )) MB"
 
 "${compose[@]}" down -v >/dev/null 2>&1 || true
 "${compose[@]}" up -d gaitoptd listener >/tmp/gaitopt-compose-up.log 2>&1 \
@@ -156,3 +180,23 @@ say "restarting gaitoptd on its volume"
 "${compose[@]}" stop gaitoptd >/dev/null 2>&1
 "${compose[@]}" start gaitoptd >/dev/null 2>&1
 e2e verify
+"${compose[@]}" down -v >/dev/null 2>&1 || true
+
+# Two replicas on one PostgreSQL database.
+"${replicas[@]}" down -v >/dev/null 2>&1 || true
+"${replicas[@]}" up -d postgres gaitoptd-a gaitoptd-b >/tmp/gaitopt-compose-replicas-up.log 2>&1 \
+  || { cat /tmp/gaitopt-compose-replicas-up.log; exit 1; }
+say "postgres, gaitoptd-a and gaitoptd-b up"
+t0=$(date +%s)
+out=$("${replicas[@]}" run --rm --no-deps -T e2e 2>&1) || true
+echo "$out" | grep '^e2e: ' || true
+if ! echo "$out" | grep -qx "e2e: PASS replicas"; then
+  echo "$out" | tail -20
+  for s in postgres gaitoptd-a gaitoptd-b; do
+    echo "--- $s (last lines)"
+    "${replicas[@]}" logs --tail 20 "$s" 2>&1 | grep -v '^exit code:' || true
+  done
+  say "e2e replicas failed"
+  exit 1
+fi
+say "replicas e2e in $(( $(date +%s) - t0 )) s"
