@@ -202,6 +202,15 @@ void registerAll(Subject& s) {
   addGaitopt(s, "RneaDerivatives", [&](Workspace& ws, Outputs&, int k) {
     DoNotOptimize(rneaDerivatives(model, ws, s.x[k], s.xd[k], s.xdd[k]).data());
   });
+  // The forward-mode differentiation the analytic derivatives are tested against.
+  add(s, "RneaDerivatives", "gaitopt_ad", [&s](benchmark::State& state) {
+    Workspace ws(*s.model);
+    int k = 0;
+    for (auto _ : state) {
+      DoNotOptimize(rneaDerivativesAD(*s.model, ws, s.x[k], s.xd[k], s.xdd[k]).data());
+      k = next(k);
+    }
+  });
 
   addGaitopt(s, "ImpactMap", [&](Workspace& ws, Outputs& out, int k) {
     DoNotOptimize(impactMap(model, ws, kStance, s.x[k], s.xd[k], out.impact));

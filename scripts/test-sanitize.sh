@@ -36,10 +36,11 @@ supp=$root/tests/sanitizers
 # ASan owns; the normal build runs it.
 asan_exclude='^(Minimizers/FiveLinkRunning\.|FreeBase\.ThePlanarRunnerOnTheFreeBaseRunsInItsPlane$|five_link_grid_subset$|MeshIndependence\.|physical_example_five_link$|Biped12Running\.|gaitoptd_service$|gaitoptd_random_kill$|web_page_browser$)'
 
-# The tests whose programs run threads: the server's (queue, store, HTTP API in-process, the
+# The tests whose programs run threads: the server's (the stores, HTTP API in-process, the
 # connection guard), the shared-model thread test, the solver's cancellation from another
-# thread, and DDS end to end (gaitoptd's publisher thread, gaitopt-listen, gaitopt-play).
-tsan_tests='^(HttpApiTest\.|JobQueue\.|SqliteJobStoreTest\.|Stores/JobStoreContract\.|JobDocumentCacheTest\.|HttpConnections[A-Za-z]*\.|Models/ThreadSafety\.|GaitSolver\.CancellationAndTimeLimitWithinOneSecond$|gaitopt_dds$)'
+# thread, DDS end to end (gaitoptd's publisher thread, gaitopt-listen, gaitopt-play) and
+# several gaitoptd on one database (solver, lease and HTTP threads across servers).
+tsan_tests='^(HttpApiTest\.|SqliteJobStoreTest\.|Stores/JobStoreContract\.|Stores/PostgresJobStoreTest\.|JobDocumentCacheTest\.|HttpConnections[A-Za-z]*\.|Models/ThreadSafety\.|GaitSolver\.CancellationAndTimeLimitWithinOneSecond$|gaitopt_dds$|gaitoptd_several_servers$)'
 tsan_targets='http_api_test http_connections_test sqlite_job_store_test job_store_test job_document_cache_test thread_safety_test gait_solver_test gaitoptd gaitopt gaitopt-listen gaitopt-play ros2_listener publish_large_trajectory'
 
 stamp() { date -u '+%H:%M:%S'; }

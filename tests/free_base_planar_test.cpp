@@ -88,6 +88,9 @@ TEST(FreeBase, ThePlanarRunnerOnTheFreeBaseRunsInItsPlane) {
   AdjointOptions options;
   options.torque_weight = planar.solver.torque_weight;
   options.penalty_weight = 0.0;
+  // Both evaluated far tighter than the solves' 1e-10: what is compared is the two bases'
+  // dynamics, not two integrations' truncation errors on their different step sequences.
+  options.rtol = options.atol = 1e-13;
   ObjectiveValue on_planar, on_free;
   AdjointGradient planar_adjoint(planar.problem, planar.solver.nodes, options);
   AdjointGradient free_adjoint(free.problem, free.solver.nodes, options);

@@ -21,4 +21,12 @@ void solveContactSystem(const Model& model, const Workspace& ws, Eigen::Ref<Eige
   r.noalias() += ws.Hinv_JcT * c;
 }
 
+void solveContactSystemRows(const Model& model, const Workspace& ws, Eigen::Ref<RowMatrixXd> r,
+                            Eigen::Ref<Eigen::MatrixXd> c) {
+  solveInertiaRows(model, ws, r);
+  c.noalias() -= ws.Jc * r;
+  ws.gram_llt.solveInPlace(c);
+  r.noalias() += ws.Hinv_JcT * c;
+}
+
 }  // namespace gaitopt

@@ -18,5 +18,8 @@ bool factorContactSystem(const Model& model, Workspace& ws);
 // Solves in place for any number of right-hand sides: r (nq x m) becomes a, c (nc x m) becomes f.
 void solveContactSystem(const Model& model, const Workspace& ws, Eigen::Ref<Eigen::MatrixXd> r,
                         Eigen::Ref<Eigen::MatrixXd> c);
+// The same with a row-major r: the form for many right-hand sides (solveInertiaRows).
+void solveContactSystemRows(const Model& model, const Workspace& ws, Eigen::Ref<RowMatrixXd> r,
+                            Eigen::Ref<Eigen::MatrixXd> c);
 
 }  // namespace gaitopt

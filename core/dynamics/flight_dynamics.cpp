@@ -39,13 +39,16 @@ bool flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
   const int nq = model.nq;
   if (!flightForwardDynamics(model, ws, x, xd, n, out)) return false;
   rneaDerivatives(model, ws, x, xd, out.xdd);
-  out.dxdd_dx = -ws.dtau_dstate.leftCols(nq);
-  solveInertia(model, ws, out.dxdd_dx);
-  out.dxdd_dxd = -ws.dtau_dstate.rightCols(nq);
-  solveInertia(model, ws, out.dxdd_dxd);
-  out.dxdd_dn.setZero();
-  out.dxdd_dn.topRows(model.n_actuated).setIdentity();
-  solveInertia(model, ws, out.dxdd_dn);
+  // One solve for every right-hand side: -d tau / d(x, xd), then the torques' [I; 0].
+  const int na = model.n_actuated;
+  RowMatrixXd& rhs = ws.rows_q;
+  rhs.leftCols(2 * nq) = -ws.dtau_dstate;
+  rhs.rightCols(na).setZero();
+  rhs.topRightCorner(na, na).setIdentity();
+  solveInertiaRows(model, ws, rhs);
+  out.dxdd_dx = rhs.leftCols(nq);
+  out.dxdd_dxd = rhs.middleCols(nq, nq);
+  out.dxdd_dn = rhs.rightCols(na);
   return out.dxdd_dx.allFinite() && out.dxdd_dxd.allFinite();
 }
 

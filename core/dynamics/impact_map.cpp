@@ -8,6 +8,7 @@
 #include "core/dynamics/inertia_factorization.hpp"
 #include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/rnea.hpp"
+#include "core/dynamics/rnea_derivatives.hpp"
 
 namespace gaitopt {
 
@@ -38,15 +39,28 @@ bool impactMap(const Model& model, Workspace& ws, int contact,
   return out.xd_post.allFinite();
 }
 
-bool impactMapDerivatives(const Model& model, Workspace& ws, int contact,
-                          const Eigen::Ref<const Eigen::VectorXd>& x,
-                          const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out) {
-  if (!impactMap(model, ws, contact, x, xd_pre, out)) return false;
+void impactResidualDerivatives(const Model& model, Workspace& ws, int contact,
+                               const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const Eigen::Ref<const Eigen::VectorXd>& xd_pre,
+                               const ImpactMap& out) {
+  const int nq = model.nq;
+  // The first residual is inverse dynamics without gravity at zero velocity and acceleration
+  // xd_post - xd_pre, the impulse as the contact force; the second the contact velocity.
+  ws.tau = out.xd_post - xd_pre;
+  ws.dres_dstate.leftCols(nq) =
+      rneaDerivatives(model, ws, x, ws.zeros, ws.tau, contact, out.impulse.data(), kLocalOnly)
+          .leftCols(nq);
+  rneaDerivatives(model, ws, x, out.xd_post, ws.zeros, -1, nullptr, kLocalOnly);
+  contactMotionDerivatives(model, ws, contact);
+  ws.dcon_dstate.leftCols(nq) = ws.dvc_dstate.leftCols(nq);
+}
+
+void impactResidualDerivativesAD(const Model& model, Workspace& ws, int contact,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x,
+                                 const Eigen::Ref<const Eigen::VectorXd>& xd_pre,
+                                 const ImpactMap& out) {
   const int nq = model.nq;
   const int nc = model.contact_dim();
-
-  // d/dx of the residuals H(x) (xd_post - xd_pre) - Jc(x)^T F and Jc(x) xd_post: the first
-  // is inverse dynamics without gravity at zero velocity and acceleration xd_post - xd_pre.
   for (int i = 0; i < nq; ++i) ws.qdd_ad(i) = constantDual(out.xd_post(i) - xd_pre(i));
   Dual impulse_ad[3];
   for (int r = 0; r < nc; ++r) impulse_ad[r] = constantDual(out.impulse(r));
@@ -72,6 +86,14 @@ bool impactMapDerivatives(const Model& model, Workspace& ws, int contact,
           v_c(model.contactAxis(r)).derivatives().head(count).transpose();
     }
   }
+}
+
+bool impactMapDerivatives(const Model& model, Workspace& ws, int contact,
+                          const Eigen::Ref<const Eigen::VectorXd>& x,
+                          const Eigen::Ref<const Eigen::VectorXd>& xd_pre, ImpactMap& out) {
+  if (!impactMap(model, ws, contact, x, xd_pre, out)) return false;
+  const int nq = model.nq;
+  impactResidualDerivatives(model, ws, contact, x, xd_pre, out);
   auto dxd = ws.mat_q.leftCols(nq);
   auto dF = ws.mat_c.leftCols(nq);
   dxd = ws.dres_dstate.leftCols(nq);

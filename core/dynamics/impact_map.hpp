@@ -33,4 +33,19 @@ struct ImpactMap {
                                         const Eigen::Ref<const Eigen::VectorXd>& xd_pre,
                                         ImpactMap& out);
 
+// After impactMap: the x-derivatives of its residuals H(x) (xd_post - xd_pre) - Jc(x)^T F (into
+// ws.dres_dstate's first nq columns) and Jc(x) xd_post (ws.dcon_dstate's), analytic
+// (rnea_derivatives.hpp): the implicit function theorem's right-hand sides.
+void impactResidualDerivatives(const Model& model, Workspace& ws, int contact,
+                               const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const Eigen::Ref<const Eigen::VectorXd>& xd_pre,
+                               const ImpactMap& out);
+
+// The same by forward-mode differentiation of the RNEA and velocity passes: the oracle the
+// analytic derivatives are tested against.
+void impactResidualDerivativesAD(const Model& model, Workspace& ws, int contact,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x,
+                                 const Eigen::Ref<const Eigen::VectorXd>& xd_pre,
+                                 const ImpactMap& out);
+
 }  // namespace gaitopt

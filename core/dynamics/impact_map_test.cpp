@@ -93,6 +93,30 @@ TEST_P(ImpactMapTest, DerivativesMatchFiniteDifferences) {
   }
 }
 
+// The analytic residual derivatives against forward-mode differentiation, to 1e-10 of each
+// matrix's largest entry, landing on either foot.
+TEST_P(ImpactMapTest, AnalyticResidualDerivativesMatchForwardModeDifferentiation) {
+  const auto model = GetParam()();
+  Workspace ws(*model);
+  ImpactMap out(*model);
+  std::mt19937 rng(37);
+  const int nq = model->nq;
+  for (int trial = 0; trial < 20; ++trial) {
+    const int contact = trial % 2;
+    const Eigen::VectorXd x = testing::randomCoordinates(*model, rng);
+    const Eigen::VectorXd xd = testing::randomVelocities(*model, rng);
+    ASSERT_TRUE(impactMap(*model, ws, contact, x, xd, out));
+    impactResidualDerivatives(*model, ws, contact, x, xd, out);
+    const Eigen::MatrixXd res = ws.dres_dstate.leftCols(nq);
+    const Eigen::MatrixXd con = ws.dcon_dstate.leftCols(nq);
+    impactResidualDerivativesAD(*model, ws, contact, x, xd, out);
+    const Eigen::MatrixXd res_ad = ws.dres_dstate.leftCols(nq);
+    const Eigen::MatrixXd con_ad = ws.dcon_dstate.leftCols(nq);
+    EXPECT_LT((res - res_ad).cwiseAbs().maxCoeff(), 1e-10 * res_ad.cwiseAbs().maxCoeff());
+    EXPECT_LT((con - con_ad).cwiseAbs().maxCoeff(), 1e-10 * con_ad.cwiseAbs().maxCoeff());
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, ImpactMapTest, testing::bundledModels(),
                          testing::bundledModelName);
 

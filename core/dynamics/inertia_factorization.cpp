@@ -30,7 +30,10 @@ bool factorInertiaMatrix(const Model& model, Workspace& ws) {
   return d_min > 1e-12 * d_max;
 }
 
-void solveInertia(const Model& model, const Workspace& ws, Eigen::Ref<Eigen::MatrixXd> b) {
+namespace {
+
+template <typename Matrix>
+void solveInertiaIn(const Model& model, const Workspace& ws, Matrix& b) {
   const Eigen::MatrixXd& F = ws.H_ltdl;
   const int nb = static_cast<int>(model.bodies.size());
   // L^T z = b, leaves first.
@@ -51,6 +54,16 @@ void solveInertia(const Model& model, const Workspace& ws, Eigen::Ref<Eigen::Mat
       b.row(ck) -= F(ck, model.bodies[i].coordinate) * b.row(model.bodies[i].coordinate);
     }
   }
+}
+
+}  // namespace
+
+void solveInertia(const Model& model, const Workspace& ws, Eigen::Ref<Eigen::MatrixXd> b) {
+  solveInertiaIn(model, ws, b);
+}
+
+void solveInertiaRows(const Model& model, const Workspace& ws, Eigen::Ref<RowMatrixXd> b) {
+  solveInertiaIn(model, ws, b);
 }
 
 }  // namespace gaitopt

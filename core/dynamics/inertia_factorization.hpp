@@ -16,7 +16,9 @@ namespace gaitopt {
 // largest, as at a free base's Euler-angle singularity (base_pitch = +-pi/2).
 bool factorInertiaMatrix(const Model& model, Workspace& ws);
 
-// b <- H^-1 b in place, for b (nq x m), after factorInertiaMatrix.
+// b <- H^-1 b in place, for b (nq x m), after factorInertiaMatrix. Its row operations run
+// along contiguous memory for a row-major b: the form for many right-hand sides.
 void solveInertia(const Model& model, const Workspace& ws, Eigen::Ref<Eigen::MatrixXd> b);
+void solveInertiaRows(const Model& model, const Workspace& ws, Eigen::Ref<RowMatrixXd> b);
 
 }  // namespace gaitopt

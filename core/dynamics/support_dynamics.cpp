@@ -8,6 +8,7 @@
 #include "core/dynamics/inertia_factorization.hpp"
 #include "core/dynamics/kinematics.hpp"
 #include "core/dynamics/rnea.hpp"
+#include "core/dynamics/rnea_derivatives.hpp"
 
 namespace gaitopt {
 
@@ -72,11 +73,11 @@ bool supportForwardDynamics(const Model& model, Workspace& ws, int stance,
   return out.xdd.allFinite() && out.grf.allFinite();
 }
 
-void supportResidualDerivatives(const Model& model, Workspace& ws, int stance,
-                                const Eigen::Ref<const Eigen::VectorXd>& x_s,
-                                const Eigen::Ref<const Eigen::VectorXd>& xd_s,
-                                const Eigen::Ref<const Eigen::VectorXd>& xdd,
-                                const Eigen::Ref<const Eigen::VectorXd>& grf) {
+void supportResidualDerivativesAD(const Model& model, Workspace& ws, int stance,
+                                  const Eigen::Ref<const Eigen::VectorXd>& x_s,
+                                  const Eigen::Ref<const Eigen::VectorXd>& xd_s,
+                                  const Eigen::Ref<const Eigen::VectorXd>& xdd,
+                                  const Eigen::Ref<const Eigen::VectorXd>& grf) {
   const int nq = model.nq;
   const int ns = model.n_support();
   const int nc = model.contact_dim();
@@ -113,6 +114,43 @@ void supportResidualDerivatives(const Model& model, Workspace& ws, int stance,
   }
 }
 
+void supportResidualDerivatives(const Model& model, Workspace& ws, int stance,
+                                const Eigen::Ref<const Eigen::VectorXd>& x_s,
+                                const Eigen::Ref<const Eigen::VectorXd>& xd_s,
+                                const Eigen::Ref<const Eigen::VectorXd>& xdd,
+                                const Eigen::Ref<const Eigen::VectorXd>& grf) {
+  const int nq = model.nq;
+  const int ns = model.n_support();
+  const int np = model.n_position;
+  assert(np == model.contact_dim());  // one base translation per contact axis
+  ws.x_full.head(ns) = x_s;
+  ws.xd_full.head(ns) = xd_s;
+  completeSupportState<double>(model, ws.tree, stance, ws.x_full, ws.xd_full);
+  // The full model's derivatives at the completed state, then the completion's chain rule:
+  // the base translations are p = -h(x_s) and pd = -Jc_s xd_s (Jc_s: the contact Jacobian's
+  // support columns), so dp/dx_s = -Jc_s, dpd/dx_s = -d(Jc_s xd_s)/dx_s, dpd/dxd_s = -Jc_s.
+  const Eigen::MatrixXd& D =
+      rneaDerivatives(model, ws, ws.x_full, ws.xd_full, xdd, stance, grf.data());
+  contactMotionDerivatives(model, ws, stance);
+  const auto Jc_s = ws.dvc_dstate.block(0, nq, np, ns);
+  const auto dvc_s = ws.dvc_dstate.leftCols(ns);
+  const auto compose = [&](const Eigen::MatrixXd& full, Eigen::MatrixXd& out) {
+    const auto by_p = full.middleCols(ns, np);
+    const auto by_pd = full.middleCols(nq + ns, np);
+    auto out_x = out.leftCols(ns);
+    auto out_xd = out.middleCols(ns, ns);
+    out_x = full.leftCols(ns);
+    out_x.noalias() -= by_p * Jc_s;
+    out_x.noalias() -= by_pd * dvc_s;
+    out_xd = full.middleCols(nq, ns);
+    out_xd.noalias() -= by_pd * Jc_s;
+  };
+  // (The pd columns vanish for a robot whose base translations are the tree's first joints: a
+  // uniform velocity changes neither inertial forces nor the point's acceleration.)
+  compose(D, ws.dres_dstate);
+  compose(ws.dac_dstate, ws.dcon_dstate);
+}
+
 bool supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int stance,
                                        const Eigen::Ref<const Eigen::VectorXd>& x_s,
                                        const Eigen::Ref<const Eigen::VectorXd>& xd_s,
@@ -122,25 +160,24 @@ bool supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int st
   const int ns = model.n_support();
   const int na = model.n_actuated;
   supportResidualDerivatives(model, ws, stance, x_s, xd_s, out.xdd, out.grf);
-  auto dxdd = ws.mat_q.leftCols(2 * ns);
-  auto dgrf = ws.mat_c.leftCols(2 * ns);
-  dxdd = ws.dres_dstate.leftCols(2 * ns);
-  dgrf = ws.dcon_dstate.leftCols(2 * ns);
-  solveContactSystem(model, ws, dxdd, dgrf);
+  // One solve for every right-hand side: the residuals' state derivatives, then the torques,
+  // which enter as [S^T n; 0].
+  const int m = 2 * ns + na;
+  auto dxdd = ws.rows_q.leftCols(m);
+  auto dgrf = ws.cols_c.leftCols(m);
+  dxdd.leftCols(2 * ns) = ws.dres_dstate.leftCols(2 * ns);
+  dgrf.leftCols(2 * ns) = ws.dcon_dstate.leftCols(2 * ns);
+  dxdd.rightCols(na).setZero();
+  dxdd.rightCols(na).topRows(na).setIdentity();
+  dxdd.rightCols(na) *= -1.0;  // solved as minus, as the state columns
+  dgrf.rightCols(na).setZero();
+  solveContactSystemRows(model, ws, dxdd, dgrf);
   out.dxdd_dxs = -dxdd.topLeftCorner(ns, ns);
   out.dxdd_dxsd = -dxdd.block(0, ns, ns, ns);
+  out.dxdd_dn = -dxdd.block(0, 2 * ns, ns, na);
   out.dgrf_dxs = -dgrf.leftCols(ns);
   out.dgrf_dxsd = -dgrf.middleCols(ns, ns);
-
-  // Torques enter as [S^T n; 0].
-  auto dxdd_n = ws.mat_q.leftCols(na);
-  auto dgrf_n = ws.mat_c.leftCols(na);
-  dxdd_n.setZero();
-  dxdd_n.topRows(na).setIdentity();
-  dgrf_n.setZero();
-  solveContactSystem(model, ws, dxdd_n, dgrf_n);
-  out.dxdd_dn = dxdd_n.topRows(ns);
-  out.dgrf_dn = dgrf_n;
+  out.dgrf_dn = -dgrf.rightCols(na);
   return out.dxdd_dxs.allFinite() && out.dxdd_dxsd.allFinite() && out.dgrf_dxs.allFinite();
 }
 

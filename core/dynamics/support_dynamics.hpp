@@ -59,11 +59,21 @@ struct SupportDynamics {
 // ws.dres_dstate, nq x 2 n_support) and of the stance point's acceleration (ws.dcon_dstate,
 // contact_dim x 2 n_support) w.r.t. (x_s, xd_s), through the state completion, at fixed
 // accelerations xdd (nq) and ground force grf: the implicit function theorem's right-hand
-// sides for the forward and the hybrid dynamics alike. Leaves dual placements in ws.tree_ad.
+// sides for the forward and the hybrid dynamics alike. Analytic (rnea_derivatives.hpp); leaves
+// the placements at the completed state in ws.tree.
 void supportResidualDerivatives(const Model& model, Workspace& ws, int stance,
                                 const Eigen::Ref<const Eigen::VectorXd>& x_s,
                                 const Eigen::Ref<const Eigen::VectorXd>& xd_s,
                                 const Eigen::Ref<const Eigen::VectorXd>& xdd,
                                 const Eigen::Ref<const Eigen::VectorXd>& grf);
+
+// The same by forward-mode differentiation of the completion, the RNEA pass and the contact
+// acceleration: the oracle the analytic derivatives are tested against. Leaves dual
+// placements in ws.tree_ad.
+void supportResidualDerivativesAD(const Model& model, Workspace& ws, int stance,
+                                  const Eigen::Ref<const Eigen::VectorXd>& x_s,
+                                  const Eigen::Ref<const Eigen::VectorXd>& xd_s,
+                                  const Eigen::Ref<const Eigen::VectorXd>& xdd,
+                                  const Eigen::Ref<const Eigen::VectorXd>& grf);
 
 }  // namespace gaitopt

@@ -75,6 +75,33 @@ TEST_P(SupportDynamicsTest, MatchesReducedEquationsOfMotion) {
   EXPECT_LT(relativeError(out.xd, Z * xsd), 1e-13);
 }
 
+// The analytic residual derivatives (through the state completion) against forward-mode
+// differentiation of the completion, the RNEA pass and the contact acceleration: equal to
+// 1e-10 relative to each matrix's largest entry, for both stances.
+TEST_P(SupportDynamicsTest, AnalyticResidualDerivativesMatchForwardModeDifferentiation) {
+  Workspace ws(*model);
+  std::mt19937 rng(29);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int stance = trial % 2;
+    const Eigen::VectorXd xs = testing::randomCoordinates(*model, rng).head(ns);
+    const Eigen::VectorXd xsd = testing::randomVelocities(*model, rng).head(ns);
+    const Eigen::VectorXd xdd = testing::randomVector(model->nq, 5.0, rng);
+    const Eigen::VectorXd grf = testing::randomVector(model->contact_dim(), 300.0, rng);
+    supportResidualDerivatives(*model, ws, stance, xs, xsd, xdd, grf);
+    const Eigen::MatrixXd res = ws.dres_dstate.leftCols(2 * ns);
+    const Eigen::MatrixXd con = ws.dcon_dstate.leftCols(2 * ns);
+    supportResidualDerivativesAD(*model, ws, stance, xs, xsd, xdd, grf);
+    const Eigen::MatrixXd res_ad = ws.dres_dstate.leftCols(2 * ns);
+    const Eigen::MatrixXd con_ad = ws.dcon_dstate.leftCols(2 * ns);
+    EXPECT_LT((res - res_ad).cwiseAbs().maxCoeff(), 1e-10 * res_ad.cwiseAbs().maxCoeff())
+        << "stance " << stance;
+    EXPECT_LT((con - con_ad).cwiseAbs().maxCoeff(), 1e-10 * con_ad.cwiseAbs().maxCoeff())
+        << "stance " << stance << "\nanalytic\n"
+        << con << "\nAD\n"
+        << con_ad;
+  }
+}
+
 // d(xdd_s, grf) / d(x_s, xd_s, n) against central differences (relative error below 1e-6).
 TEST_P(SupportDynamicsTest, DerivativesMatchFiniteDifferences) {
   Workspace ws(*model);

@@ -14,6 +14,23 @@ TreeData<S>::TreeData(const Model& model)
 template struct TreeData<double>;
 template struct TreeData<Dual>;
 
+RneaDerivativeTerms::RneaDerivativeTerms(std::size_t bodies)
+    : J(bodies, Vector6d::Zero()),
+      v(bodies, Vector6d::Zero()),
+      a(bodies, Vector6d::Zero()),
+      F(bodies, Vector6d::Zero()),
+      h(bodies, Vector6d::Zero()),
+      Ic(bodies, Matrix6d::Zero()),
+      Yc(bodies, Matrix6d::Zero()),
+      A(bodies, Vector6d::Zero()),
+      B(bodies, Vector6d::Zero()),
+      g(bodies, Vector6d::Zero()),
+      u(bodies, Vector6d::Zero()),
+      w(bodies, Vector6d::Zero()),
+      P(bodies, Vector6d::Zero()),
+      Q(bodies, Vector6d::Zero()),
+      carries_contact(bodies, 0) {}
+
 Workspace::Workspace(const Model& model)
     : nq(model.nq),
       nc(model.contact_dim()),
@@ -28,16 +45,23 @@ Workspace::Workspace(const Model& model)
       bias(Eigen::VectorXd::Zero(nq)),
       tau(Eigen::VectorXd::Zero(nq)),
       dtau_dstate(Eigen::MatrixXd::Zero(nq, 2 * nq)),
+      rnea_terms(model.bodies.size()),
       zeros(Eigen::VectorXd::Zero(nq)),
       Jc(Eigen::MatrixXd::Zero(nc, nq)),
       Jc_dot(Eigen::MatrixXd::Zero(nc, nq)),
       dvc_dx(Eigen::MatrixXd::Zero(nc, nq)),
+      dvc_dstate(Eigen::MatrixXd::Zero(nc, 2 * nq)),
+      dac_dstate(Eigen::MatrixXd::Zero(nc, 2 * nq)),
+      x_full(Eigen::VectorXd::Zero(nq)),
+      xd_full(Eigen::VectorXd::Zero(nq)),
       Hinv_JcT(Eigen::MatrixXd::Zero(nq, nc)),
       contact_gram(Eigen::MatrixXd::Zero(nc, nc)),
       gram_llt(nc),
       dres_dstate(Eigen::MatrixXd::Zero(nq, 2 * nq)),
       dcon_dstate(Eigen::MatrixXd::Zero(nc, 2 * nq)),
       mat_q(Eigen::MatrixXd::Zero(nq, 2 * nq)),
-      mat_c(Eigen::MatrixXd::Zero(nc, 2 * nq)) {}
+      mat_c(Eigen::MatrixXd::Zero(nc, 2 * nq)),
+      rows_q(RowMatrixXd::Zero(nq, 2 * nq + model.n_actuated)),
+      cols_c(Eigen::MatrixXd::Zero(nc, 2 * nq + model.n_actuated)) {}
 
 }  // namespace gaitopt

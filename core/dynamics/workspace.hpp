@@ -31,6 +31,27 @@ struct TreeData {
   VectorX<S> tau;                     // RNEA output, (nq) [N m or N]
 };
 
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+// Per-body scratch of the analytic inverse-dynamics derivatives (rnea_derivatives.hpp), in
+// world axes about the world origin; motions (angular, linear), forces (moment, force).
+struct RneaDerivativeTerms {
+  explicit RneaDerivativeTerms(std::size_t bodies);
+  std::vector<Vector6d> J;            // joint motion axis
+  std::vector<Vector6d> v;            // spatial velocity
+  std::vector<Vector6d> a;            // spatial acceleration, offset by -gravity
+  std::vector<Vector6d> F;            // force through the joint: the subtree's inertial forces
+  std::vector<Vector6d> h;            // the subtree's momentum
+  std::vector<Matrix6d> Ic;           // the subtree's inertia
+  std::vector<Matrix6d> Yc;           // the subtree's sum of (v x*) I - I (v x)
+  std::vector<Vector6d> A, B, g;      // per row: Ic J, Yc^T J, J x* h
+  std::vector<Vector6d> u, w;         // per column: J x a - w x v, J x v
+  std::vector<Vector6d> P, Q;         // per column, for its ancestors' rows (w.r.t. x and xd)
+  std::vector<char> carries_contact;  // the subtree holds the contact point
+};
+
 struct Workspace {
   explicit Workspace(const Model& model);
 
@@ -47,10 +68,14 @@ struct Workspace {
   Eigen::VectorXd bias;         // C xdot + g (nq)
   Eigen::VectorXd tau;          // inverse dynamics output (nq)
   Eigen::MatrixXd dtau_dstate;  // d tau / d(x, xd) (nq x 2 nq)
-  Eigen::VectorXd zeros;        // (nq) of zeros
-  Eigen::MatrixXd Jc;           // contact Jacobian (nc x nq), world axes
-  Eigen::MatrixXd Jc_dot;       // its time derivative (nc x nq)
-  Eigen::MatrixXd dvc_dx;       // d(contact velocity)/dx (nc x nq)
+  RneaDerivativeTerms rnea_terms;
+  Eigen::VectorXd zeros;            // (nq) of zeros
+  Eigen::MatrixXd Jc;               // contact Jacobian (nc x nq), world axes
+  Eigen::MatrixXd Jc_dot;           // its time derivative (nc x nq)
+  Eigen::MatrixXd dvc_dx;           // d(contact velocity)/dx (nc x nq)
+  Eigen::MatrixXd dvc_dstate;       // d(contact velocity)/d(x, xd) (nc x 2 nq)
+  Eigen::MatrixXd dac_dstate;       // d(contact acceleration)/d(x, xd) at fixed xdd (nc x 2 nq)
+  Eigen::VectorXd x_full, xd_full;  // (nq) the support state completed
 
   // Scratch of the constrained (support, impact) solves.
   Eigen::MatrixXd Hinv_JcT;              // H^-1 Jc^T (nq x nc)
@@ -60,6 +85,8 @@ struct Workspace {
   Eigen::MatrixXd dcon_dstate;           // constraint derivatives (nc x 2 nq)
   Eigen::MatrixXd mat_q;                 // solve scratch (nq x 2 nq)
   Eigen::MatrixXd mat_c;                 // solve scratch (nc x 2 nq)
+  RowMatrixXd rows_q;      // solve scratch (nq x (2 nq + N)), row-major: many right-hand sides
+  Eigen::MatrixXd cols_c;  // its contact rows (nc x (2 nq + N))
 };
 
 }  // namespace gaitopt
