@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every benchmark program under BUILD_DIR/bench and prints its figures (ns per call of the
 # dynamics core; seconds and counters of one whole solve per minimiser for solver_bench), then
-# gaitoptd under HTTP load with its solvers busy (scripts/bench-http.sh, wrk on loopback).
+# gaitoptd under HTTP load with its solvers busy (scripts/bench-http.sh, wrk on loopback), then
+# several gaitoptd sharing one PostgreSQL database of the script's own (scripts/bench-servers.sh).
 # Usage: scripts/run-benchmarks.sh BUILD_DIR [extra Google Benchmark flags...]
 # A short --benchmark_min_time keeps dynamics_bench under ~2 minutes; solver_bench runs each
 # solve exactly once whatever the flags (half a minute to a few minutes each). Exits non-zero if any program
@@ -36,6 +37,11 @@ done
 echo "== scripts/bench-http.sh"
 if ! "$(dirname "$0")/bench-http.sh" "$build_dir" "${GAITOPT_BENCH_HTTP_SECONDS:-10}"; then
   echo "run-benchmarks: bench-http.sh failed" >&2
+  status=1
+fi
+echo "== scripts/bench-servers.sh"
+if ! "$(dirname "$0")/bench-servers.sh" "$build_dir" "${GAITOPT_BENCH_HTTP_SECONDS:-10}"; then
+  echo "run-benchmarks: bench-servers.sh failed" >&2
   status=1
 fi
 exit $status
