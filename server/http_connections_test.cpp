@@ -161,18 +161,25 @@ class HttpConnectionsTest : public ::testing::Test {
   }
   long metric(const std::string& name) const {
     auto r = client(5s).Get("/metrics");
-    if (!r) return -1;
-    const std::size_t at = r->body.find("\n" + name + " ");
-    return at == std::string::npos ? -1 : std::stol(r->body.substr(at + name.size() + 2));
+    return r ? metricIn(r->body, name) : -1;
+  }
+  static long metricIn(const std::string& body, const std::string& name) {
+    const std::size_t at = body.find("\n" + name + " ");
+    return at == std::string::npos ? -1 : std::stol(body.substr(at + name.size() + 2));
   }
   // The server at rest: no connection open but the scraping one, the idle threads only, and
-  // the descriptor count steady (a closed connection's server end closes a moment later).
-  bool settled(const ConnectionLimits& limits) const {
+  // the descriptor count steady. Returns that count (0 if it never settles), taken while the
+  // scraping connection is open: it is kept alive through the polls, so that no connection's
+  // server end is still closing when the descriptors are counted.
+  std::size_t settled(const ConnectionLimits& limits) const {
+    httplib::Client scrape = client(5s);
+    scrape.set_keep_alive(true);
     std::size_t last = 0, same = 0;
-    return eventually(
+    const bool steady = eventually(
         [&] {
-          if (metric("gaitopt_http_connections_open") != 1 ||
-              metric("gaitopt_http_threads") != limits.idle_threads)
+          const auto r = scrape.Get("/metrics");
+          if (!r || metricIn(r->body, "gaitopt_http_connections_open") != 1 ||
+              metricIn(r->body, "gaitopt_http_threads") != limits.idle_threads)
             return same = 0, false;
           const std::size_t fds = openDescriptors();
           same = fds == last ? same + 1 : 0;
@@ -180,6 +187,7 @@ class HttpConnectionsTest : public ::testing::Test {
           return same >= 5;
         },
         30s);
+    return steady ? last : 0;
   }
   // Waits until `done` holds; false if it still does not after `timeout`.
   template <class Predicate>
@@ -203,8 +211,8 @@ TEST_F(HttpConnectionsTest, IdleAndTricklingClientsDoNotStarveHealthOrSubmission
   limits.request_timeout_seconds = 60;
   start(limits);
   ASSERT_EQ(client(5s).Get("/healthz")->status, 200);  // the store and catalog are open
-  ASSERT_TRUE(settled(limits));
-  const std::size_t fds_before = openDescriptors();
+  const std::size_t fds_before = settled(limits);
+  ASSERT_GT(fds_before, 0u);
   const std::size_t threads_before = threads();
 
   std::vector<std::unique_ptr<RawConnection>> idle, slow;
@@ -244,8 +252,7 @@ TEST_F(HttpConnectionsTest, IdleAndTricklingClientsDoNotStarveHealthOrSubmission
   idle.clear();
   slow.clear();
   // Once they are gone, the server's ends close and its extra threads end.
-  EXPECT_TRUE(settled(limits));
-  EXPECT_EQ(openDescriptors(), fds_before);
+  EXPECT_EQ(settled(limits), fds_before);
   EXPECT_EQ(threads(), threads_before);
 }
 

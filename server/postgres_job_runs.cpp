@@ -8,6 +8,18 @@
 #include "server/postgres_job_store.hpp"
 
 namespace gaitopt::server {
+namespace {
+
+// The running jobs whose runs end, locked (SKIP LOCKED: two servers ending leases at once end
+// each run once, neither waiting): those whose lease ended before $1, and those of server $1.
+constexpr const char* kExpiredRuns =
+    "SELECT id, cancel_requested, attempts FROM jobs WHERE status = 'running' "
+    "AND lease_until < $1 ORDER BY seq FOR UPDATE SKIP LOCKED";
+constexpr const char* kServerRuns =
+    "SELECT id, cancel_requested, attempts FROM jobs WHERE status = 'running' "
+    "AND lease_owner = $1 ORDER BY seq FOR UPDATE SKIP LOCKED";
+
+}  // namespace
 
 bool PostgresJobStore::transition(PgConnection& db, const std::string& id, JobStatus from,
                                   JobStatus to, double at, const std::string& reason, int attempt) {
@@ -94,17 +106,12 @@ bool PostgresJobStore::requeue(const std::string& id, int attempt, double at,
   return true;
 }
 
-std::vector<std::string> PostgresJobStore::endRuns(const char* where, const std::string& value,
+std::vector<std::string> PostgresJobStore::endRuns(const char* select, const PgParam& value,
                                                    double at, int max_attempts,
                                                    const std::string& reason) {
   auto db = pool_->acquire();
   PgTransaction tx(*db);
-  // SKIP LOCKED: two servers ending leases at once end each run once, neither waiting.
-  PgResult running = db->exec((std::string("SELECT id, cancel_requested, attempts FROM jobs "
-                                           "WHERE status = 'running' AND ") +
-                               where + " ORDER BY seq FOR UPDATE SKIP LOCKED")
-                                  .c_str(),
-                              {value});
+  PgResult running = db->exec(select, {value});
   std::vector<std::string> ids;
   bool requeued = false;
   for (int i = 0; i < running.rows(); ++i) {
@@ -127,13 +134,12 @@ std::vector<std::string> PostgresJobStore::endRuns(const char* where, const std:
 }
 
 std::vector<std::string> PostgresJobStore::expireLeases(double at, int max_attempts) {
-  return endRuns("lease_until < $1", PgParam(at).text.value(), at, max_attempts,
-                 kLeaseExpiredReason);
+  return endRuns(kExpiredRuns, at, at, max_attempts, kLeaseExpiredReason);
 }
 
 std::vector<std::string> PostgresJobStore::recover(const std::string& owner, double at,
                                                    int max_attempts) {
-  return endRuns("lease_owner = $1", owner, at, max_attempts, kServerStoppedReason);
+  return endRuns(kServerRuns, owner, at, max_attempts, kServerStoppedReason);
 }
 
 }  // namespace gaitopt::server

@@ -30,7 +30,7 @@ bool isPostgresConninfo(const std::string& db) {
 }
 
 PostgresJobStore::PostgresJobStore(const std::string& conninfo, int pool_size)
-    : conninfo_(conninfo), wake_fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
+    : wake_fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
   if (wake_fd_ < 0) throw StoreError("store: eventfd: " + std::string(std::strerror(errno)));
   listener_ = std::make_unique<PgConnection>(conninfo);
   migrate(*listener_);

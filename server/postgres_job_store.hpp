@@ -22,6 +22,7 @@ namespace gaitopt::server {
 
 class PgConnection;
 class PgPool;
+struct PgParam;
 
 class PostgresJobStore final : public JobStore {
  public:
@@ -61,14 +62,13 @@ class PostgresJobStore final : public JobStore {
   // attempt > 0, in that attempt); false when not.
   static bool transition(PgConnection& db, const std::string& id, JobStatus from, JobStatus to,
                          double at, const std::string& reason, int attempt = 0);
-  // Ends the runs of the running jobs `where` selects (an SQL condition on jobs with the one
-  // parameter $1 = `value`), as expireLeases() says.
-  std::vector<std::string> endRuns(const char* where, const std::string& value, double at,
+  // Ends the runs of the running jobs `select` (a SELECT of id, cancel_requested, attempts
+  // with the one parameter $1 = `value`) finds, as expireLeases() says.
+  std::vector<std::string> endRuns(const char* select, const PgParam& value, double at,
                                    int max_attempts, const std::string& reason);
   // A NOTIFY on the store's channel, sent when db's transaction commits.
   static void notify(PgConnection& db, const std::string& payload);
 
-  std::string conninfo_;
   int wake_fd_;                             // an eventfd: wake() ends an awaitEvents()
   std::mutex listener_mutex_;               // awaitEvents() runs on one thread at a time
   std::unique_ptr<PgConnection> listener_;  // LISTENs on the store's channel

@@ -62,7 +62,6 @@ class SolverPool {
 
   int running() const;
   int workers() const { return workers_; }
-  const LeaseSettings& lease() const { return lease_; }
 
   // Stops: no new job is claimed (queued jobs stay queued in the store, for any server).
   // finish_running: waits up to grace_seconds for the running jobs to finish, then interrupts

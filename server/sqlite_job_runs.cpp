@@ -109,15 +109,14 @@ bool SqliteJobStore::requeue(const std::string& id, int attempt, double at,
   return true;
 }
 
-std::vector<std::string> SqliteJobStore::endRuns(const char* where, double value, double at,
-                                                 int max_attempts, const std::string& reason) {
+std::vector<std::string> SqliteJobStore::endRuns(double before, double at, int max_attempts,
+                                                 const std::string& reason) {
   std::vector<std::tuple<std::string, bool, int>> ended;  // id, cancel requested, attempts
   {
-    Statement s(*writer_, (std::string("SELECT id, cancel_requested, attempts FROM jobs "
-                                       "WHERE status = 'running' AND ") +
-                           where + " ORDER BY seq")
-                              .c_str());
-    s.bind(value);
+    Statement s(*writer_,
+                "SELECT id, cancel_requested, attempts FROM jobs "
+                "WHERE status = 'running' AND lease_until < ? ORDER BY seq");
+    s.bind(before);
     while (s.step()) ended.emplace_back(s.text(0), s.integer(1) != 0, s.integer(2));
   }
   std::vector<std::string> ids;
@@ -136,8 +135,7 @@ std::vector<std::string> SqliteJobStore::endRuns(const char* where, double value
 std::vector<std::string> SqliteJobStore::expireLeases(double at, int max_attempts) {
   std::lock_guard<std::mutex> lock(mutex_);
   Transaction tx(*writer_);
-  std::vector<std::string> ids =
-      endRuns("lease_until < ?", at, at, max_attempts, kLeaseExpiredReason);
+  std::vector<std::string> ids = endRuns(at, at, max_attempts, kLeaseExpiredReason);
   tx.commit();
   return ids;
 }
@@ -145,8 +143,8 @@ std::vector<std::string> SqliteJobStore::expireLeases(double at, int max_attempt
 std::vector<std::string> SqliteJobStore::recover(const std::string&, double at, int max_attempts) {
   std::lock_guard<std::mutex> lock(mutex_);
   Transaction tx(*writer_);
-  std::vector<std::string> ids = endRuns("lease_until < ?", std::numeric_limits<double>::infinity(),
-                                         at, max_attempts, kServerStoppedReason);
+  std::vector<std::string> ids =
+      endRuns(std::numeric_limits<double>::infinity(), at, max_attempts, kServerStoppedReason);
   tx.commit();
   return ids;
 }

@@ -58,9 +58,8 @@ class SqliteJobStore final : public JobStore {
   // attempt > 0, in that attempt); false when not. On the writer, under mutex_.
   bool transition(const std::string& id, JobStatus from, JobStatus to, double at,
                   const std::string& reason, int attempt = 0);
-  // Ends the runs of the running jobs `where` selects (an SQL condition on jobs with the one
-  // parameter `value`), as expireLeases() says.
-  std::vector<std::string> endRuns(const char* where, double value, double at, int max_attempts,
+  // Ends the runs of the running jobs whose lease ends before `before`, as expireLeases() says.
+  std::vector<std::string> endRuns(double before, double at, int max_attempts,
                                    const std::string& reason);
 
   std::string path_;

@@ -46,7 +46,7 @@ void impactResidualDerivatives(const Model& model, Workspace& ws, int contact,
   const int nq = model.nq;
   // The first residual is inverse dynamics without gravity at zero velocity and acceleration
   // xd_post - xd_pre, the impulse as the contact force; the second the contact velocity.
-  ws.tau = out.xd_post - xd_pre;
+  ws.tau = out.xd_post - xd_pre;  // scratch: the velocity jump
   ws.dres_dstate.leftCols(nq) =
       rneaDerivatives(model, ws, x, ws.zeros, ws.tau, contact, out.impulse.data(), kLocalOnly)
           .leftCols(nq);
