@@ -509,7 +509,11 @@ class RandomKill(unittest.TestCase):
             self.ledger.violation("consistency", f"GET {path}: {status}")
 
     def read_listing(self, server, where):
-        """Every job of the listing, page by page: none twice, none lost."""
+        """Every job of the listing, page by page: none twice, none lost. Lost means accepted
+        before the listing was asked for: a job accepted while its pages are read may miss
+        them."""
+        with self.ledger.lock:
+            accepted_before = [j.id for j in self.ledger.jobs if j.accepted]
         listed, cursor = [], None
         while True:
             path = "/v1/jobs?limit=100" + (f"&cursor={cursor}" if cursor else "")
@@ -528,7 +532,7 @@ class RandomKill(unittest.TestCase):
                 job = L.by_id.get(j["id"])
                 if job is not None and job.tracked():
                     L.observe_status(job, j["status"], where)
-            missing = [j.id for j in L.jobs if j.accepted and j.id not in set(ids)]
+            missing = [job_id for job_id in accepted_before if job_id not in set(ids)]
         for job_id in missing:
             L.violation("lost", f"job {job_id} is not in the listing ({where})")
         return ids
