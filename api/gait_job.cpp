@@ -79,11 +79,13 @@ void parseCost(const json& value, CostOptions& cost) {
   }
 }
 
-void parseSolver(const json& value, GaitSolverOptions& o) {
-  const Object s(value, "solver",
-                 {"nodes", "minimizer", "torque_weight", "control_scale", "continuity_tolerance",
-                  "gradient_tolerance", "function_tolerance", "max_iterations", "max_time_seconds",
-                  "max_corrections", "integration_tolerance", "adjoint_tolerance", "restoration"});
+void parseSolver(const json& value, GaitJob& job) {
+  GaitSolverOptions& o = job.solver;
+  const Object s(
+      value, "solver",
+      {"nodes", "minimizer", "torque_weight", "control_scale", "continuity_tolerance",
+       "gradient_tolerance", "function_tolerance", "max_iterations", "max_time_seconds",
+       "max_corrections", "integration_tolerance", "adjoint_tolerance", "restoration", "threads"});
   auto num = [](const Object& o, const char* key, double& out) {
     if (o.has(key)) out = number(o.at(key), o.pathOf(key));
   };
@@ -103,6 +105,8 @@ void parseSolver(const json& value, GaitSolverOptions& o) {
   integ(s, "max_corrections", o.max_corrections);
   num(s, "integration_tolerance", o.integration_tolerance);
   num(s, "adjoint_tolerance", o.adjoint_tolerance);
+  integ(s, "threads", job.threads);
+  if (job.threads != 1 && job.threads != 2) fail(s.pathOf("threads"), "must be 1 or 2");
   if (s.has("restoration")) {
     const Object r(s.at("restoration"), s.pathOf("restoration"),
                    {"max_iterations", "tolerance", "initial_damping", "max_time_seconds",
@@ -197,7 +201,7 @@ GaitJob parseJob(const std::string& json_text, const ModelCatalog& catalog) {
   spec.stance = job.stance == "left" ? job.model.left.name : job.model.right.name;
   spec.landing = job.stance == "left" ? job.model.right.name : job.model.left.name;
   if (top.has("cost")) parseCost(top.at("cost"), job.solver.cost);
-  if (top.has("solver")) parseSolver(top.at("solver"), job.solver);
+  if (top.has("solver")) parseSolver(top.at("solver"), job);
   if (top.has("constraints")) job.solver.physical = parseConstraints(top.at("constraints"));
   if (top.has("samples")) job.sampler.samples = integer(top.at("samples"), "samples");
   job.sampler.integration_tolerance = job.solver.integration_tolerance;

@@ -100,6 +100,7 @@ TEST(GaitJob, EveryOptionIsRead) {
                  {"max_corrections", 5},
                  {"integration_tolerance", 1e-11},
                  {"adjoint_tolerance", 1e-9},
+                 {"threads", 2},
                  {"restoration",
                   {{"max_iterations", 70},
                    {"tolerance", 1e-9},
@@ -129,6 +130,7 @@ TEST(GaitJob, EveryOptionIsRead) {
   EXPECT_EQ(job.solver.max_corrections, 5);
   EXPECT_EQ(job.solver.integration_tolerance, 1e-11);
   EXPECT_EQ(job.solver.adjoint_tolerance, 1e-9);
+  EXPECT_EQ(job.threads, 2);
   EXPECT_EQ(job.solver.restoration.max_iterations, 70);
   EXPECT_EQ(job.solver.restoration.tolerance, 1e-9);
   EXPECT_EQ(job.solver.restoration.initial_damping, 0.1);
@@ -339,6 +341,15 @@ TEST(GaitJob, SolverOptionsOutOfRangeAreNamed) {
   j = bundledJob();
   j["solver"]["max_time_seconds"] = -1.0;
   expectError(j, "solver.max_time_seconds");
+  for (int threads : {0, 3}) {
+    j = bundledJob();
+    j["solver"]["threads"] = threads;
+    expectError(j, "solver.threads", "invalid_job", "solver.threads: must be 1 or 2");
+  }
+  j = bundledJob();
+  j["solver"]["threads"] = 1.5;
+  expectError(j, "solver.threads");
+  EXPECT_EQ(parseJob(bundledJob().dump(), catalog()).threads, 1);
   j = bundledJob();
   j["solver"]["minimizer"] = "newton";
   expectError(j, "solver.minimizer", "invalid_job", "\"lbfgs\" or \"cg\"");

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "api/phase_thread.hpp"
 #include "api/result_json.hpp"
 #include "core/result/step_sampler.hpp"
 
@@ -19,6 +20,8 @@ JobOutcome runJob(const GaitJob& job, const JobRunOptions& options) {
   out.solution = job.start;
   GaitSolverOptions solver = job.solver;
   solver.cancel = options.cancel;
+  std::optional<PhaseThread> phase_thread;
+  if (job.threads == 2) solver.phase_executor = &phase_thread.emplace();
   if (options.progress) {
     solver.callback = [&](const SolverProgress& p) {
       options.progress(p);

@@ -158,6 +158,7 @@ Json settingsJson(const GaitJob& job) {
   solver["integration_tolerance"] =
       number(o.integration_tolerance, "job.solver.integration_tolerance");
   solver["adjoint_tolerance"] = number(o.adjoint_tolerance, "job.solver.adjoint_tolerance");
+  solver["threads"] = job.threads;
   const RestorationOptions& r = o.restoration;
   solver["restoration"] = {
       {"max_iterations", r.max_iterations},

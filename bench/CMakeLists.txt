@@ -10,5 +10,5 @@ target_compile_options(dynamics_bench PRIVATE -O3)
 
 # One whole solve of the faithful example per minimiser (minutes: one iteration, seconds).
 add_executable(solver_bench solver_bench.cpp)
-target_link_libraries(solver_bench PRIVATE gaitopt_test_support benchmark::benchmark)
+target_link_libraries(solver_bench PRIVATE gaitopt_test_support gaitopt_api benchmark::benchmark)
 target_compile_options(solver_bench PRIVATE -O3)

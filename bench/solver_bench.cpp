@@ -1,7 +1,9 @@
 // Whole solves from the default initial guess with default GaitSolverOptions: the faithful
 // example (the reference's five-link runner, S = 0.5 m, T = 0.5 s, net work,
 // tests/support/test_models.hpp) once per minimiser (L-BFGS, conjugate gradient), and the same
-// step on the 3D biped12 on its free base (examples/biped12_running.json) with L-BFGS.
+// step on the 3D biped12 on its free base (examples/biped12_running.json) with L-BFGS; and
+// both L-BFGS solves again with the flight phase on a second thread (`solver.threads: 2`,
+// api/phase_thread.hpp), "/lbfgs_2threads".
 //
 // A solve takes minutes, so each benchmark runs exactly one iteration and one repetition
 // (Iterations(1) ignores --benchmark_min_time, Repetitions(1) --benchmark_repetitions, both of
@@ -18,18 +20,23 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <optional>
 #include <string>
 
+#include "api/phase_thread.hpp"
 #include "core/solver/gait_solver.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace gaitopt {
 namespace {
 
-void solveRunning(benchmark::State& state, GaitProblem (*makeProblem)(), MinimizerType minimizer) {
+void solveRunning(benchmark::State& state, GaitProblem (*makeProblem)(), MinimizerType minimizer,
+                  int threads) {
   const GaitProblem problem = makeProblem();
   GaitSolverOptions options;
   options.minimizer = minimizer;
+  std::optional<api::PhaseThread> phase_thread;
+  if (threads == 2) options.phase_executor = &phase_thread.emplace();
   GaitSolverSummary summary;
   for (auto _ : state) {
     state.PauseTiming();
@@ -71,8 +78,9 @@ void solveRunning(benchmark::State& state, GaitProblem (*makeProblem)(), Minimiz
   c["restoration_s"] = Counter(summary.restoration_seconds);
 }
 
-void registerSolve(const char* name, GaitProblem (*makeProblem)(), MinimizerType minimizer) {
-  benchmark::RegisterBenchmark(name, solveRunning, makeProblem, minimizer)
+void registerSolve(const char* name, GaitProblem (*makeProblem)(), MinimizerType minimizer,
+                   int threads = 1) {
+  benchmark::RegisterBenchmark(name, solveRunning, makeProblem, minimizer, threads)
       ->Iterations(1)
       ->Repetitions(1)
       ->Unit(benchmark::kSecond)
@@ -94,6 +102,10 @@ int main(int argc, char** argv) {
                          MinimizerType::kConjugateGradient);
   gaitopt::registerSolve("BM_Biped12Running_Solve/lbfgs", biped12RunningProblem,
                          MinimizerType::kLbfgs);
+  gaitopt::registerSolve("BM_FiveLinkRunning_Solve/lbfgs_2threads", fiveLinkRunningProblem,
+                         MinimizerType::kLbfgs, 2);
+  gaitopt::registerSolve("BM_Biped12Running_Solve/lbfgs_2threads", biped12RunningProblem,
+                         MinimizerType::kLbfgs, 2);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -1,6 +1,7 @@
 // gaitopt: the command-line client.
 //
-//   gaitopt solve JOB.json [-o RESULT.json] [--plots DIR]   solve a job in this process
+//   gaitopt solve JOB.json [-o RESULT.json] [--plots DIR] [--threads 2]
+//                                                           solve a job in this process
 //   gaitopt check JOB.json                                  validate a job, print its problem
 //   gaitopt submit | status | wait | result | cancel | list  talk to gaitoptd
 //                                                           (clients/remote_commands.hpp)
@@ -54,6 +55,7 @@ struct SolveArgs {
   std::string output;
   std::string plots;
   std::string models_dir;
+  int threads = 0;  // 0: the job's solver.threads
   bool quiet = false;
 };
 
@@ -191,6 +193,7 @@ int solve(const SolveArgs& args) {
   api::GaitJob job;
   try {
     job = loadJob(args.job_file, args.models_dir);  // a bad job is reported before anything runs
+    if (args.threads > 0) job.threads = args.threads;
     if (!args.output.empty()) checkWritable(args.output, "-o");
     if (!args.plots.empty()) std::filesystem::create_directories(args.plots);
   } catch (const api::ApiError& e) {
@@ -287,9 +290,10 @@ int check(const std::string& job_file, const std::string& models_dir) {
     std::printf("  gait         S = %g m, T = %g s, stance %s\n", job.problem.stride,
                 job.problem.period, job.stance.c_str());
     std::printf("  cost         %s\n", api::costTypeName(job.solver.cost.type));
-    std::printf("  solver       %s, M = %d nodes, at most %d iterations and %g s\n",
+    std::printf("  solver       %s, M = %d nodes, at most %d iterations and %g s, %d thread%s\n",
                 api::minimizerName(job.solver.minimizer), job.solver.nodes,
-                job.solver.max_iterations, job.solver.max_time_seconds);
+                job.solver.max_iterations, job.solver.max_time_seconds, job.threads,
+                job.threads == 1 ? "" : "s");
     std::printf("  constraints  %s\n", job.solver.physical.any() ? "on" : "none");
     std::printf("  start        %s\n",
                 job.solver.warm_start ? "the given solution" : "the default initial guess");
@@ -325,6 +329,11 @@ int main(int argc, char** argv) {
                         "write SVG figures here (joint angles, velocities, torques, powers, "
                         "ground force, base motion, snapshots)");
   solve_cmd->add_flag("-q,--quiet", args.quiet, "no progress line");
+  solve_cmd
+      ->add_option("--threads", args.threads,
+                   "threads of the solve, instead of the job's solver.threads: 2 integrates the "
+                   "flight phase beside the support phase (the same result, sooner on a free core)")
+      ->check(CLI::Range(1, 2));
 
   CLI::App* check_cmd = app.add_subcommand("check", "Validate a job without solving it");
   std::string check_file;

@@ -85,6 +85,14 @@ struct GaitProblem {
   int nv() const { return 2 * model->n_actuated; }  // controls v = (n_s, n_f) (eq. 17)
 };
 
+// The phases an evaluation covers. On the reflected time the support and flight states do not
+// interact inside tau in (0, 1): they meet only at its ends (the landing state, the take-off
+// continuity), so each phase's share of the Bolza problem can be integrated alone.
+enum class Phases { kSupport = 1, kFlight = 2, kBoth = 3 };
+constexpr bool covers(Phases set, Phases phase) {
+  return (static_cast<int>(set) & static_cast<int>(phase)) != 0;
+}
+
 // The problem of `spec` on `model` (a planar or free floating base). Throws ProblemError
 // naming the item, or ModelError (kUnknownContact) for a contact name the model lacks.
 GaitProblem makeGaitProblem(std::shared_ptr<const Model> model, const GaitSpec& spec);

@@ -67,7 +67,8 @@ PhysicalPenalty::PhysicalPenalty(const GaitProblem& problem, const PhysicalConst
 }
 
 bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& z,
-                                double& value, Eigen::VectorXd* dz, Eigen::VectorXd* dv) {
+                                double& value, Eigen::VectorXd* dz, Eigen::VectorXd* dv,
+                                Phases phases) {
   const GaitProblem& p = problem_;
   const Model& model = *p.model;
   const PhysicalConstraints& c = constraints_;
@@ -93,8 +94,11 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
   // terms per limited joint; the torques' gradient goes through the hybrid dynamics.
   const int rate_offset[2] = {p.xsd(), p.xfd()};
   const Eigen::VectorXd* torques[2] = {&ws.support.n, &ws.flight.n};
+  const bool support = covers(phases, Phases::kSupport);
+  const bool flight = covers(phases, Phases::kFlight);
   ws.torque_slope.setZero();
   for (int phase = 0; phase < 2; ++phase) {
+    if (!(phase == 0 ? support : flight)) continue;
     if (c.velocity_limits) {
       for (const Limit& limit : velocities_) {
         const int index = rate_offset[phase] + limit.joint;
@@ -125,10 +129,10 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
     }
   }
 
-  if (dz != nullptr || dv != nullptr) chainThroughTorques(p, ws, dz, dv);
+  if (dz != nullptr || dv != nullptr) chainThroughTorques(p, ws, dz, dv, phases);
 
   // Support: the ground force on the stance foot.
-  if (c.normal_force || c.friction) {
+  if (support && (c.normal_force || c.friction)) {
     const SupportHybrid& s = ws.support;
     const int rz = normal_row_;
     const double F = force_scale_;
@@ -169,7 +173,7 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
   }
 
   // Foot heights: the landing (swing) foot in support, both feet in flight.
-  if (c.foot_clearance) {
+  if (support && c.foot_clearance) {
     const int rz = normal_row_;
     const double l = height_scale_;
     // Support: the full configuration (x_s, p = -h(x_s)). The landing foot's height varies with
@@ -187,6 +191,10 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
       height_dxs_.noalias() -= Jc.row(rz).tail(nq - ns) * stance_jc_.leftCols(ns);
       dz->segment(p.xs(), ns) -= (factor / l) * height_dxs_.transpose();
     }
+  }
+  if (flight && c.foot_clearance) {
+    const int rz = normal_row_;
+    const double l = height_scale_;
     // Flight: the flight coordinates are the full configuration.
     forwardKinematics(model, ws.dynamics, z.segment(p.xf(), nq));
     for (const int foot : {p.stance, p.landing}) {

@@ -52,9 +52,11 @@ class PhysicalPenalty {
   // the ground force from ws (phaseDynamics at (z, v), core/problem/bolza_dynamics.hpp, with
   // derivatives when gradients are asked for), into `value`; with non-null outputs also its
   // gradients w.r.t. z (nz, alpha included) and the controls v (2N). Uses ws.dynamics as
-  // scratch. Returns false when a value is not finite. Allocates nothing.
+  // scratch. Returns false when a value is not finite. Allocates nothing. Over `phases` only:
+  // the share of each phase.
   [[nodiscard]] bool integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& z,
-                               double& value, Eigen::VectorXd* dz, Eigen::VectorXd* dv);
+                               double& value, Eigen::VectorXd* dz, Eigen::VectorXd* dv,
+                               Phases phases = Phases::kBoth);
 
  private:
   struct Limit {

@@ -9,6 +9,7 @@
 #include "core/dynamics/support_dynamics.hpp"
 #include "core/problem/bolza_dynamics.hpp"
 #include "core/problem/problem_workspace.hpp"
+#include "core/problem/running_cost.hpp"
 #include "tests/support/finite_difference.hpp"
 #include "tests/support/test_models.hpp"
 
@@ -329,6 +330,66 @@ TEST(PhysicalPenalty, ReadsThePhasesBolzaDynamicsLeaves) {
   EXPECT_EQ(own, reused);
   EXPECT_EQ(dz_own, dz_reused);
   EXPECT_EQ(dv_own, dv_reused);
+}
+
+// Each phase's share, as an integration of that phase alone evaluates it: the shares of the
+// right-hand side, the costs and the penalty, with their gradients, add up to the whole (to
+// rounding: 1e-12 of the largest entry), and a phase's share leaves the other phase's rows of
+// f, A and B and its controls' gradients exactly zero.
+TEST(PhysicalPenalty, ThePhasesSharesAddUpToTheWhole) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  ProblemWorkspace ws(p);
+  PhysicalPenalty physical(p, allOn());
+  const Eigen::VectorXd z = violatingState(p);
+  const Eigen::VectorXd v = violatingControls(p);
+  const int na = p.model->n_actuated;
+  struct Share {
+    Eigen::VectorXd f, dz_cost, dv_cost, dz_reg, dv_reg, dz_pen, dv_pen;
+    Eigen::MatrixXd A, B;
+    double cost = 0.0, reg = 0.0, pen = 0.0;
+  };
+  auto share = [&](Phases phases) {
+    Share s{Eigen::VectorXd(p.nz),   Eigen::VectorXd(p.nz),       Eigen::VectorXd(p.nv()),
+            Eigen::VectorXd(p.nz),   Eigen::VectorXd(p.nv()),     Eigen::VectorXd(p.nz),
+            Eigen::VectorXd(p.nv()), Eigen::MatrixXd(p.nz, p.nz), Eigen::MatrixXd(p.nz, p.nv())};
+    EXPECT_TRUE(bolzaDynamics(p, ws, z, v, s.f, &s.A, &s.B, phases));
+    s.cost = runningCost(p, CostOptions{CostType::kPositiveWork, 1.0}, ws, z, &s.dz_cost,
+                         &s.dv_cost, phases);
+    s.reg = torqueRegularisation(p, 1e-3, ws, &s.dz_reg, &s.dv_reg, phases);
+    EXPECT_TRUE(physical.integrand(ws, z, s.pen, &s.dz_pen, &s.dv_pen, phases));
+    return s;
+  };
+  const Share whole = share(Phases::kBoth);
+  const Share support = share(Phases::kSupport);
+  const Share flight = share(Phases::kFlight);
+  auto expectSum = [](const auto& a, const auto& b, const auto& sum, const char* what) {
+    const double scale = std::max(1.0, sum.cwiseAbs().maxCoeff());
+    EXPECT_LE((a + b - sum).cwiseAbs().maxCoeff(), 1e-12 * scale) << what;
+  };
+  expectSum(support.f, flight.f, whole.f, "f");
+  expectSum(support.A, flight.A, whole.A, "A");
+  expectSum(support.B, flight.B, whole.B, "B");
+  expectSum(support.dz_cost, flight.dz_cost, whole.dz_cost, "cost dz");
+  expectSum(support.dv_cost, flight.dv_cost, whole.dv_cost, "cost dv");
+  expectSum(support.dz_reg, flight.dz_reg, whole.dz_reg, "regularisation dz");
+  expectSum(support.dv_reg, flight.dv_reg, whole.dv_reg, "regularisation dv");
+  expectSum(support.dz_pen, flight.dz_pen, whole.dz_pen, "penalty dz");
+  expectSum(support.dv_pen, flight.dv_pen, whole.dv_pen, "penalty dv");
+  EXPECT_NEAR(support.cost + flight.cost, whole.cost, 1e-12 * std::abs(whole.cost));
+  EXPECT_NEAR(support.reg + flight.reg, whole.reg, 1e-12 * std::abs(whole.reg));
+  EXPECT_NEAR(support.pen + flight.pen, whole.pen, 1e-12 * std::abs(whole.pen));
+  EXPECT_GT(support.pen, 0.0);  // both phases violate something at this point
+  EXPECT_GT(flight.pen, 0.0);
+  // Each share is zero outside its phase.
+  const int flight_rows = 2 * p.nq;
+  EXPECT_TRUE(support.f.segment(p.xf(), flight_rows).isZero(0.0));
+  EXPECT_TRUE(flight.f.head(2 * p.ns).isZero(0.0));
+  EXPECT_TRUE(support.A.middleRows(p.xf(), flight_rows).isZero(0.0));
+  EXPECT_TRUE(flight.A.topRows(2 * p.ns).isZero(0.0));
+  EXPECT_TRUE(support.dv_pen.tail(na).isZero(0.0));
+  EXPECT_TRUE(flight.dv_pen.head(na).isZero(0.0));
+  EXPECT_TRUE(support.dz_pen.segment(p.xf(), flight_rows).isZero(0.0));
+  EXPECT_TRUE(flight.dz_pen.head(2 * p.ns).isZero(0.0));
 }
 
 }  // namespace

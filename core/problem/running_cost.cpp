@@ -22,7 +22,7 @@ double jointPowerCost(const CostOptions& cost, double power, double* slope) {
 
 double runningCost(const GaitProblem& p, const CostOptions& cost, ProblemWorkspace& ws,
                    const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::VectorXd* dz,
-                   Eigen::VectorXd* dv) {
+                   Eigen::VectorXd* dv, Phases phases) {
   const int na = p.model->n_actuated;
   const double alpha = z(p.alpha());
   const double weight[2] = {alpha * p.period, (1.0 - alpha) * p.period};
@@ -31,7 +31,9 @@ double runningCost(const GaitProblem& p, const CostOptions& cost, ProblemWorkspa
   if (dz != nullptr) dz->setZero();
   if (dv != nullptr) dv->setZero();
   double phase_cost[2] = {0.0, 0.0};
+  const Phases phase_of[2] = {Phases::kSupport, Phases::kFlight};
   for (int phase = 0; phase < 2; ++phase) {
+    if (!covers(phases, phase_of[phase])) continue;
     for (int i = 0; i < na; ++i) {
       const double rate = z(rate_offset[phase] + i);
       const double torque = (*torques[phase])(i);
@@ -51,19 +53,26 @@ double runningCost(const GaitProblem& p, const CostOptions& cost, ProblemWorkspa
     }
   }
   if (dz != nullptr) (*dz)(p.alpha()) = p.period * (phase_cost[0] - phase_cost[1]);
-  if (dz != nullptr || dv != nullptr) chainThroughTorques(p, ws, dz, dv);
+  if (dz != nullptr || dv != nullptr) chainThroughTorques(p, ws, dz, dv, phases);
   return weight[0] * phase_cost[0] + weight[1] * phase_cost[1];
 }
 
 double torqueRegularisation(const GaitProblem& p, double rho, ProblemWorkspace& ws,
-                            Eigen::VectorXd* dz, Eigen::VectorXd* dv) {
+                            Eigen::VectorXd* dz, Eigen::VectorXd* dv, Phases phases) {
   const int na = p.model->n_actuated;
   if (dz != nullptr) dz->setZero();
   if (dv != nullptr) dv->setZero();
-  ws.torque_slope.head(na) = 2.0 * rho * ws.support.n;
-  ws.torque_slope.tail(na) = 2.0 * rho * ws.flight.n;
-  if (dz != nullptr || dv != nullptr) chainThroughTorques(p, ws, dz, dv);
-  return rho * (ws.support.n.squaredNorm() + ws.flight.n.squaredNorm());
+  double squares = 0.0;
+  if (covers(phases, Phases::kSupport)) {
+    ws.torque_slope.head(na) = 2.0 * rho * ws.support.n;
+    squares += ws.support.n.squaredNorm();
+  }
+  if (covers(phases, Phases::kFlight)) {
+    ws.torque_slope.tail(na) = 2.0 * rho * ws.flight.n;
+    squares += ws.flight.n.squaredNorm();
+  }
+  if (dz != nullptr || dv != nullptr) chainThroughTorques(p, ws, dz, dv, phases);
+  return rho * squares;
 }
 
 }  // namespace gaitopt

@@ -27,14 +27,16 @@ struct CostOptions {
 
 // The integrand (per unit tau) at state z (nz) with the torques in ws; with non-null outputs
 // also its gradients w.r.t. z (nz) and v (2N) (ws then needs the derivatives). The phases weigh
-// alpha T and (1 - alpha) T, the lengths of real time one unit of tau stands for.
+// alpha T and (1 - alpha) T, the lengths of real time one unit of tau stands for. Over
+// `phases` only (core/problem/gait_problem.hpp): the share of each phase.
 double runningCost(const GaitProblem& problem, const CostOptions& cost, ProblemWorkspace& ws,
                    const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::VectorXd* dz,
-                   Eigen::VectorXd* dv);
+                   Eigen::VectorXd* dv, Phases phases = Phases::kBoth);
 
 // rho (|n_s|^2 + |n_f|^2) per unit tau: the torque-squared regularisation, both phases alike
 // on the reflected time; gradients as runningCost's.
 double torqueRegularisation(const GaitProblem& problem, double rho, ProblemWorkspace& ws,
-                            Eigen::VectorXd* dz, Eigen::VectorXd* dv);
+                            Eigen::VectorXd* dz, Eigen::VectorXd* dv,
+                            Phases phases = Phases::kBoth);
 
 }  // namespace gaitopt

@@ -1,7 +1,7 @@
-// The backward solve of the adjoint method: the matrix costate (the gradient's column and one
-// per take-off residual row) from tau = 1 to 0 with CVODES's adjoint module, the moments of its
-// quadratures at the control nodes, and from them the gradient (eq. 33-34) and the take-off
-// Jacobian (core/solver/adjoint_gradient_impl.hpp).
+// The backward solve of the adjoint method: each phase's rows of the matrix costate (the
+// gradient's column and one per take-off residual row) from tau = 1 to 0 with CVODES's adjoint
+// module, the moments of its quadratures at the control nodes, and from their sums the gradient
+// (eq. 33-34) and the take-off Jacobian (core/solver/adjoint_gradient_impl.hpp).
 #include <algorithm>
 #include <cmath>
 
@@ -12,28 +12,31 @@ namespace gaitopt {
 
 using sundials::view;
 
-AdjointStatus AdjointGradient::Impl::backward(int first, int count, double tolerance) {
+AdjointStatus PhaseIntegration::backward(const Eigen::MatrixXd& lambda1, int first, int count,
+                                         double tolerance) {
   const Stopwatch watch;
   first_column = first;
   column_count = count;
-  // Lambda(1): dphi/dz1 for the gradient (the penalty of eq. 20), dc_i/dz1 for row i of c.
-  Eigen::Map<Eigen::MatrixXd> lambda1(N_VGetArrayPointer(yB.get()), nz, ncol);
-  lambda1.setZero();
-  if (first == 0) lambda1.col(0).noalias() = dc.transpose() * (2.0 * opt.penalty_weight * c);
-  for (int j = std::max(first, 1); j < first + count; ++j)
-    lambda1.col(j) = dc.row(j - 1).transpose();
+  stats.backward_steps = stats.backward_rhs_evals = 0;
+  Eigen::Map<Eigen::MatrixXd> lambda(N_VGetArrayPointer(yB.get()), rows + 1, ncol);
+  lambda.topRows(rows) = lambda1.middleRows(row0, rows);
+  // alpha's costate collects both phases' shares; its terminal value is counted once.
+  if (phase == Phases::kSupport)
+    lambda.row(rows) = lambda1.row(alpha_row);
+  else
+    lambda.row(rows).setZero();
   view(qB.get()).setZero();
   if (!backward_ready) {
     // Adams with fixed-point iteration: the costate equation is linear and no stiffer than the
     // state's, and it needs no Newton matrix of the (nz x 15)-long stacked costate.
     GAITOPT_CV(CVodeCreateB(mem.get(), CV_ADAMS, &which));
-    GAITOPT_CV(CVodeInitB(mem.get(), which, &Impl::rhsB, 1.0, yB.get()));
+    GAITOPT_CV(CVodeInitB(mem.get(), which, &PhaseIntegration::rhsB, 1.0, yB.get()));
     GAITOPT_CV(CVodeSetUserDataB(mem.get(), which, this));
-    GAITOPT_CV(
-        CVodeSetErrHandlerFn(CVodeGetAdjCVodeBmem(mem.get(), which), &Impl::errorHandler, this));
+    GAITOPT_CV(CVodeSetErrHandlerFn(CVodeGetAdjCVodeBmem(mem.get(), which),
+                                    &PhaseIntegration::errorHandler, this));
     GAITOPT_CV(CVodeSetMaxNumStepsB(mem.get(), which, opt.max_steps));
     GAITOPT_CV(CVodeSetNonlinearSolverB(mem.get(), which, nlsB.get()));
-    GAITOPT_CV(CVodeQuadInitB(mem.get(), which, &Impl::quadratureB, qB.get()));
+    GAITOPT_CV(CVodeQuadInitB(mem.get(), which, &PhaseIntegration::quadratureB, qB.get()));
     GAITOPT_CV(CVodeSetQuadErrConB(mem.get(), which, SUNTRUE));
     backward_ready = true;
   } else {
@@ -69,6 +72,43 @@ AdjointStatus AdjointGradient::Impl::backward(int first, int count, double toler
   return {};
 }
 
+AdjointStatus AdjointGradient::Impl::backward(int first, int count, double tolerance) {
+  const Stopwatch watch;
+  // Lambda(1): dphi/dz1 for the gradient (the penalty of eq. 20), dc_i/dz1 for row i of c.
+  lambda1.setZero();
+  if (first == 0) lambda1.col(0).noalias() = dc.transpose() * (2.0 * opt.penalty_weight * c);
+  for (int j = std::max(first, 1); j < first + count; ++j)
+    lambda1.col(j) = dc.row(j - 1).transpose();
+  pending_forward = false;
+  pending_first = first;
+  pending_count = count;
+  pending_tolerance = tolerance;
+  runPhases();
+  stats.backward_steps = stats.backward_rhs_evals = 0;
+  for (const PhaseIntegration* integration : {&support, &flight}) {
+    stats.backward_steps += integration->stats.backward_steps;
+    stats.backward_rhs_evals += integration->stats.backward_rhs_evals;
+  }
+  stats.backward_seconds = watch.seconds();
+  if (AdjointStatus status = phaseStatus(); !status.ok) return status;
+  // The costate equation is linear: the two phases' solutions add up to the whole, alpha's row
+  // the sum of both shares; each phase's moments are those of its own controls.
+  lambda0.row(p.alpha()).setZero();
+  for (const PhaseIntegration* phase : {&support, &flight}) {
+    const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(phase->yB.get()),
+                                                   phase->rows + 1, ncol);
+    lambda0.middleRows(phase->row0, phase->rows) = lambda.topRows(phase->rows);
+    lambda0.row(p.alpha()) += lambda.row(phase->rows);
+    const int na = phase->na, c0 = phase->control0;
+    for (int j = 0; j < ncol; ++j) {
+      node_moments.middleRows(2 * nv * j + c0, na) = phase->node_moments.middleRows(2 * na * j, na);
+      node_moments.middleRows(2 * nv * j + nv + c0, na) =
+          phase->node_moments.middleRows(2 * na * j + na, na);
+    }
+  }
+  return {};
+}
+
 void AdjointGradient::Impl::hatIntegrals(int column,
                                          Eigen::Ref<Eigen::MatrixXd> node_integrals) const {
   // On [tau_k, tau_k+1] with w = (tau - tau_k) / h: int g w = (I1 - tau_k I0) / h goes to node
@@ -90,7 +130,6 @@ void AdjointGradient::Impl::hatIntegrals(int column,
 
 AdjointStatus AdjointGradient::Impl::gradientFromColumn0(Eigen::VectorXd& grad_z0p,
                                                          Eigen::MatrixXd& grad_V) {
-  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(yB.get()), nz, ncol);
   grad_z0p.resize(p.nz0());
   grad_V.resize(M, nv);
   grad_z0p.noalias() = D.transpose() * lambda0.col(0);  // eq. 33
@@ -101,7 +140,6 @@ AdjointStatus AdjointGradient::Impl::gradientFromColumn0(Eigen::VectorXd& grad_z
 
 AdjointStatus AdjointGradient::Impl::jacobianFromColumns(Eigen::MatrixXd& dc_dz0p,
                                                          Eigen::MatrixXd& dc_dV) {
-  const Eigen::Map<const Eigen::MatrixXd> lambda0(N_VGetArrayPointer(yB.get()), nz, ncol);
   dc_dz0p.noalias() = lambda0.rightCols(nc).transpose() * D;  // eq. 33 per row of c
   dc_dV.resize(nc, M * nv);
   for (int i = 0; i < nc; ++i) {  // eq. 34 per row of c

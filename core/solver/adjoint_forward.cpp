@@ -1,6 +1,7 @@
-// The forward solve of the adjoint method: the landing state (eq. 22-25), the Bolza state on
-// tau in [0, 1] with CVODES keeping checkpoints for the costate, the cost integrals, and the
-// take-off residual with its derivative at z1 (core/solver/adjoint_gradient_impl.hpp).
+// The forward solve of the adjoint method: the landing state (eq. 22-25), each phase's share of
+// the Bolza state on tau in [0, 1] with CVODES keeping checkpoints for the costate, the cost
+// integrals, and the take-off residual with its derivative at z1
+// (core/solver/adjoint_gradient_impl.hpp).
 #include <cmath>
 #include <cstdio>
 
@@ -13,10 +14,8 @@ namespace gaitopt {
 
 using sundials::view;
 
-AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
-                                             const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
-                                             ObjectiveValue& value, bool gradient, double rtol,
-                                             double atol) {
+AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z0, const Eigen::MatrixXd& controls,
+                                        double rtol, double atol) {
   const Stopwatch watch;
   dynamics_failed = false;
   cancelled = false;
@@ -26,22 +25,17 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   stats = AdjointStats{};
   forward_rtol = rtol;  // read by errorWeights
   forward_atol = atol;
-  if (z0p.size() != p.nz0()) return failure("z0' has the wrong size", 0);
-  if (controlsV.rows() != M || controlsV.cols() != nv)
-    return failure("the control matrix V has the wrong shape", 0);
-  if (!z0p.allFinite() || !controlsV.allFinite()) return failure("non-finite z0' or V", 0);
-  V = controlsV;
-  if (!landingState(p, ws, z0p, z0, gradient ? &D : nullptr) || !z0.allFinite())
-    return failure("the landing state (eq. 22-25) failed", 0);
-
+  V = &controls;
+  z_full = z0;  // the other phase's rows stay there
   Eigen::Map<Eigen::VectorXd> y_all = view(y.get());
-  y_all.head(nz) = z0;
+  y_all.head(rows) = z0.segment(row0, rows);
+  y_all(rows) = z0(alpha_row);
   y_all.tail(n_integrals).setZero();
   if (!forward_ready) {
-    GAITOPT_CV(CVodeInit(mem.get(), &Impl::rhs, 0.0, y.get()));
+    GAITOPT_CV(CVodeInit(mem.get(), &PhaseIntegration::rhs, 0.0, y.get()));
     GAITOPT_CV(CVodeSetUserData(mem.get(), this));
-    GAITOPT_CV(CVodeSetErrHandlerFn(mem.get(), &Impl::errorHandler, this));
-    GAITOPT_CV(CVodeWFtolerances(mem.get(), &Impl::errorWeights));
+    GAITOPT_CV(CVodeSetErrHandlerFn(mem.get(), &PhaseIntegration::errorHandler, this));
+    GAITOPT_CV(CVodeWFtolerances(mem.get(), &PhaseIntegration::errorWeights));
     GAITOPT_CV(CVodeSetMaxNumSteps(mem.get(), opt.max_steps));
     GAITOPT_CV(CVodeSetNonlinearSolver(mem.get(), nls.get()));
     GAITOPT_CV(CVodeAdjInit(mem.get(), opt.checkpoint_steps, CV_HERMITE));
@@ -66,14 +60,47 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   stats.forward_seconds = watch.seconds();
   CVodeGetNumSteps(mem.get(), &stats.forward_steps);
   CVodeGetNumRhsEvals(mem.get(), &stats.forward_rhs_evals);
+  expand(y_all.data());
+  z1 = z_full;
+  for (int i = 0; i < n_integrals; ++i) integrals[i] = y_all(rows + 1 + i);
+  return {};
+}
 
-  z1 = y_all.head(nz);
+AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
+                                             ObjectiveValue& value, bool gradient, double rtol,
+                                             double atol) {
+  const Stopwatch watch;
+  stats = AdjointStats{};
+  if (z0p.size() != p.nz0()) return failure("z0' has the wrong size", 0);
+  if (controlsV.rows() != M || controlsV.cols() != nv)
+    return failure("the control matrix V has the wrong shape", 0);
+  if (!z0p.allFinite() || !controlsV.allFinite()) return failure("non-finite z0' or V", 0);
+  V = controlsV;
+  if (!landingState(p, ws, z0p, z0, gradient ? &D : nullptr) || !z0.allFinite())
+    return failure("the landing state (eq. 22-25) failed", 0);
+
+  pending_forward = true;
+  pending_rtol = rtol;
+  pending_atol = atol;
+  runPhases();
+  double integrals[4] = {0.0, 0.0, 0.0, 0.0};
+  z1 = z0;  // alpha is constant (eq. 16)
+  for (const PhaseIntegration* integration : {&support, &flight}) {
+    stats.forward_steps += integration->stats.forward_steps;
+    stats.forward_rhs_evals += integration->stats.forward_rhs_evals;
+    z1.segment(integration->row0, integration->rows) =
+        integration->z1.segment(integration->row0, integration->rows);
+    for (int i = 0; i < n_integrals; ++i) integrals[i] += integration->integrals[i];
+  }
+  stats.forward_seconds = watch.seconds();
+  if (AdjointStatus status = phaseStatus(); !status.ok) return status;
+
   takeoffResidual(p, ws, z1, c, gradient ? &dc : nullptr);
-  const double* integrals = y_all.data() + nz;
   value.running_cost = integrals[0];
   value.net_work = integrals[1];
   value.regularisation = integrals[2];
-  value.physical_penalty = physical.active() ? integrals[3] : 0.0;
+  value.physical_penalty = integrals[3];
   value.residual_norm = c.norm();
   value.penalty = opt.penalty_weight * c.squaredNorm();  // g of eq. 20
   value.objective =

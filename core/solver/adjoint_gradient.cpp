@@ -9,8 +9,11 @@
 
 namespace gaitopt {
 
-AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const AdjointOptions& options)
+PhaseIntegration::PhaseIntegration(const GaitProblem& problem, Phases which_phase, int nodes,
+                                   const AdjointOptions& options, int integral_count, int columns)
     : p(problem),
+      phase(which_phase),
+      name(which_phase == Phases::kSupport ? "support phase: " : "flight phase: "),
       ws(p),
       opt(options),
       physical(p, options.physical),
@@ -18,12 +21,17 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       nz(p.nz),
       nv(p.nv()),
       nc(2 * p.nq),
-      n_integrals(physical.active() ? 4 : 3),
-      ncol(1 + nc),
-      V(Eigen::MatrixXd::Zero(nodes, p.nv())),
+      n_integrals(integral_count),
+      ncol(columns),
+      row0(which_phase == Phases::kSupport ? p.xs() : p.xf()),
+      rows(which_phase == Phases::kSupport ? 2 * p.ns : 2 * p.nq),
+      control0(which_phase == Phases::kSupport ? 0 : p.model->n_actuated),
+      na(p.model->n_actuated),
+      alpha_row(p.alpha()),
+      z_full(Eigen::VectorXd::Zero(p.nz)),
+      f_full(Eigen::VectorXd::Zero(p.nz)),
       v(Eigen::VectorXd::Zero(p.nv())),
-      gv(Eigen::VectorXd::Zero(p.nv())),
-      f_scratch(Eigen::VectorXd::Zero(p.nz)),
+      gv(Eigen::VectorXd::Zero(p.model->n_actuated)),
       A(Eigen::MatrixXd::Zero(p.nz, p.nz)),
       B(Eigen::MatrixXd::Zero(p.nz, p.nv())),
       df0dz(Eigen::VectorXd::Zero(p.nz)),
@@ -31,31 +39,85 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       dPdz(Eigen::VectorXd::Zero(p.nz)),
       dPdv(Eigen::VectorXd::Zero(p.nv())),
       cache_z(Eigen::VectorXd::Zero(p.nz)),
+      z1(Eigen::VectorXd::Zero(p.nz)),
+      node_moments(Eigen::MatrixXd::Zero(2 * na * columns, nodes)),
+      ctx(sundials::makeContext()),
+      y(sundials::makeVector(rows + 1 + n_integrals, ctx.get())),
+      yB(sundials::makeVector(static_cast<long>(rows + 1) * ncol, ctx.get())),
+      qB(sundials::makeVector(2L * na * ncol, ctx.get())),
+      nls(sundials::makeFixedPointSolver(y.get(), ctx.get())),
+      nlsB(sundials::makeFixedPointSolver(yB.get(), ctx.get())),
+      mem(sundials::makeStateCvode(ctx.get())) {}
+
+AdjointStatus PhaseIntegration::failure(const std::string& what, int flag) const {
+  AdjointStatus result;
+  result.ok = false;
+  result.cancelled = cancelled;
+  if (cancelled) {
+    result.message = "cancelled";
+    return result;
+  }
+  result.message = name + what;
+  if (flag != 0) result.message += ": " + sundials::flagName(flag);
+  if (dynamics_failed) result.message += " (" + dynamics_message + ")";
+  if (!cvodes_message.empty()) result.message += " [" + cvodes_message + "]";
+  return result;
+}
+
+AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const AdjointOptions& options)
+    : p(problem),
+      ws(p),
+      opt(options),
+      M(nodes),
+      nz(p.nz),
+      nv(p.nv()),
+      nc(2 * p.nq),
+      n_integrals(options.physical.any() ? 4 : 3),
+      ncol(1 + nc),
+      support(p, Phases::kSupport, nodes, opt, n_integrals, ncol),
+      flight(p, Phases::kFlight, nodes, opt, n_integrals, ncol),
+      V(Eigen::MatrixXd::Zero(nodes, p.nv())),
       z0(Eigen::VectorXd::Zero(p.nz)),
       z1(Eigen::VectorXd::Zero(p.nz)),
       D(Eigen::MatrixXd::Zero(p.nz, p.nz0())),
       c(Eigen::VectorXd::Zero(2 * p.nq)),
       dc(Eigen::MatrixXd::Zero(2 * p.nq, p.nz)),
+      lambda1(Eigen::MatrixXd::Zero(p.nz, ncol)),
+      lambda0(Eigen::MatrixXd::Zero(p.nz, ncol)),
       node_moments(Eigen::MatrixXd::Zero(2 * p.nv() * ncol, nodes)),
-      scratch_V(Eigen::MatrixXd::Zero(nodes, p.nv())),
-      ctx(sundials::makeContext()),
-      y(sundials::makeVector(nz + n_integrals, ctx.get())),
-      yB(sundials::makeVector(static_cast<long>(nz) * ncol, ctx.get())),
-      qB(sundials::makeVector(2L * nv * ncol, ctx.get())),
-      nls(sundials::makeFixedPointSolver(y.get(), ctx.get())),
-      nlsB(sundials::makeFixedPointSolver(yB.get(), ctx.get())),
-      mem(sundials::makeStateCvode(ctx.get())) {}
+      scratch_V(Eigen::MatrixXd::Zero(nodes, p.nv())) {}
 
 AdjointStatus AdjointGradient::Impl::failure(const std::string& what, int flag) const {
   AdjointStatus status;
   status.ok = false;
-  status.cancelled = cancelled;
-  status.message = cancelled ? "cancelled" : what;
-  if (cancelled) return status;
+  status.message = what;
   if (flag != 0) status.message += ": " + sundials::flagName(flag);
-  if (dynamics_failed) status.message += " (" + dynamics_message + ")";
-  if (!cvodes_message.empty()) status.message += " [" + cvodes_message + "]";
   return status;
+}
+
+void AdjointGradient::Impl::run(int phase) {
+  PhaseIntegration& integration = phase == 0 ? support : flight;
+  integration.status = pending_forward ? integration.forward(z0, V, pending_rtol, pending_atol)
+                                       : integration.backward(lambda1, pending_first, pending_count,
+                                                              pending_tolerance);
+}
+
+void AdjointGradient::Impl::runPhases() {
+  if (opt.phase_executor != nullptr) {
+    opt.phase_executor->runBoth(*this);
+  } else {
+    run(0);
+    run(1);
+  }
+}
+
+AdjointStatus AdjointGradient::Impl::phaseStatus() const {
+  // A cancellation stops both phases; it is reported as such, whichever saw it first.
+  for (const PhaseIntegration* phase : {&support, &flight})
+    if (!phase->status.ok && phase->status.cancelled) return phase->status;
+  for (const PhaseIntegration* phase : {&support, &flight})
+    if (!phase->status.ok) return phase->status;
+  return {};
 }
 
 AdjointGradient::AdjointGradient(const GaitProblem& problem, int nodes,

@@ -1,7 +1,9 @@
 // The objective of the reference's Bolza problem and its exact gradient by the adjoint method
 // (section 3, eq. 30-34): one forward solve of z on tau in [0, 1] with SUNDIALS CVODES keeping
 // checkpoints, then one backward solve of the costate with CVODES's adjoint module, whose
-// quadratures give the gradient with respect to the controls.
+// quadratures give the gradient with respect to the controls. Each solve is two: the support
+// and the flight phase do not interact inside the interval, and each is integrated alone
+// (possibly at once, AdjointOptions::phase_executor).
 //
 // Controls: per phase, piecewise linear on a uniform grid of M nodes tau_k = k / (M - 1); the
 // (M x 2N) matrix V holds node k in row k, columns v = (u_s, u_f), the joint accelerations
@@ -32,6 +34,7 @@
 #include "core/problem/gait_problem.hpp"
 #include "core/problem/physical_constraints.hpp"
 #include "core/problem/running_cost.hpp"
+#include "core/solver/phase_executor.hpp"
 
 namespace gaitopt {
 
@@ -60,6 +63,10 @@ struct AdjointOptions {
   // Raised by another thread: the integration in progress stops at its next right-hand side
   // evaluation (within milliseconds) and the evaluation reports `cancelled`.
   const std::atomic<bool>* cancel = nullptr;
+  // Runs the support and the flight phase's solves of each evaluation, possibly at once on two
+  // threads (core/solver/phase_executor.hpp); null: one after the other on the caller's thread.
+  // The results do not depend on it.
+  PhaseExecutor* phase_executor = nullptr;
 };
 
 // The objective and its pieces.
@@ -79,7 +86,8 @@ struct AdjointStatus {
   std::string message;     // empty when ok
 };
 
-// Statistics of the last solve.
+// Statistics of the last solve: steps and right-hand sides of both phases' integrations
+// together, wall times of the whole.
 struct AdjointStats {
   long forward_steps = 0;
   long backward_steps = 0;

@@ -3,6 +3,16 @@
 // right-hand sides and the linearisation they share), adjoint_forward.cpp (the state with
 // checkpoints) and adjoint_backward.cpp (the costates and the gradient quadratures).
 // Internal to core/solver.
+//
+// The support and flight states do not interact inside tau in (0, 1): each phase is integrated
+// alone (PhaseIntegration), forward and backward, on its own CVODES memory and workspace. Each
+// then takes the steps its own dynamics need (on biped12 the flight phase takes a third of the
+// support phase's), where one integration of both evaluated both at every step of either, and
+// the two can run at once on two threads (AdjointOptions::phase_executor). They meet at the
+// ends: the landing state z0 starts both, c reads both halves of z1, and the costates at
+// tau = 0 and the quadratures are the sums of the two phases' (the costate equation is linear
+// and block-diagonal but for alpha's row, which collects both phases' shares; the support
+// phase carries its terminal value).
 #pragma once
 
 #include <string>
@@ -10,40 +20,41 @@
 #include "core/problem/physical_penalty.hpp"
 #include "core/problem/problem_workspace.hpp"
 #include "core/solver/adjoint_gradient.hpp"
+#include "core/solver/phase_executor.hpp"
 #include "core/solver/sundials_handles.hpp"
 
 namespace gaitopt {
 
-struct AdjointGradient::Impl {
-  Impl(const GaitProblem& problem, int nodes, const AdjointOptions& options);
+// One phase's share of the Bolza problem: its rows of z and alpha's, then its share of the cost
+// integrals, as CVODES's state y; its rows of the costate and alpha's as the backward state, and
+// the moments of its own controls' quadratures. The dynamics read the whole z (z_full: the
+// other phase's rows stay at z0), so CVODES's vectors hold only what moves: its work per step
+// (the Nordsieck history, the norms) grows with their length.
+struct PhaseIntegration {
+  PhaseIntegration(const GaitProblem& problem, Phases phase, int nodes,
+                   const AdjointOptions& options, int n_integrals, int ncol);
 
   // ---- adjoint_forward.cpp ----
-  // At the tolerances rtol, atol (the options' but for evaluateAtTolerance).
-  AdjointStatus forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
-                        const Eigen::Ref<const Eigen::MatrixXd>& controlsV, ObjectiveValue& value,
-                        bool gradient, double rtol, double atol);
+  // From z0 (nz) under the controls V (M x nv, read only) at the tolerances rtol, atol; the
+  // final state lands in z1, the cost integrals in `integrals`.
+  AdjointStatus forward(const Eigen::VectorXd& z0, const Eigen::MatrixXd& V, double rtol,
+                        double atol);
 
   // ---- adjoint_backward.cpp ----
-  // The costates of the columns [first, first + count) after a forward solve with its
-  // derivatives: column 0 is the gradient of J (lambda(1) = dphi/dz1, the running cost and the
-  // regularisation included), column 1 + i the take-off residual's row i (lambda(1) =
-  // dc_i/dz1, nothing else). Their value at tau = 0 lands in yB, the quadratures in qB.
-  AdjointStatus backward(int first, int count, double tolerance);
-  // Column j's integrals of g_j h_k for every node k (eq. 34) into `node_integrals` (M x nv),
-  // from the moments at the nodes.
-  void hatIntegrals(int column, Eigen::Ref<Eigen::MatrixXd> node_integrals) const;
-  // After backward(): dJ/dz0' (eq. 33) and dJ/dV (eq. 34) from column 0, and dc/dz0' and dc/dV
-  // (V's entries column-major) from columns 1..nc.
-  AdjointStatus gradientFromColumn0(Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
-  AdjointStatus jacobianFromColumns(Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
+  // The costate columns [first, first + count) from this phase's rows of lambda1 (nz x ncol;
+  // alpha's row in the support phase only) at tau = 1 to tau = 0, into yB ((rows + 1) x ncol:
+  // the phase's rows, then alpha's), and the moments of the quadratures at the nodes, into
+  // node_moments.
+  AdjointStatus backward(const Eigen::MatrixXd& lambda1, int first, int count, double tolerance);
 
   // ---- adjoint_callbacks.cpp ----
-  // v(tau) into `v`.
-  void controls(double t);
   // A = df/dz, B = df/dv and, when the gradient's column is integrated, df0/dz, df0/dv at
-  // (tau, z), reused while (tau, z) is unchanged (CVODES calls the costate and the quadrature
-  // at the same point). df0 is the running cost's plus the physical penalty's.
-  bool linearise(double t, const Eigen::Map<Eigen::VectorXd>& z);
+  // (tau, z) for this phase, reused while (tau, z) is unchanged (CVODES calls the costate and
+  // the quadrature at the same point). df0 is the running cost's plus the regularisation's
+  // and the physical penalty's.
+  bool linearise(double t, const Eigen::VectorXd& z);
+  // z_full with this phase's rows and alpha's from CVODES's y.
+  void expand(const double* y);
   bool cancelRequested();
   void noteDynamicsFailure(double t);
   // CVODES's callbacks (no allocation: everything lives here).
@@ -55,42 +66,37 @@ struct AdjointGradient::Impl {
                            void* data);
 
   // ---- adjoint_gradient.cpp ----
-  // A failed status saying what failed, with CVODES's flag and messages.
+  // A failed status saying what failed (in which phase), with CVODES's flag and messages.
   AdjointStatus failure(const std::string& what, int flag) const;
 
   GaitProblem p;
+  Phases phase;
+  const char* name;  // "support phase: " or "flight phase: ", for messages
   ProblemWorkspace ws;
-  AdjointOptions opt;
-  PhysicalPenalty physical;  // the penalty of AdjointOptions::physical
-  int M, nz, nv, nc;
-  // The cost integrals integrated after the state in y (running cost, net work,
-  // regularisation[, physical penalty]): the fourth only when a condition is on.
-  int n_integrals;
-  // The backward problem's ncol = 1 + nc columns: the gradient's costate and one per row of c,
-  // so that one backward solve gives the gradient, the take-off Jacobian or both, each
-  // linearisation A, B of the dynamics shared by all of them; [first_column, + column_count)
-  // are integrated, the others stay zero.
-  int ncol;
-  AdjointStats stats;
-  double forward_rtol = 0.0, forward_atol = 0.0;  // of the forward solve in progress
+  const AdjointOptions& opt;
+  PhysicalPenalty physical;
+  int M, nz, nv, nc, n_integrals, ncol;
+  int row0, rows;        // this phase's rows of z: [row0, row0 + rows); y holds rows + 1
+  int control0, na;      // this phase's controls in v: [control0, control0 + na)
+  int alpha_row;         // z's last row
+  AdjointStats stats;    // of this phase's last solves
+  AdjointStatus status;  // of the last call, for the caller once both phases are done
+  double forward_rtol = 0.0, forward_atol = 0.0;
   int first_column = 0, column_count = 1;
   double backward_tolerance = 0.0;  // rtol the backward problem is set to
 
-  Eigen::MatrixXd V;  // the controls of the current solve (M x nv)
-  Eigen::VectorXd v, gv;
-  Eigen::VectorXd f_scratch;  // the f that bolzaDynamics writes when its Jacobians are wanted
+  const Eigen::MatrixXd* V = nullptr;  // the controls of the current solve
+  Eigen::VectorXd z_full, f_full;      // the whole z and f (nz) the dynamics read and write
+  Eigen::VectorXd v, gv;               // the controls (nv) and a quadrature's integrand (na)
   Eigen::MatrixXd A, B;
   Eigen::VectorXd df0dz, df0dv;
   Eigen::VectorXd dPdz, dPdv;  // the regularisation's and physical penalty's shares of them
   bool cache_valid = false;
   double cache_t = 0.0;
   Eigen::VectorXd cache_z;
-  Eigen::VectorXd z0, z1;
-  Eigen::MatrixXd D;  // dz0/dz0'
-  Eigen::VectorXd c;
-  Eigen::MatrixXd dc;
-  Eigen::MatrixXd node_moments;  // qB at node k in column k (2 nv ncol x M)
-  Eigen::MatrixXd scratch_V;     // M x nv
+  Eigen::VectorXd z1;                          // z at tau = 1 (nz)
+  double integrals[4] = {0.0, 0.0, 0.0, 0.0};  // running cost, net work, regularisation, P
+  Eigen::MatrixXd node_moments;                // qB at node k in column k (2 na ncol x M)
 
   bool cancelled = false;
   bool dynamics_failed = false;
@@ -98,14 +104,78 @@ struct AdjointGradient::Impl {
 
   // Creation order (sundials_handles.hpp): destroyed in reverse.
   sundials::Context ctx;
-  sundials::Vector y, yB, qB;           // y = (z, the cost integrals)
+  sundials::Vector y, yB, qB;           // y = (the phase's rows of z, alpha, the integrals)
   sundials::NonlinearSolver nls, nlsB;  // the state's and the costate's fixed-point iterations
   sundials::Cvode mem;
   int which = -1;
   bool forward_ready = false, backward_ready = false;
 };
 
-// Returns the failure from the enclosing Impl member when a CVODES call fails.
+struct AdjointGradient::Impl final : PhaseTask {
+  Impl(const GaitProblem& problem, int nodes, const AdjointOptions& options);
+
+  // ---- adjoint_forward.cpp ----
+  // The landing state and both phases at the tolerances rtol, atol (the options' but for
+  // evaluateAtTolerance), then z1, the objective's pieces and c.
+  AdjointStatus forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
+                        const Eigen::Ref<const Eigen::MatrixXd>& controlsV, ObjectiveValue& value,
+                        bool gradient, double rtol, double atol);
+
+  // ---- adjoint_backward.cpp ----
+  // The costates of the columns [first, first + count) after a forward solve with its
+  // derivatives: column 0 is the gradient of J (lambda(1) = dphi/dz1, the running cost and the
+  // regularisation included), column 1 + i the take-off residual's row i (lambda(1) =
+  // dc_i/dz1, nothing else). Their value at tau = 0 lands in lambda0, the moments of the
+  // quadratures in node_moments: both phases' summed.
+  AdjointStatus backward(int first, int count, double tolerance);
+  // Column j's integrals of g_j h_k for every node k (eq. 34) into `node_integrals` (M x nv),
+  // from the moments at the nodes.
+  void hatIntegrals(int column, Eigen::Ref<Eigen::MatrixXd> node_integrals) const;
+  // After backward(): dJ/dz0' (eq. 33) and dJ/dV (eq. 34) from column 0, and dc/dz0' and dc/dV
+  // (V's entries column-major) from columns 1..nc.
+  AdjointStatus gradientFromColumn0(Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
+  AdjointStatus jacobianFromColumns(Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
+
+  // Both phases' pending solve, on the executor when there is one.
+  void runPhases();
+  void run(int phase) override;
+  // The first failure of the two phases (a cancellation first), or ok.
+  AdjointStatus phaseStatus() const;
+
+  // ---- adjoint_gradient.cpp ----
+  AdjointStatus failure(const std::string& what, int flag) const;
+
+  GaitProblem p;
+  ProblemWorkspace ws;  // the landing state and the take-off residual
+  AdjointOptions opt;
+  int M, nz, nv, nc;
+  // The cost integrals integrated after the state in y (running cost, net work,
+  // regularisation[, physical penalty]): the fourth only when a condition is on.
+  int n_integrals;
+  // The backward problem's ncol = 1 + nc columns: the gradient's costate and one per row of c,
+  // so that one backward solve gives the gradient, the take-off Jacobian or both, each
+  // linearisation A, B of the dynamics shared by all of them.
+  int ncol;
+  AdjointStats stats;
+  PhaseIntegration support, flight;
+
+  // The solve both phases run next (runPhases): forward at (rtol, atol), or backward.
+  bool pending_forward = true;
+  double pending_rtol = 0.0, pending_atol = 0.0;
+  int pending_first = 0, pending_count = 1;
+  double pending_tolerance = 0.0;
+
+  Eigen::MatrixXd V;  // the controls of the current solve (M x nv)
+  Eigen::VectorXd z0, z1;
+  Eigen::MatrixXd D;  // dz0/dz0'
+  Eigen::VectorXd c;
+  Eigen::MatrixXd dc;
+  Eigen::MatrixXd lambda1, lambda0;  // the costates at tau = 1 and 0 (nz x ncol)
+  Eigen::MatrixXd node_moments;      // both phases' (2 nv ncol x M)
+  Eigen::MatrixXd scratch_V;         // M x nv
+};
+
+// Returns the failure from the enclosing member when a CVODES call fails.
 #define GAITOPT_CV(call)                                   \
   do {                                                     \
     const int flag_ = (call);                              \

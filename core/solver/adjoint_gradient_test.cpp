@@ -7,9 +7,14 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <thread>
 
+#include "core/problem/bolza_dynamics.hpp"
+#include "core/problem/control_nodes.hpp"
 #include "core/problem/gait_problem.hpp"
+#include "core/problem/landing_state.hpp"
 #include "core/problem/physical_constraints.hpp"
+#include "core/problem/problem_workspace.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace gaitopt {
@@ -394,6 +399,7 @@ TEST(AdjointGradient, FailuresAreReported) {
   status = solver.evaluate(z0p, testControls(p, 4), value);
   EXPECT_FALSE(status.ok);
   EXPECT_NE(status.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << status.message;
+  EXPECT_EQ(status.message.rfind("support phase: forward solve failed", 0), 0u) << status.message;
   Eigen::VectorXd bad = z0p;
   bad(0) = std::nan("");
   EXPECT_FALSE(solver.evaluate(bad, testControls(p, 4), value).ok);
@@ -452,6 +458,100 @@ TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
   }
 }
 
+// Runs the flight phase on a thread of the test's own, as a caller with a free core would.
+class TwoThreads final : public PhaseExecutor {
+ public:
+  void runBoth(PhaseTask& task) override {
+    std::thread flight([&] { task.run(1); });
+    task.run(0);
+    flight.join();
+    ++calls;
+  }
+  int calls = 0;
+};
+
+// The phases integrated apart are the Bolza problem integrated whole: the final state and the
+// net work agree with a classical Runge-Kutta integration of the whole state z (bolzaDynamics
+// over both phases), 256 steps per control interval so that no step straddles a node, on one
+// thread and on two. Measured: state within 2e-10, net work within 1e-9 (five-link) and 3e-9
+// (biped12), where the Runge-Kutta figures from 128 and 256 steps per interval differ by 1e-9.
+TEST(AdjointGradient, ThePhasesIntegratedApartAreTheWholeState) {
+  for (const GaitProblem& p :
+       {testing::fiveLinkRunningProblem(), testing::biped12RunningProblem()}) {
+    SCOPED_TRACE(p.model->name);
+    const int M = 6;
+    const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+    const Eigen::MatrixXd V = testControls(p, M, 2.0);
+
+    ProblemWorkspace ws(p);
+    Eigen::VectorXd z(p.nz);
+    ASSERT_TRUE(landingState(p, ws, z0p, z, nullptr));
+    const int n = p.nz + 1;  // z and the net work
+    auto rhs = [&](double tau, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
+      Eigen::VectorXd v(p.nv());
+      interpolateControls(V, tau, v);
+      ASSERT_TRUE(bolzaDynamics(p, ws, y.head(p.nz), v, dy.head(p.nz), nullptr, nullptr));
+      dy(p.nz) = netWorkIntegrand(p, ws, y.head(p.nz), nullptr, nullptr);
+    };
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(n), k1(n), k2(n), k3(n), k4(n);
+    y.head(p.nz) = z;
+    const int steps = 256 * (M - 1);
+    const double h = 1.0 / steps;
+    for (int i = 0; i < steps; ++i) {
+      const double t = i * h;
+      rhs(t, y, k1);
+      rhs(t + 0.5 * h, y + 0.5 * h * k1, k2);
+      rhs(t + 0.5 * h, y + 0.5 * h * k2, k3);
+      rhs(t + h, y + h * k3, k4);
+      y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    TwoThreads threads;
+    for (PhaseExecutor* executor :
+         {static_cast<PhaseExecutor*>(nullptr), static_cast<PhaseExecutor*>(&threads)}) {
+      SCOPED_TRACE(executor == nullptr ? "one thread" : "two threads");
+      AdjointOptions options;
+      options.rtol = options.atol = 1e-13;
+      options.phase_executor = executor;
+      AdjointGradient adjoint(p, M, options);
+      ObjectiveValue value;
+      ASSERT_TRUE(adjoint.evaluate(z0p, V, value).ok);
+      const Eigen::VectorXd& z1 = adjoint.finalState();
+      const double scale = 1.0 + y.head(p.nz).cwiseAbs().maxCoeff();
+      EXPECT_LT((z1 - y.head(p.nz)).cwiseAbs().maxCoeff(), 1e-9 * scale);
+      EXPECT_NEAR(value.net_work, y(p.nz), 1e-8 * (1.0 + std::abs(y(p.nz))));
+      EXPECT_EQ(z1(p.alpha()), z(p.alpha()));  // constant (eq. 16)
+    }
+  }
+}
+
+// Two threads give the numbers of one, bit for bit: the phases share only read-only inputs
+// and their sums are taken in a fixed order.
+TEST(AdjointGradient, TwoThreadsGiveTheNumbersOfOneBitForBit) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  const int M = 8;
+  TwoThreads threads;
+  AdjointOptions options;
+  options.phase_executor = &threads;
+  AdjointGradient two(p, M, options);
+  AdjointGradient one(p, M);
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+  const Eigen::MatrixXd V = testControls(p, M);
+  ObjectiveValue a, b;
+  Eigen::VectorXd ga, gb;
+  Eigen::MatrixXd gVa, gVb, dza, dzb, dVa, dVb;
+  ASSERT_TRUE(one.evaluate(z0p, V, a, ga, gVa, dza, dVa).ok);
+  ASSERT_TRUE(two.evaluate(z0p, V, b, gb, gVb, dzb, dVb).ok);
+  EXPECT_EQ(threads.calls, 2);  // the forward and the backward solve
+  EXPECT_EQ(a.objective, b.objective);
+  EXPECT_EQ(a.net_work, b.net_work);
+  EXPECT_EQ(one.lastTakeoffResidual(), two.lastTakeoffResidual());
+  EXPECT_EQ(ga, gb);
+  EXPECT_EQ(gVa, gVb);
+  EXPECT_EQ(dza, dzb);
+  EXPECT_EQ(dVa, dVb);
+  EXPECT_EQ(one.stats().forward_steps, two.stats().forward_steps);
+}
+
 // A raised cancel flag stops the integration in progress and is reported as such.
 TEST(AdjointGradient, CancelFlagStopsTheIntegration) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
@@ -467,6 +567,16 @@ TEST(AdjointGradient, CancelFlagStopsTheIntegration) {
   cancel = false;
   EXPECT_TRUE(
       adjoint.evaluate(testing::runningTestPoint(p), Eigen::MatrixXd::Zero(4, p.nv()), value).ok);
+  // On two threads, both phases stop and the cancellation is what is reported.
+  TwoThreads threads;
+  options.phase_executor = &threads;
+  AdjointGradient threaded(p, 4, options);
+  cancel = true;
+  const AdjointStatus both =
+      threaded.evaluate(testing::runningTestPoint(p), Eigen::MatrixXd::Zero(4, p.nv()), value);
+  EXPECT_FALSE(both.ok);
+  EXPECT_TRUE(both.cancelled);
+  EXPECT_EQ(both.message, "cancelled");
 }
 
 }  // namespace

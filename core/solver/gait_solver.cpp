@@ -194,6 +194,7 @@ GaitSolverSummary solveFrom(const GaitProblem& problem, const GaitSolverOptions&
   adjoint_options.rtol_adjoint = adjoint_options.atol_adjoint = options.adjoint_tolerance;
   adjoint_options.jacobian_tolerance = options.jacobian_tolerance;
   adjoint_options.cancel = options.cancel;
+  adjoint_options.phase_executor = options.phase_executor;
   AdjointGradient adjoint(problem, options.nodes, adjoint_options);
   GaitObjective objective(
       adjoint,

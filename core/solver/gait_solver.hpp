@@ -26,6 +26,7 @@
 #include "core/solver/continuity_restoration.hpp"
 #include "core/solver/initial_guess.hpp"
 #include "core/solver/minimizer.hpp"
+#include "core/solver/phase_executor.hpp"
 #include "core/solver/solver_progress.hpp"
 
 namespace gaitopt {
@@ -77,6 +78,9 @@ struct GaitSolverOptions {
   double jacobian_tolerance = 1e-8;  // the take-off Jacobian's costate solves (AdjointOptions)
   const std::atomic<bool>* cancel = nullptr;
   std::function<bool(const SolverProgress&)> callback;  // false stops with kCancelled
+  // Runs each evaluation's support and flight phase, possibly at once on two threads
+  // (AdjointOptions::phase_executor); null: in turn. The result does not depend on it.
+  PhaseExecutor* phase_executor = nullptr;
 
   // Throws ProblemError naming the first option out of range, the physical constraints'
   // included (validatePhysicalConstraints); `model` is the robot they apply to.
