@@ -14,7 +14,6 @@ using sundials::view;
 
 AdjointStatus PhaseIntegration::backward(const Eigen::MatrixXd& lambda1, int first, int count,
                                          double tolerance) {
-  const Stopwatch watch;
   first_column = first;
   column_count = count;
   stats.backward_steps = stats.backward_rhs_evals = 0;
@@ -68,7 +67,6 @@ AdjointStatus PhaseIntegration::backward(const Eigen::MatrixXd& lambda1, int fir
   void* memB = CVodeGetAdjCVodeBmem(mem.get(), which);
   CVodeGetNumSteps(memB, &stats.backward_steps);
   CVodeGetNumRhsEvals(memB, &stats.backward_rhs_evals);
-  stats.backward_seconds = watch.seconds();
   return {};
 }
 

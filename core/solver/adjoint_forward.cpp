@@ -16,7 +16,6 @@ using sundials::view;
 
 AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z0, const Eigen::MatrixXd& controls,
                                         double rtol, double atol) {
-  const Stopwatch watch;
   dynamics_failed = false;
   cancelled = false;
   dynamics_message.clear();
@@ -57,7 +56,6 @@ AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z0, const Eigen::
     std::snprintf(where, sizeof(where), "forward solve failed at tau = %.6g", t);
     return failure(where, flag);
   }
-  stats.forward_seconds = watch.seconds();
   CVodeGetNumSteps(mem.get(), &stats.forward_steps);
   CVodeGetNumRhsEvals(mem.get(), &stats.forward_rhs_evals);
   expand(y_all.data());

@@ -79,7 +79,7 @@ struct PhaseIntegration {
   int row0, rows;        // this phase's rows of z: [row0, row0 + rows); y holds rows + 1
   int control0, na;      // this phase's controls in v: [control0, control0 + na)
   int alpha_row;         // z's last row
-  AdjointStats stats;    // of this phase's last solves
+  AdjointStats stats;    // steps and right-hand sides of this phase's last solves
   AdjointStatus status;  // of the last call, for the caller once both phases are done
   double forward_rtol = 0.0, forward_atol = 0.0;
   int first_column = 0, column_count = 1;
