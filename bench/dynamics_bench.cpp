@@ -25,6 +25,7 @@
 
 #include "core/dynamics/crba.hpp"
 #include "core/dynamics/flight_dynamics.hpp"
+#include "core/dynamics/hybrid_dynamics.hpp"
 #include "core/dynamics/impact_map.hpp"
 #include "core/dynamics/rnea.hpp"
 #include "core/dynamics/rnea_derivatives.hpp"
@@ -93,10 +94,13 @@ void add(const Subject& s, const std::string& quantity, const std::string& impl,
 
 // The outputs every gaitopt benchmark may write, sized once outside the timed loop.
 struct Outputs {
-  explicit Outputs(const Model& model) : flight(model), support(model), impact(model) {}
+  explicit Outputs(const Model& model)
+      : flight(model), support(model), impact(model), flight_hybrid(model), support_hybrid(model) {}
   FlightDynamics flight;
   SupportDynamics support;
   ImpactMap impact;
+  FlightHybrid flight_hybrid;
+  SupportHybrid support_hybrid;
 };
 
 // One gaitopt call per iteration, cycling through the subject's states: call(ws, out, k).
@@ -131,6 +135,7 @@ void addMujoco(Subject& s, const std::string& quantity, const std::string& impl,
 void registerAll(Subject& s) {
   const Model& model = *s.model;
   const int ns = model.n_support();
+  const int na = model.n_actuated;
   using benchmark::DoNotOptimize;
 
   addGaitopt(s, "H", [&](Workspace& ws, Outputs&, int k) {
@@ -179,6 +184,19 @@ void registerAll(Subject& s) {
     DoNotOptimize(supportForwardDynamics(model, ws, kStance, s.x[k].head(ns), s.xd[k].head(ns),
                                          s.n[k], out.support));
     DoNotOptimize(out.support.xdd.data());
+  });
+
+  // The solver's right-hand sides: the joint accelerations prescribed, the torques found
+  // (core/dynamics/hybrid_dynamics.hpp), at the states' own accelerations.
+  addGaitopt(s, "FlightHybrid", [&, na](Workspace& ws, Outputs& out, int k) {
+    DoNotOptimize(
+        flightHybridDynamics(model, ws, s.x[k], s.xd[k], s.xdd[k].head(na), out.flight_hybrid));
+    DoNotOptimize(out.flight_hybrid.xdd.data());
+  });
+  addGaitopt(s, "SupportHybrid", [&, ns, na](Workspace& ws, Outputs& out, int k) {
+    DoNotOptimize(supportHybridDynamics(model, ws, kStance, s.x[k].head(ns), s.xd[k].head(ns),
+                                        s.xdd[k].head(na), out.support_hybrid));
+    DoNotOptimize(out.support_hybrid.xdd.data());
   });
 
   addGaitopt(s, "FlightFDDerivatives", [&](Workspace& ws, Outputs& out, int k) {
