@@ -188,11 +188,12 @@ AdjointStatus AdjointGradient::evaluate(const Eigen::Ref<const Eigen::VectorXd>&
 AdjointStatus AdjointGradient::takeoffJacobian(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                                                const Eigen::Ref<const Eigen::MatrixXd>& V,
                                                ObjectiveValue& value, Eigen::MatrixXd& dc_dz0p,
-                                               Eigen::MatrixXd& dc_dV) {
+                                               Eigen::MatrixXd& dc_dV, double costate_tolerance) {
   Impl& m = *impl_;
   AdjointStatus status = m.forward(z0p, V, value, true, m.opt.rtol, m.opt.atol);
   if (!status.ok) return status;
-  status = m.backward(1, m.nc, m.opt.jacobian_tolerance);
+  status =
+      m.backward(1, m.nc, costate_tolerance > 0.0 ? costate_tolerance : m.opt.jacobian_tolerance);
   if (!status.ok) return status;
   return m.jacobianFromColumns(dc_dz0p, dc_dV);
 }

@@ -131,10 +131,13 @@ class AdjointGradient {
   // The take-off residual c (2 nq) at (z0', V) and its Jacobian: dc_dz0p (2 nq x nz0) and
   // dc_dV (2 nq x M 2N, V's entries column-major), one costate per row of c (eq. 30-34 with
   // the running cost left out and lambda(1) = dc_i/dz1), all of them in one backward solve as
-  // the columns of one matrix costate. `value` as from evaluate().
+  // the columns of one matrix costate. `value` as from evaluate(). The costate solves at rtol
+  // `costate_tolerance` when it is positive, else at the options' jacobian_tolerance; the
+  // forward solve, and so c, at the options' own accuracy either way.
   AdjointStatus takeoffJacobian(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                                 const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value,
-                                Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
+                                Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV,
+                                double costate_tolerance = 0.0);
 
   // The gradient and the take-off Jacobian at one point, from one forward and one backward
   // solve: every costate column at the gradient's tolerance (rtol_adjoint).

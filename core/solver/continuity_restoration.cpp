@@ -22,8 +22,16 @@ RestorationSummary restoreContinuity(GaitObjective& objective, Eigen::VectorXd& 
   Eigen::VectorXd rows = Eigen::VectorXd::Ones(nc);
   rows.tail(p.nq).setConstant(options.velocity_row_scale_s > 0.0 ? options.velocity_row_scale_s
                                                                  : 0.2 * p.period);
+  const double far_tolerance = options.far_jacobian_tolerance > adjoint.options().jacobian_tolerance
+                                   ? options.far_jacobian_tolerance
+                                   : 0.0;
+  double previous_norm = INFINITY;  // ||c|| at the last Jacobian's point
+  bool exact_from_now = false;      // a stop is due: its Jacobian at the adjoint's tolerance
   for (;;) {
-    const AdjointStatus status = objective.takeoffJacobian(y, summary.jacobian);
+    const bool far =
+        far_tolerance > 0.0 && !exact_from_now && !(previous_norm <= options.far_residual);
+    const AdjointStatus status =
+        objective.takeoffJacobian(y, summary.jacobian, far ? far_tolerance : 0.0);
     ++summary.jacobian_evaluations;
     if (!status.ok) {
       summary.jacobian.resize(0, 0);
@@ -36,20 +44,28 @@ RestorationSummary restoreContinuity(GaitObjective& objective, Eigen::VectorXd& 
     const double norm = c.norm();
     if (summary.iterations == 0) summary.initial_residual = true_norm;
     summary.final_residual = true_norm;
+    previous_norm = true_norm;
+    // A stop at a point whose Jacobian is coarse: the Jacobian there again, then the stop.
+    auto stopHere = [&](RestorationStop stop, const char* message) {
+      if (far) {
+        exact_from_now = true;
+        return false;
+      }
+      summary.stop = stop;
+      summary.message = message;
+      return true;
+    };
     if (true_norm <= options.tolerance) {
-      summary.stop = RestorationStop::kConverged;
-      summary.message = "continuity residual below tolerance";
-      break;
+      if (stopHere(RestorationStop::kConverged, "continuity residual below tolerance")) break;
+      continue;
     }
     if (summary.iterations >= options.max_iterations) {
-      summary.stop = RestorationStop::kIterationLimit;
-      summary.message = "iteration limit";
-      break;
+      if (stopHere(RestorationStop::kIterationLimit, "iteration limit")) break;
+      continue;
     }
     if (elapsed() > options.max_time_seconds) {
-      summary.stop = RestorationStop::kTimeLimit;
-      summary.message = "time limit";
-      break;
+      if (stopHere(RestorationStop::kTimeLimit, "time limit")) break;
+      continue;
     }
     J.noalias() = rows.asDiagonal() * summary.jacobian;
     const Eigen::MatrixXd JWinv = J * w_inv.asDiagonal();

@@ -22,6 +22,13 @@ struct RestorationOptions {
   // The velocity rows of c enter the least-squares model multiplied by this time [s] (a
   // velocity error times a time is a position error); 0: T / 5.
   double velocity_row_scale_s = 0.0;
+  // Far from continuity (||c|| above far_residual at the last Jacobian's point) the take-off
+  // Jacobian's costates are solved at rtol far_jacobian_tolerance when that is looser than the
+  // adjoint's own (0: never): a step there needs the Jacobian to a few digits. c itself is
+  // always from a full-accuracy forward solve, and the restoration ends on a Jacobian at the
+  // adjoint's own tolerance (the minimiser's first linearisation).
+  double far_residual = 1e-3;
+  double far_jacobian_tolerance = 1e-5;
 };
 
 // Why the restoration stopped.

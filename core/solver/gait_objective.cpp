@@ -71,10 +71,12 @@ void GaitObjective::gradientInY(const Eigen::VectorXd& y, Eigen::VectorXd& gradi
   gradient.tail(M_ * p_.nv()) = Eigen::Map<const Eigen::VectorXd>(grad_V_.data(), grad_V_.size());
 }
 
-AdjointStatus GaitObjective::takeoffJacobian(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy) {
+AdjointStatus GaitObjective::takeoffJacobian(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy,
+                                             double costate_tolerance) {
   unpack(y, z0p_, V_);
   ObjectiveValue value;
-  const AdjointStatus status = adjoint_.takeoffJacobian(z0p_, V_, value, dc_dz0p_, dc_dV_);
+  const AdjointStatus status =
+      adjoint_.takeoffJacobian(z0p_, V_, value, dc_dz0p_, dc_dV_, costate_tolerance);
   if (status.ok) jacobianInY(y, dc_dy);
   return status;
 }

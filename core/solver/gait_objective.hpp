@@ -35,8 +35,10 @@ class GaitObjective : public Objective {
   // (AdjointGradient::evaluateAtTolerance).
   bool evaluateAtTolerance(const Eigen::VectorXd& y, double tolerance, double* f);
   // The take-off residual c (AdjointGradient::lastTakeoffResidual) and its Jacobian in y,
-  // dc_dy (2 nq x size of y), the logit of alpha included.
-  AdjointStatus takeoffJacobian(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy);
+  // dc_dy (2 nq x size of y), the logit of alpha included; its costate solves at
+  // `costate_tolerance` when positive (AdjointGradient::takeoffJacobian).
+  AdjointStatus takeoffJacobian(const Eigen::VectorXd& y, Eigen::MatrixXd& dc_dy,
+                                double costate_tolerance = 0.0);
   // evaluate() with the gradient and takeoffJacobian() at one point, from one forward and one
   // backward solve (AdjointGradient's combined evaluate).
   bool evaluateWithJacobian(const Eigen::VectorXd& y, double* f, Eigen::VectorXd& gradient,

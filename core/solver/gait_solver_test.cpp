@@ -169,6 +169,51 @@ TEST(ContinuityRestoration, ReachesAPeriodicStepWhoseWorkEqualsTheImpactLoss) {
       << "E " << value.net_work << " J, impact loss " << loss << " J";
 }
 
+// Far from continuity the restoration's Jacobians are coarse (costates at 1e-5), and it still
+// ends on the Jacobian at the adjoint's own tolerance, bit for bit the one a take-off Jacobian
+// solve gives at its final point, also when it stops where its first, coarse Jacobian was
+// taken; without the coarse stage it reaches continuity as well, in as many steps or within
+// two of them.
+TEST(ContinuityRestoration, EndsOnTheExactJacobianAfterCoarseOnes) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  const int M = 10;
+  AdjointOptions options;  // the solver's defaults
+  options.rtol = options.atol = 1e-12;
+  options.jacobian_tolerance = 1e-8;
+  AdjointGradient adjoint(p, M, options);
+  GaitObjective objective(adjoint, 16.0);
+  const GaitSolution guess = nearGuess(p, M);
+  RestorationOptions coarse;
+  coarse.max_iterations = 60;
+  RestorationOptions exact = coarse;
+  exact.far_jacobian_tolerance = 0.0;
+  Eigen::VectorXd y = objective.pack(guess.z0p, guess.V);
+  const RestorationSummary r = restoreContinuity(objective, y, coarse);
+  ASSERT_TRUE(r.converged()) << r.message;
+  EXPECT_GT(r.initial_residual, 1e-3);  // the coarse stage ran
+  Eigen::MatrixXd J;
+  ASSERT_TRUE(objective.takeoffJacobian(y, J).ok);
+  EXPECT_EQ(J, r.jacobian);
+  EXPECT_EQ(adjoint.lastTakeoffResidual().norm(), r.final_residual);
+  // Started at continuity, the first Jacobian is coarse (nothing is known of ||c|| yet): the
+  // stop takes the exact one at the same point.
+  Eigen::VectorXd y_again = y;
+  const RestorationSummary again = restoreContinuity(objective, y_again, coarse);
+  ASSERT_TRUE(again.converged()) << again.message;
+  EXPECT_EQ(again.iterations, 0);
+  EXPECT_EQ(again.jacobian_evaluations, 2);
+  EXPECT_EQ(y_again, y);
+  EXPECT_EQ(again.jacobian, J);
+
+  Eigen::VectorXd y_exact = objective.pack(guess.z0p, guess.V);
+  const RestorationSummary e = restoreContinuity(objective, y_exact, exact);
+  ASSERT_TRUE(e.converged()) << e.message;
+  std::printf("restoration steps: %d with coarse Jacobians far from continuity (%.2f s), %d "
+              "without (%.2f s)\n",
+              r.iterations, r.seconds, e.iterations, e.seconds);
+  EXPECT_LE(std::abs(r.iterations - e.iterations), 2);
+}
+
 // A trial point restored with coarse first corrections ends at the objective's full accuracy:
 // its residual is within the tolerance and its objective is that of a full-accuracy solve at
 // the restored point, bit for bit; without the coarse stage it ends at the same point to well
