@@ -208,9 +208,10 @@ TEST(ContinuityRestoration, EndsOnTheExactJacobianAfterCoarseOnes) {
   Eigen::VectorXd y_exact = objective.pack(guess.z0p, guess.V);
   const RestorationSummary e = restoreContinuity(objective, y_exact, exact);
   ASSERT_TRUE(e.converged()) << e.message;
-  std::printf("restoration steps: %d with coarse Jacobians far from continuity (%.2f s), %d "
-              "without (%.2f s)\n",
-              r.iterations, r.seconds, e.iterations, e.seconds);
+  std::printf(
+      "restoration steps: %d with coarse Jacobians far from continuity (%.2f s), %d "
+      "without (%.2f s)\n",
+      r.iterations, r.seconds, e.iterations, e.seconds);
   EXPECT_LE(std::abs(r.iterations - e.iterations), 2);
 }
 
