@@ -207,6 +207,10 @@ GaitSolverSummary solveFrom(const GaitProblem& problem, const GaitSolverOptions&
   constexpr double kCoarseTolerance = 1e-9;
   if (options.integration_tolerance < kCoarseTolerance)
     periodic_options.coarse_tolerance = kCoarseTolerance;
+  // The Jacobian a stalled correction falls back on, far from the manifold, to the digits the
+  // restoration's far steps use (docs/solver.md).
+  if (options.jacobian_tolerance < options.restoration.far_jacobian_tolerance)
+    periodic_options.coarse_jacobian_tolerance = options.restoration.far_jacobian_tolerance;
   periodic_options.acceptable_residual = options.continuity_tolerance;
   periodic_options.max_corrections = options.max_corrections;
   PeriodicObjective periodic(objective, periodic_options);

@@ -110,7 +110,8 @@ bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
       if (k == 0 || refreshes >= options_.max_jacobian_refreshes) return settle();
       z -= step_;  // back to the best point, with the exact Jacobian there
       const Stopwatch watch;
-      const AdjointStatus status = objective_.takeoffJacobian(z, B_);
+      const AdjointStatus status = objective_.takeoffJacobian(
+          z, B_, previous > options_.coarse_residual ? options_.coarse_jacobian_tolerance : 0.0);
       ++stats_.jacobian_evaluations;
       stats_.jacobian_seconds += watch.seconds();
       status_ = status;

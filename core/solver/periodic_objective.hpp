@@ -52,6 +52,10 @@ struct PeriodicObjectiveOptions {
   // only a point restored at full accuracy is ever accepted.
   double coarse_tolerance = 0.0;
   double coarse_residual = 1e-4;
+  // The exact Jacobian a stalled correction falls back on has its costates solved at rtol
+  // coarse_jacobian_tolerance (0: the adjoint's own) when ||c|| there exceeds coarse_residual:
+  // it only serves the corrections, which Broyden's update then improves.
+  double coarse_jacobian_tolerance = 0.0;
 };
 
 // Where the time goes, accumulated over the objective's life.
