@@ -56,7 +56,8 @@ bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
   // and improved by Broyden's update after each step (in the metric), so that they converge
   // superlinearly near the point. Far from it (the manifold curves: a tangent step of 0.03 in
   // the metric can leave ||c|| ~ 1) a correction that does not contract is undone and B is
-  // replaced by the exact Jacobian there, at most max_jacobian_refreshes times.
+  // replaced by the Jacobian solved there (its costates at coarse_jacobian_tolerance while
+  // ||c|| > coarse_residual), at most max_jacobian_refreshes times.
   B_ = J_;
   BWinv_ = JWinv_;
   normalB_ = normal_;
@@ -108,7 +109,7 @@ bool PeriodicObjective::restore(Eigen::VectorXd& z, double* f) {
     if (k >= options_.max_corrections) return settle();
     if (!contracted) {
       if (k == 0 || refreshes >= options_.max_jacobian_refreshes) return settle();
-      z -= step_;  // back to the best point, with the exact Jacobian there
+      z -= step_;  // back to the best point, with a Jacobian solved there
       const Stopwatch watch;
       const AdjointStatus status = objective_.takeoffJacobian(
           z, B_, previous > options_.coarse_residual ? options_.coarse_jacobian_tolerance : 0.0);
