@@ -20,7 +20,6 @@ PhaseIntegration::PhaseIntegration(const GaitProblem& problem, Phases which_phas
       M(nodes),
       nz(p.nz),
       nv(p.nv()),
-      nc(2 * p.nq),
       n_integrals(integral_count),
       ncol(columns),
       row0(which_phase == Phases::kSupport ? p.xs() : p.xf()),

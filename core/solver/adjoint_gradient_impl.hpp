@@ -6,7 +6,7 @@
 //
 // The support and flight states do not interact inside tau in (0, 1): each phase is integrated
 // alone (PhaseIntegration), forward and backward, on its own CVODES memory and workspace. Each
-// then takes the steps its own dynamics need (on biped12 the flight phase takes a third of the
+// then takes the steps its own dynamics need (on biped12 the flight phase takes a quarter of the
 // support phase's), where one integration of both evaluated both at every step of either, and
 // the two can run at once on two threads (AdjointOptions::phase_executor). They meet at the
 // ends: the landing state z0 starts both, c reads both halves of z1, and the costates at
@@ -75,7 +75,7 @@ struct PhaseIntegration {
   ProblemWorkspace ws;
   const AdjointOptions& opt;
   PhysicalPenalty physical;
-  int M, nz, nv, nc, n_integrals, ncol;
+  int M, nz, nv, n_integrals, ncol;
   int row0, rows;        // this phase's rows of z: [row0, row0 + rows); y holds rows + 1
   int control0, na;      // this phase's controls in v: [control0, control0 + na)
   int alpha_row;         // z's last row
