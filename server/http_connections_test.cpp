@@ -315,14 +315,18 @@ TEST_F(HttpConnectionsTest, ConnectionsBeyondTheCapAre503AndTheServerRecovers) {
   EXPECT_EQ(refused->get_header_value("Retry-After"), "1");
   EXPECT_EQ(json::parse(refused->body).at("error").at("code"), "too_many_connections");
 
+  // Until the server has seen the held connections close, a new one is still refused (and
+  // counted).
   held.clear();
+  int refused_again = 0;
   EXPECT_TRUE(eventually(
       [&] {
         auto r = client(5s).Get("/healthz");
+        if (r && r->status == 503) ++refused_again;
         return r && r->status == 200;
       },
       10s));
-  EXPECT_EQ(metric("gaitopt_http_connections_refused_total"), 1);
+  EXPECT_EQ(metric("gaitopt_http_connections_refused_total"), 1 + refused_again);
 }
 
 }  // namespace

@@ -343,11 +343,20 @@ constexpr double kSecond = 5.0;
 constexpr double kSecond = 1.0;
 #endif
 
+// Convergence tests it cannot meet: the solve runs until stopped (the default ones end the
+// five-link solve in about two seconds).
+GaitSolverOptions neverConverging() {
+  GaitSolverOptions o;
+  o.gradient_tolerance = 1e-14;
+  o.function_tolerance = 0.0;
+  return o;
+}
+
 TEST(GaitSolver, CancellationAndTimeLimitWithinOneSecond) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   {
     std::atomic<bool> cancel{false};
-    GaitSolverOptions o;
+    GaitSolverOptions o = neverConverging();
     o.cancel = &cancel;
     GaitSolution guess = nearGuess(p, o.nodes);
     Clock::time_point raised;
@@ -363,7 +372,7 @@ TEST(GaitSolver, CancellationAndTimeLimitWithinOneSecond) {
     EXPECT_LT(late, kSecond);
   }
   {
-    GaitSolverOptions o;
+    GaitSolverOptions o = neverConverging();
     o.max_time_seconds = 2.0;
     GaitSolution guess = nearGuess(p, o.nodes);
     const auto start = Clock::now();

@@ -3,11 +3,11 @@ against the real gaitoptd and solver started here on an ephemeral loopback port.
 order and share one browser, one server's database and the jobs they make:
 
   the page and its files without the token, with the security headers; a refused stride shown
-  beside the stride field; the bundled example submitted through the form, its progress
-  advancing, its page when it succeeds; the animation playing with the stance foot on the
+  beside the stride field; the bundled example submitted through the form, its page when it
+  succeeds; the animation playing with the stance foot on the
   ground, the scrubber at T/2 showing the sample nearest T/2; the actuator tables equal to the
   result's metrics; a robot and a joint named <script> shown as text; the table's pages; a
-  running job's live progress and its cancel; the token asked for once; no alert and no
+  running job's progress advancing in the table, its live progress on its page and its cancel; the token asked for once; no alert and no
   console error anywhere.
 
 Screenshots go to ARTIFACTS (the build's test-artifacts/) on every run. Run by ctest
@@ -25,7 +25,7 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "service"))
-from gaitoptd_harness import Server, quick_job, remove_db  # noqa: E402
+from gaitoptd_harness import Server, long_job, remove_db  # noqa: E402
 
 from selenium import webdriver  # noqa: E402
 from selenium.common.exceptions import NoAlertPresentException  # noqa: E402
@@ -257,7 +257,7 @@ class WebPage(unittest.TestCase):
             self.assertEqual("", self.text(f'[data-error-for="{other}"]'), other)
         self.screenshot("form_with_error.png")
 
-    def test_3_the_example_submitted_through_the_form_shows_its_progress_and_succeeds(self):
+    def test_3_the_example_submitted_through_the_form_succeeds(self):
         stride = self.d.find_element(By.ID, "f-stride")
         stride.clear()
         stride.send_keys("0.5")
@@ -284,7 +284,8 @@ class WebPage(unittest.TestCase):
                 break
             time.sleep(0.15)
         self.assertEqual(status, "succeeded", f"the example ended {status}")
-        self.assertGreaterEqual(len(iterations), 2, f"the progress never advanced: {iterations}")
+        # It may end within a refresh of the table (about a second); a longer job's progress
+        # advancing is test_6c's.
         self.assertEqual(iterations, sorted(iterations), "the iteration went backwards")
         # Its row shows the job's summary.
         texts = self.row(submitted)["cells"]
@@ -461,10 +462,22 @@ class WebPage(unittest.TestCase):
         want = {"ids": [newest], "newer": True, "older": False, "number": "page 1"}
         self.wait(lambda: page() == want, 30, f"back on page 1: {page()}")
 
-    def test_6c_a_running_jobs_page_shows_live_progress_and_its_cancel_button_stops_it(self):
-        status, _, body = self.server.request("POST", "/v1/jobs", quick_job())
+    def test_6c_a_running_job_advances_in_the_table_shows_live_progress_on_its_page_and_cancels(self):
+        status, _, body = self.server.request("POST", "/v1/jobs", long_job())
         self.assertEqual(status, 202, body)
         job_id = json.loads(body)["id"]
+        self.open()
+        iterations = []
+
+        def advanced():
+            r = self.row(job_id)
+            it = r["iteration"] if r else None
+            if it is not None and (not iterations or it != iterations[-1]):
+                iterations.append(it)
+            return len(iterations) >= 3
+
+        self.wait(advanced, 120, f"the table's progress never advanced: {iterations}")
+        self.assertEqual(iterations, sorted(iterations), "the iteration went backwards")
         self.open(f"#/jobs/{job_id}")
 
         def progress():

@@ -94,8 +94,8 @@ class Server:
 
 
 def quick_job(models_warm_start=None):
-    """The five-link job with a loose convergence test and few samples: a real solve of some
-    seconds (or less from a warm start)."""
+    """The five-link job with a loose convergence test and few samples: a real solve of about a
+    second (less from a warm start)."""
     job = {
         "model": {"bundled": "five_link_runner"},
         "gait": {"stride": 0.5, "period": 0.5},
@@ -107,9 +107,17 @@ def quick_job(models_warm_start=None):
     return json.dumps(job)
 
 
+def long_job():
+    """A five-link job whose convergence test it cannot meet: it runs until cancelled (or for
+    its 5000 iterations), for a test that needs a job running while it acts."""
+    job = json.loads(quick_job())
+    job["solver"] = {"gradient_tolerance": 1e-14, "max_iterations": 5000}
+    return json.dumps(job)
+
+
 def quick_biped12_job():
     """The 3D biped's example job with the loose convergence test of quick_job: a real solve of
-    its free-base problem (restoration, line searches, convergence) of some tens of seconds."""
+    its free-base problem (restoration, line searches, convergence) of some seconds."""
     return json.dumps({
         "model": {"bundled": "biped12"},
         "gait": {"stride": 0.5, "period": 0.5},

@@ -16,7 +16,7 @@ import unittest
 import jsonschema
 import yaml
 
-from gaitoptd_harness import Server, db_files, quick_biped12_job, quick_job, remove_db
+from gaitoptd_harness import Server, db_files, long_job, quick_biped12_job, quick_job, remove_db
 
 GAITOPTD = os.environ["GAITOPTD"]
 GAITOPT = os.environ["GAITOPT"]
@@ -333,7 +333,7 @@ class GaitoptdService(unittest.TestCase):
         self.assertIn("gait.period", r.stderr)
 
         # Cancel a running solve: it stops within the solver's second (plus polling).
-        r = self.cli("submit", self._write("cancel_job.json", quick_job()))
+        r = self.cli("submit", self._write("cancel_job.json", long_job()))
         cancel_id = r.stdout.strip()
         r = self.cli("submit", job_file)  # queued behind it (one solver thread)
         next_id = r.stdout.strip()

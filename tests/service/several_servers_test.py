@@ -20,7 +20,7 @@ import threading
 import time
 import unittest
 
-from gaitoptd_harness import Postgres, Server, quick_job
+from gaitoptd_harness import Postgres, Server, long_job, quick_job
 
 GAITOPTD = os.environ["GAITOPTD"]
 LISTEN = os.environ["GAITOPT_LISTEN"]
@@ -32,13 +32,6 @@ DOMAIN = str(100 + (os.getpid() + 37) % 100)
 PREFIX = f"gaitopt_servers_{os.getpid()}"
 
 FINAL = ("succeeded", "failed", "cancelled")
-
-
-def long_job():
-    """A five-link job whose convergence test it cannot meet: it runs until cancelled."""
-    job = json.loads(quick_job())
-    job["solver"] = {"gradient_tolerance": 1e-14, "max_iterations": 5000}
-    return json.dumps(job)
 
 
 class Trajectories:
