@@ -24,6 +24,7 @@ add_library(gaitopt_core
   problem/running_cost.cpp
   problem/physical_penalty.cpp
   solver/sundials_handles.cpp
+  solver/sundials_vector_ops.cpp
   solver/adjoint_gradient.cpp
   solver/adjoint_callbacks.cpp
   solver/adjoint_forward.cpp
@@ -58,6 +59,7 @@ if(GAITOPT_BUILD_TESTS)
       dynamics/energy_test
       problem/gait_problem_test
       problem/physical_penalty_test
+      solver/sundials_vector_ops_test
       solver/adjoint_gradient_test
       solver/minimizer_test
       solver/gait_objective_test

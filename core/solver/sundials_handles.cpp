@@ -22,6 +22,7 @@ Context makeContext() {
 
 Vector makeVector(long length, SUNContext context) {
   Vector v = checked(Vector(N_VNew_Serial(length, context)), "a vector");
+  useVectorisedOps(v.get());
   view(v.get()).setZero();
   return v;
 }

@@ -33,7 +33,12 @@ using Cvode = std::unique_ptr<void, detail::Deleter<void*, &detail::freeCvode>>;
 
 // Constructors of the handles; each throws std::runtime_error when SUNDIALS cannot allocate.
 Context makeContext();
-Vector makeVector(long length, SUNContext context);  // zero-filled
+// Zero-filled, with useVectorisedOps: CVODES clones its own vectors from the ones it is given,
+// so every vector of an integration inherits them.
+Vector makeVector(long length, SUNContext context);
+// Replaces a serial vector's operations by vectorised ones of the same semantics
+// (sundials_vector_ops.cpp: Debian's SUNDIALS is built without optimisation).
+void useVectorisedOps(N_Vector v);
 // Fixed-point (functional) iteration for CVodeSetNonlinearSolver[B], on vectors like y.
 NonlinearSolver makeFixedPointSolver(N_Vector y, SUNContext context);
 
