@@ -81,11 +81,11 @@ void parseCost(const json& value, CostOptions& cost) {
 
 void parseSolver(const json& value, GaitJob& job) {
   GaitSolverOptions& o = job.solver;
-  const Object s(
-      value, "solver",
-      {"nodes", "minimizer", "torque_weight", "control_scale", "continuity_tolerance",
-       "gradient_tolerance", "function_tolerance", "max_iterations", "max_time_seconds",
-       "max_corrections", "integration_tolerance", "adjoint_tolerance", "restoration", "threads"});
+  const Object s(value, "solver",
+                 {"nodes", "minimizer", "torque_weight", "control_scale", "continuity_tolerance",
+                  "gradient_tolerance", "function_tolerance", "max_iterations", "max_time_seconds",
+                  "max_corrections", "integration_tolerance", "cost_tolerance", "adjoint_tolerance",
+                  "restoration", "threads"});
   auto num = [](const Object& o, const char* key, double& out) {
     if (o.has(key)) out = number(o.at(key), o.pathOf(key));
   };
@@ -104,6 +104,7 @@ void parseSolver(const json& value, GaitJob& job) {
   num(s, "max_time_seconds", o.max_time_seconds);
   integ(s, "max_corrections", o.max_corrections);
   num(s, "integration_tolerance", o.integration_tolerance);
+  num(s, "cost_tolerance", o.cost_tolerance);
   num(s, "adjoint_tolerance", o.adjoint_tolerance);
   integ(s, "threads", job.threads);
   if (job.threads != 1 && job.threads != 2) fail(s.pathOf("threads"), "must be 1 or 2");

@@ -28,7 +28,7 @@
 //   solver:       {"nodes", "minimizer": "lbfgs" | "cg", "torque_weight", "control_scale",
 //                  "continuity_tolerance", "gradient_tolerance", "function_tolerance",
 //                  "max_iterations", "max_time_seconds", "max_corrections",
-//                  "integration_tolerance", "adjoint_tolerance",
+//                  "integration_tolerance", "cost_tolerance", "adjoint_tolerance",
 //                  "restoration": {"max_iterations", "tolerance", "initial_damping",
 //                                  "max_time_seconds", "velocity_row_scale_s"}}
 //                 (defaults and units: GaitSolverOptions, core/solver/gait_solver.hpp)

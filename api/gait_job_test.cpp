@@ -99,6 +99,7 @@ TEST(GaitJob, EveryOptionIsRead) {
                  {"max_time_seconds", 30.0},
                  {"max_corrections", 5},
                  {"integration_tolerance", 1e-11},
+                 {"cost_tolerance", 1e-8},
                  {"adjoint_tolerance", 1e-9},
                  {"threads", 2},
                  {"restoration",
@@ -129,6 +130,7 @@ TEST(GaitJob, EveryOptionIsRead) {
   EXPECT_EQ(job.solver.max_time_seconds, 30.0);
   EXPECT_EQ(job.solver.max_corrections, 5);
   EXPECT_EQ(job.solver.integration_tolerance, 1e-11);
+  EXPECT_EQ(job.solver.cost_tolerance, 1e-8);
   EXPECT_EQ(job.solver.adjoint_tolerance, 1e-9);
   EXPECT_EQ(job.threads, 2);
   EXPECT_EQ(job.solver.restoration.max_iterations, 70);

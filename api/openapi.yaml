@@ -769,6 +769,7 @@ components:
         max_time_seconds: {type: number, exclusiveMinimum: 0, maximum: 1.0e+6, default: 600}
         max_corrections: {type: integer, minimum: 1, maximum: 100, default: 12}
         integration_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-12}
+        cost_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-9, description: 'rtol = atol of the cost integrals (the objective, the net work) in the state integration, where looser than integration_tolerance'}
         adjoint_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-10}
         threads: {type: integer, minimum: 1, maximum: 2, default: 1, description: 'threads of the solve: 2 integrates the flight phase on a second thread beside the support phase, the same result sooner where a core is free'}
         restoration:

@@ -44,6 +44,8 @@ const char* basePath(ProblemField field) {
       return "solver.max_corrections";
     case F::kIntegrationTolerance:
       return "solver.integration_tolerance";
+    case F::kCostTolerance:
+      return "solver.cost_tolerance";
     case F::kAdjointTolerance:
       return "solver.adjoint_tolerance";
     case F::kJacobianTolerance:

@@ -157,6 +157,7 @@ Json settingsJson(const GaitJob& job) {
   solver["max_corrections"] = o.max_corrections;
   solver["integration_tolerance"] =
       number(o.integration_tolerance, "job.solver.integration_tolerance");
+  solver["cost_tolerance"] = number(o.cost_tolerance, "job.solver.cost_tolerance");
   solver["adjoint_tolerance"] = number(o.adjoint_tolerance, "job.solver.adjoint_tolerance");
   solver["threads"] = job.threads;
   const RestorationOptions& r = o.restoration;

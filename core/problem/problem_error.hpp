@@ -30,6 +30,7 @@ enum class ProblemField {
   kMaxTime,
   kMaxCorrections,
   kIntegrationTolerance,
+  kCostTolerance,
   kAdjointTolerance,
   kJacobianTolerance,
   kCostSmoothing,

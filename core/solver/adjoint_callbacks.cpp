@@ -104,7 +104,8 @@ int PhaseIntegration::rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data)
   return 0;
 }
 
-// CVODES's error weights, 1 / (rtol |y_i| + atol), scaled by sqrt(n / n_state) on the state and
+// CVODES's error weights, 1 / (rtol |y_i| + atol) (the integrals' own rtol and atol on them:
+// AdjointOptions::integral_tolerance), scaled by sqrt(n / n_state) on the state and
 // by sqrt(n / n_integrals) on the cost integrals (n the length of y, n_state = rows + 1 the
 // phase's rows and alpha's): the error test is one RMS over y, which these make
 // sqrt(e_z^2 + e_q^2), e_z and e_q the RMS errors of the state alone and of the integrals
@@ -119,8 +120,9 @@ int PhaseIntegration::errorWeights(N_Vector yv, N_Vector ewt, void* data) {
   const double state_scale = std::sqrt(static_cast<double>(n) / n_state);
   const double integral_scale = std::sqrt(static_cast<double>(n) / self->n_integrals);
   for (long i = 0; i < n; ++i)
-    w[i] = (i < n_state ? state_scale : integral_scale) /
-           (self->forward_rtol * std::abs(y[i]) + self->forward_atol);
+    w[i] = i < n_state
+               ? state_scale / (self->forward_rtol * std::abs(y[i]) + self->forward_atol)
+               : integral_scale / (self->integral_rtol * std::abs(y[i]) + self->integral_atol);
   return 0;
 }
 

@@ -2,6 +2,7 @@
 // the Bolza state on tau in [0, 1] with CVODES keeping checkpoints for the costate, the cost
 // integrals, and the take-off residual with its derivative at z1
 // (core/solver/adjoint_gradient_impl.hpp).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -24,6 +25,8 @@ AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z0, const Eigen::
   stats = AdjointStats{};
   forward_rtol = rtol;  // read by errorWeights
   forward_atol = atol;
+  integral_rtol = std::max(rtol, opt.integral_tolerance);
+  integral_atol = std::max(atol, opt.integral_tolerance);
   V = &controls;
   z_full = z0;  // the other phase's rows stay there
   Eigen::Map<Eigen::VectorXd> y_all = view(y.get());

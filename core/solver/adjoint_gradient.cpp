@@ -125,7 +125,7 @@ AdjointGradient::AdjointGradient(const GaitProblem& problem, int nodes,
   if (!(options.rtol > 0.0) || !(options.atol > 0.0) || !(options.rtol_adjoint > 0.0) ||
       !(options.atol_adjoint > 0.0))
     throw std::invalid_argument("AdjointGradient: tolerances must be positive");
-  if (!(options.jacobian_tolerance > 0.0))
+  if (!(options.jacobian_tolerance > 0.0) || !(options.integral_tolerance >= 0.0))
     throw std::invalid_argument("AdjointGradient: tolerances must be positive");
   if (options.max_steps <= 0 || options.checkpoint_steps <= 0)
     throw std::invalid_argument("AdjointGradient: step limits must be positive");

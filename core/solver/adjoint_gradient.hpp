@@ -51,6 +51,10 @@ struct AdjointOptions {
   double atol = 1e-10;
   double rtol_adjoint = 1e-10;
   double atol_adjoint = 1e-10;
+  // rtol = atol of the cost integrals in the forward error test, where larger than the state's
+  // (0: the state's). They are read once, at tau = 1, where the state's error comes amplified
+  // into c; what the minimiser needs of them is far fewer digits.
+  double integral_tolerance = 0.0;
   // rtol of the costate solves of takeoffJacobian (atol in the ratio above): its rows serve
   // the projection and the restoration, which need less than the gradient.
   double jacobian_tolerance = 1e-10;

@@ -81,7 +81,8 @@ struct PhaseIntegration {
   int alpha_row;         // z's last row
   AdjointStats stats;    // steps and right-hand sides of this phase's last solves
   AdjointStatus status;  // of the last call, for the caller once both phases are done
-  double forward_rtol = 0.0, forward_atol = 0.0;
+  double forward_rtol = 0.0, forward_atol = 0.0;    // the state's
+  double integral_rtol = 0.0, integral_atol = 0.0;  // the cost integrals'
   int first_column = 0, column_count = 1;
   double backward_tolerance = 0.0;  // rtol the backward problem is set to
 

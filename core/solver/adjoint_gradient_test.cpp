@@ -384,6 +384,44 @@ TEST(AdjointGradient, AForwardSolveAtAnotherTolerance) {
   EXPECT_FALSE(solver.evaluateAtTolerance(z0p, V, 0.0, coarse).ok);
 }
 
+// The cost integrals held at their own, looser tolerance: on the physical problem at the test
+// point (every condition violated somewhere, so the penalty's integrand bends) each integral
+// keeps its digits to that tolerance against a solve with everything at 1e-12, the state and c
+// stay at the state's accuracy, and the solve takes fewer steps.
+TEST(AdjointGradient, TheCostIntegralsAtTheirOwnToleranceKeepItsDigits) {
+  const GaitProblem p = lowLimitProblem();
+  AdjointOptions options;
+  options.rtol = options.atol = 1e-12;
+  options.cost.type = CostType::kPositiveWork;
+  options.torque_weight = 1e-4;
+  options.physical = allPhysicalConstraints();
+  AdjointGradient exact(p, 10, options);
+  options.integral_tolerance = 1e-9;
+  AdjointGradient loose(p, 10, options);
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+  const Eigen::MatrixXd V = testControls(p, 10, kPhysicalAmplitude);
+  ObjectiveValue a, b;
+  ASSERT_TRUE(exact.evaluate(z0p, V, a).ok);
+  ASSERT_TRUE(loose.evaluate(z0p, V, b).ok);
+  std::printf("forward steps %ld (integrals at 1e-12), %ld (at 1e-9); J %.12g and %.12g\n",
+              exact.stats().forward_steps, loose.stats().forward_steps, a.objective, b.objective);
+  EXPECT_LT(loose.stats().forward_steps, exact.stats().forward_steps);
+  // Bound: 2e-7 of the integral and its scale (measured up to 6e-8: the global error of a
+  // bending integrand, about 60 local tolerances).
+  auto near = [](const char* what, double x, double y, double scale) {
+    std::printf("%s: %.12g against %.12g, %.1e relative\n", what, x, y,
+                std::abs(x - y) / (std::abs(y) + scale));
+    EXPECT_NEAR(x, y, 2e-7 * (std::abs(y) + scale)) << what;
+  };
+  near("running cost", b.running_cost, a.running_cost, 1.0);
+  near("net work", b.net_work, a.net_work, std::abs(a.running_cost));
+  near("physical penalty", b.physical_penalty, a.physical_penalty, 1.0);
+  near("regularisation", b.regularisation, a.regularisation, 1.0);
+  near("objective", b.objective, a.objective, 1.0);
+  EXPECT_LT((loose.lastTakeoffResidual() - exact.lastTakeoffResidual()).norm(),
+            1e-6 * exact.lastTakeoffResidual().norm());
+}
+
 // Bad inputs and failing integrations come back as a status with a message, not an exception.
 TEST(AdjointGradient, FailuresAreReported) {
   const GaitProblem p = testing::fiveLinkRunningProblem();

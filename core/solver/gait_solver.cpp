@@ -110,6 +110,7 @@ void GaitSolverOptions::validate(const Model& model) const {
           "must be in (0, 1e6] [s]");
   require(integration_tolerance > 0.0 && integration_tolerance < 1e-3, F::kIntegrationTolerance,
           "must be in (0, 1e-3)");
+  require(cost_tolerance > 0.0 && cost_tolerance < 1e-3, F::kCostTolerance, "must be in (0, 1e-3)");
   require(adjoint_tolerance > 0.0 && adjoint_tolerance < 1e-3, F::kAdjointTolerance,
           "must be in (0, 1e-3)");
   require(jacobian_tolerance > 0.0 && jacobian_tolerance < 1e-3, F::kJacobianTolerance,
@@ -191,6 +192,7 @@ GaitSolverSummary solveFrom(const GaitProblem& problem, const GaitSolverOptions&
   adjoint_options.physical = options.physical;
   adjoint_options.penalty_weight = 0.0;  // continuity is held by the restoration, not a penalty
   adjoint_options.rtol = adjoint_options.atol = options.integration_tolerance;
+  adjoint_options.integral_tolerance = options.cost_tolerance;
   adjoint_options.rtol_adjoint = adjoint_options.atol_adjoint = options.adjoint_tolerance;
   adjoint_options.jacobian_tolerance = options.jacobian_tolerance;
   adjoint_options.cancel = options.cancel;

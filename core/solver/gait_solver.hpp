@@ -74,6 +74,11 @@ struct GaitSolverOptions {
   // step amplifies the local error about 1e4 times: at 1e-10 the take-off residual carries
   // 1e-6 of noise, at 1e-12 below 1e-8 (docs/solver.md).
   double integration_tolerance = 1e-12;
+  // The cost integrals' rtol = atol in the forward solves' error test, where looser than the
+  // state's (AdjointOptions::integral_tolerance): the objective to about 1e-9 relative, four
+  // orders below function_tolerance, in fewer steps where the physical penalty's integrand
+  // bends (docs/solver.md).
+  double cost_tolerance = 1e-9;
   double adjoint_tolerance = 1e-10;
   double jacobian_tolerance = 1e-8;  // the take-off Jacobian's costate solves (AdjointOptions)
   const std::atomic<bool>* cancel = nullptr;

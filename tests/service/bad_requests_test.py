@@ -122,6 +122,8 @@ JOB_CASES = [
      "invalid_job", "solver.integration_tolerance"),
     ("zero adjoint tolerance", edited(FIVE_LINK, (("solver", "adjoint_tolerance"), 0)), 400,
      "invalid_job", "solver.adjoint_tolerance"),
+    ("zero cost tolerance", edited(FIVE_LINK, (("solver", "cost_tolerance"), 0)), 400,
+     "invalid_job", "solver.cost_tolerance"),
     ("a solve of 4 months", edited(FIVE_LINK, (("solver", "max_time_seconds"), 1e7)), 400,
      "invalid_job", "solver.max_time_seconds"),
     ("1000 corrections", edited(FIVE_LINK, (("solver", "max_corrections"), 1000)), 400,
