@@ -388,7 +388,7 @@ TEST(AdjointGradient, AForwardSolveAtAnotherTolerance) {
 // point (every condition violated somewhere, so the penalty's integrand bends) each integral
 // keeps its digits to that tolerance against a solve with everything at 1e-12, the state and c
 // stay at the state's accuracy, and the solve takes fewer steps.
-TEST(AdjointGradient, TheCostIntegralsAtTheirOwnToleranceKeepItsDigits) {
+TEST(AdjointGradient, TheCostIntegralsAtTheirOwnToleranceKeepTheirDigits) {
   const GaitProblem p = lowLimitProblem();
   AdjointOptions options;
   options.rtol = options.atol = 1e-12;

@@ -2,7 +2,7 @@
 //
 // Debian 12's SUNDIALS 6.4.1 is compiled without optimisation: its serial vector kernels keep
 // the loop counter on the stack and run one scalar element per several cycles, and they were
-// more than half of a physical five-link solve's time (perf, 2026-12-18; docs/performance.md).
+// more than half of a physical five-link solve's time (perf; docs/performance.md).
 // The same operations here, as Eigen expressions compiled with the core's flags, with the
 // serial module's semantics: z may be x or y (element-wise, so that aliasing is exact), and a
 // fused operation's output may be its first input, as the serial module allows.
