@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -444,9 +445,10 @@ TEST(AdjointGradient, FailuresAreReported) {
 }
 
 // The take-off Jacobian (one costate per row of c) against central differences of c: each z0'
-// column relative to its own largest entry, the control columns relative to the largest entry
-// of the control block (single columns of a far node are 1e-2 of it, and there the quadrature
-// through the control kinks leaves ~1e-6 absolute).
+// column relative to its own largest entry, the control columns to 1e-5 of the largest entry of
+// the control block but not below the floor the quadrature through the control kinks leaves,
+// 1e-6 absolute (single columns of a far node are 1e-2 of the block's largest; measured up to
+// 6.3e-7 there, 8.5e-7 in the sanitizer build, whose rounding takes other steps).
 TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   const int M = 5;
@@ -491,7 +493,7 @@ TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
       W.data()[i] += step;
       return residual(z0p, W);
     });
-    EXPECT_LT((dc_dV.col(i) - fd).cwiseAbs().maxCoeff(), 1e-5 * control_scale)
+    EXPECT_LT((dc_dV.col(i) - fd).cwiseAbs().maxCoeff(), std::max(1e-5 * control_scale, 1e-6))
         << "control entry " << i;
   }
 }
