@@ -4,8 +4,8 @@
 // the loop counter on the stack and run one scalar element per several cycles, and they were
 // more than half of a physical five-link solve's time (perf; docs/performance.md).
 // The same operations here, as Eigen expressions compiled with the core's flags, with the
-// serial module's semantics: z may be x or y (element-wise, so that aliasing is exact), and a
-// fused operation's output may be its first input, as the serial module allows.
+// serial module's semantics. Every operation is element-wise, so an output may be any of its
+// inputs (the serial module allows z = x or y, and a fused operation's output its first input).
 #include <nvector/nvector_serial.h>
 
 #include <Eigen/Core>
@@ -22,14 +22,7 @@ using Array = Eigen::Map<Eigen::ArrayXd>;
 Array arr(N_Vector v) { return {NV_DATA_S(v), static_cast<Eigen::Index>(NV_LENGTH_S(v))}; }
 
 void linearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
-  Array zd = arr(z);
-  if (b == 1.0 && z == y) {
-    zd += a * arr(x);
-  } else if (a == 1.0 && z == x) {
-    zd += b * arr(y);
-  } else {
-    zd = a * arr(x) + b * arr(y);
-  }
+  arr(z) = a * arr(x) + b * arr(y);
 }
 
 void constant(sunrealtype c, N_Vector z) { arr(z).setConstant(c); }
@@ -66,11 +59,7 @@ void compare(sunrealtype c, N_Vector x, N_Vector z) { arr(z) = (arr(x).abs() >= 
 // z = sum_i c_i X_i; z may be X_0.
 int linearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
   Array zd = arr(z);
-  if (X[0] == z) {
-    if (c[0] != 1.0) zd *= c[0];
-  } else {
-    zd = c[0] * arr(X[0]);
-  }
+  zd = c[0] * arr(X[0]);
   int i = 1;
   // Two at a time halves the passes over z.
   for (; i + 1 < nvec; i += 2) zd += c[i] * arr(X[i]) + c[i + 1] * arr(X[i + 1]);
@@ -80,13 +69,7 @@ int linearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
 
 // Z_i = a_i x + Y_i; Z_i may be Y_i.
 int scaleAddMulti(int nvec, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
-  const Array xd = arr(x);
-  for (int i = 0; i < nvec; ++i) {
-    if (Y[i] == Z[i])
-      arr(Z[i]) += a[i] * xd;
-    else
-      arr(Z[i]) = a[i] * xd + arr(Y[i]);
-  }
+  for (int i = 0; i < nvec; ++i) arr(Z[i]) = a[i] * arr(x) + arr(Y[i]);
   return 0;
 }
 
@@ -124,13 +107,7 @@ int wrmsNormMaskArray(int nvec, N_Vector* X, N_Vector* W, N_Vector id, sunrealty
 int scaleAddMultiArray(int nvec, int nsum, sunrealtype* a, N_Vector* X, N_Vector** Y,
                        N_Vector** Z) {
   for (int i = 0; i < nvec; ++i)
-    for (int j = 0; j < nsum; ++j) {
-      N_Vector y = Y[j][i], z = Z[j][i];
-      if (y == z)
-        arr(z) += a[j] * arr(X[i]);
-      else
-        arr(z) = a[j] * arr(X[i]) + arr(y);
-    }
+    for (int j = 0; j < nsum; ++j) arr(Z[j][i]) = a[j] * arr(X[i]) + arr(Y[j][i]);
   return 0;
 }
 
@@ -138,11 +115,7 @@ int scaleAddMultiArray(int nvec, int nsum, sunrealtype* a, N_Vector* X, N_Vector
 int linearCombinationArray(int nvec, int nsum, sunrealtype* c, N_Vector** X, N_Vector* Z) {
   for (int i = 0; i < nvec; ++i) {
     Array zd = arr(Z[i]);
-    if (X[0][i] == Z[i]) {
-      if (c[0] != 1.0) zd *= c[0];
-    } else {
-      zd = c[0] * arr(X[0][i]);
-    }
+    zd = c[0] * arr(X[0][i]);
     for (int j = 1; j < nsum; ++j) zd += c[j] * arr(X[j][i]);
   }
   return 0;
