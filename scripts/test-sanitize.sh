@@ -60,16 +60,18 @@ run_asan() {
   local t1=$SECONDS
   local lsan="print_suppressions=0$(suppressions lsan.supp)"
   local ubsan="halt_on_error=1:print_stacktrace=1$(suppressions ubsan.supp)"
-  # DDS end to end apart, with new_delete_type_mismatch off: Fast DDS 2.9 deletes each
-  # statistics writer (StatisticsWriterImpl, 88 bytes) through its RTPSWriter base (56 bytes),
-  # every frame inside libfastrtps, when a participant's entities are deleted; ASan has no
-  # suppression for this kind of report. Every other test keeps the check.
+  # DDS end to end and the PostgreSQL store's test (whose gaitoptd are stopped by SIGTERM, so
+  # their DDS participant is deleted) apart, with new_delete_type_mismatch off: Fast DDS 2.9
+  # deletes each statistics writer (StatisticsWriterImpl, 88 bytes) through its RTPSWriter
+  # base (56 bytes), every frame inside libfastrtps, when a participant's entities are deleted;
+  # ASan has no suppression for this kind of report. Every other test keeps the check.
+  local fastdds_apart='^(gaitopt_dds|gaitoptd_postgres_store)$'
   (cd "$asan_dir" &&
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS="$lsan" UBSAN_OPTIONS="$ubsan" \
-    nice -n 10 ctest --output-on-failure -j "$jobs" -E "$asan_exclude|^gaitopt_dds$" &&
+    nice -n 10 ctest --output-on-failure -j "$jobs" -E "$asan_exclude|$fastdds_apart" &&
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0 \
     LSAN_OPTIONS="$lsan" UBSAN_OPTIONS="$ubsan" \
-    nice -n 10 ctest --output-on-failure -R '^gaitopt_dds$')
+    nice -n 10 ctest --output-on-failure -R "$fastdds_apart")
   echo "ASan: build $((t1 - t0)) s, ctest $((SECONDS - t1)) s"
 }
 
