@@ -35,22 +35,25 @@ void addConstant(N_Vector x, sunrealtype b, N_Vector z) { arr(z) = arr(x) + b; }
 sunrealtype dotProduct(N_Vector x, N_Vector y) { return (arr(x) * arr(y)).sum(); }
 sunrealtype maxNorm(N_Vector x) { return NV_LENGTH_S(x) > 0 ? arr(x).abs().maxCoeff() : 0.0; }
 
+// sum (x_i w_i)^2, over all i or over those with id_i > 0: the norms' common sums.
+sunrealtype squaredSum(N_Vector x, N_Vector w) { return (arr(x) * arr(w)).square().sum(); }
+sunrealtype maskedSquaredSum(N_Vector x, N_Vector w, N_Vector id) {
+  return (arr(id) > 0.0).select((arr(x) * arr(w)).square(), 0.0).sum();
+}
+
 sunrealtype wrmsNorm(N_Vector x, N_Vector w) {
-  return std::sqrt((arr(x) * arr(w)).square().sum() / static_cast<double>(NV_LENGTH_S(x)));
+  return std::sqrt(squaredSum(x, w) / static_cast<double>(NV_LENGTH_S(x)));
 }
 
 sunrealtype wrmsNormMask(N_Vector x, N_Vector w, N_Vector id) {
-  const double sum = (arr(id) > 0.0).select((arr(x) * arr(w)).square(), 0.0).sum();
-  return std::sqrt(sum / static_cast<double>(NV_LENGTH_S(x)));
+  return std::sqrt(maskedSquaredSum(x, w, id) / static_cast<double>(NV_LENGTH_S(x)));
 }
 
 sunrealtype minimum(N_Vector x) {
   return NV_LENGTH_S(x) > 0 ? arr(x).minCoeff() : std::numeric_limits<double>::max();
 }
 
-sunrealtype weightedL2Norm(N_Vector x, N_Vector w) {
-  return std::sqrt((arr(x) * arr(w)).square().sum());
-}
+sunrealtype weightedL2Norm(N_Vector x, N_Vector w) { return std::sqrt(squaredSum(x, w)); }
 
 sunrealtype l1Norm(N_Vector x) { return arr(x).abs().sum(); }
 
@@ -157,10 +160,8 @@ void useVectorisedOps(N_Vector v) {
   ops->nvmaxnormlocal = maxNorm;
   ops->nvminlocal = minimum;
   ops->nvl1normlocal = l1Norm;
-  ops->nvwsqrsumlocal = [](N_Vector x, N_Vector w) { return (arr(x) * arr(w)).square().sum(); };
-  ops->nvwsqrsummasklocal = [](N_Vector x, N_Vector w, N_Vector id) {
-    return (arr(id) > 0.0).select((arr(x) * arr(w)).square(), 0.0).sum();
-  };
+  ops->nvwsqrsumlocal = squaredSum;
+  ops->nvwsqrsummasklocal = maskedSquaredSum;
 }
 
 }  // namespace gaitopt::sundials
