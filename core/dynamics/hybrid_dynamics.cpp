@@ -13,9 +13,11 @@ namespace {
 
 // The block [H_bb, -Jc_b^T; Jc_b, 0] applied inverse to the right-hand sides (rb, rc), in
 // place: rb becomes the base accelerations, rc the ground force (Schur complement on the
-// contact, both factors Cholesky).
-void solveBaseContact(SupportHybrid& out, const Eigen::Ref<const Eigen::MatrixXd>& Jb,
-                      Eigen::Ref<Eigen::MatrixXd> rb, Eigen::Ref<Eigen::MatrixXd> rc) {
+// contact, both factors Cholesky). A template so that a single right-hand side keeps its
+// vector type: Eigen's triangular solves then take their vector path, not the blocked one.
+template <typename Base, typename Contact>
+void solveBaseContact(SupportHybrid& out, const Eigen::Ref<const Eigen::MatrixXd>& Jb, Base&& rb,
+                      Contact&& rc) {
   // grf = S^-1 (rc - Jb H_bb^-1 rb), b_dd = H_bb^-1 (rb + Jb^T grf)
   out.base_llt.solveInPlace(rb);
   rc.noalias() -= Jb * rb;
@@ -129,7 +131,7 @@ bool supportHybridDynamics(const Model& model, Workspace& ws, int stance,
   out.x.head(ns) = x_s;
   out.xd.head(ns) = xd_s;
   completeSupportState<double>(model, ws.tree, stance, out.x, out.xd);
-  nonLinearEffects(model, ws, out.x, out.xd);  // leaves placements and velocities at (x, xd)
+  nonLinearEffectsFromKinematics(model, ws, out.xd);
   crbaFromPlacements(model, ws);
   contactJacobian(model, ws, stance);
   contactJacobianTimeDerivative(model, ws, stance);
@@ -149,7 +151,7 @@ bool supportHybridDynamics(const Model& model, Workspace& ws, int stance,
   rb.noalias() -= ws.H.bottomLeftCorner(nb, na) * u;
   rc.noalias() = -ws.Jc_dot * out.xd;
   rc.noalias() -= Ja * u;
-  solveBaseContact(out, Jb, out.rhs_b.leftCols(1), out.rhs_c.leftCols(1));
+  solveBaseContact(out, Jb, rb, rc);
   out.xdd.head(na) = u;
   out.xdd.tail(nb) = rb;
   out.grf = rc;

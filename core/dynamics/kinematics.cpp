@@ -1,5 +1,7 @@
 #include "core/dynamics/kinematics.hpp"
 
+#include <cassert>
+
 namespace gaitopt {
 namespace {
 
@@ -38,25 +40,30 @@ void forwardPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd,
                                       ? spatial::Vec3<S>(-model.gravity_W.cast<S>())
                                       : spatial::Vec3<S>::Zero()};
   const int nb = static_cast<int>(model.bodies.size());
+  const bool kinematics_given = (flags & kAccelerationsOnly) != 0;
   for (int i = 0; i < nb; ++i) {
     const Body& body = model.bodies[i];
     const int c = body.coordinate;
-    tree.parentMbody[i] = parentPlacement(body, q[c]);
-    if (flags & kWorldPlacements) {
-      tree.worldMbody[i] =
-          body.parent < 0 ? tree.parentMbody[i]
-                          : spatial::compose(tree.worldMbody[body.parent], tree.parentMbody[i]);
+    if (!kinematics_given) {
+      tree.parentMbody[i] = parentPlacement(body, q[c]);
+      if (flags & kWorldPlacements) {
+        tree.worldMbody[i] =
+            body.parent < 0 ? tree.parentMbody[i]
+                            : spatial::compose(tree.worldMbody[body.parent], tree.parentMbody[i]);
+      }
     }
     if (qd == nullptr) continue;
     const spatial::Motion<S> vj = jointMotion(body, qd[c]);
-    if (body.parent < 0) {
-      tree.v[i] = vj;
-    } else {
-      const spatial::Motion<S> vp =
-          body.translation_only
-              ? spatial::actInvTranslation(tree.parentMbody[i].p, tree.v[body.parent])
-              : spatial::actInv(tree.parentMbody[i], tree.v[body.parent]);
-      tree.v[i] = {vp.w + vj.w, vp.v + vj.v};
+    if (!kinematics_given) {
+      if (body.parent < 0) {
+        tree.v[i] = vj;
+      } else {
+        const spatial::Motion<S> vp =
+            body.translation_only
+                ? spatial::actInvTranslation(tree.parentMbody[i].p, tree.v[body.parent])
+                : spatial::actInv(tree.parentMbody[i], tree.v[body.parent]);
+        tree.v[i] = {vp.w + vj.w, vp.v + vj.v};
+      }
     }
     if (qdd == nullptr) continue;
     // a_i = iX_parent a_parent + S qdd + v_i x (S qd)
@@ -75,6 +82,41 @@ template void forwardPass<double>(const Model&, TreeData<double>&, const double*
                                   const double*, unsigned);
 template void forwardPass<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*,
                                 const Dual*, unsigned);
+
+template <typename S>
+void translateBase(const Model& model, TreeData<S>& tree, const S* q, const S* qd) {
+  const int np = model.n_position;
+  const spatial::Vec3<S> p_before = tree.worldMbody[np - 1].p;
+  const spatial::Vec3<S> p_dot_before = tree.v[np - 1].v;
+  // The translation chain itself, as forwardPass computes it.
+  for (int i = 0; i < np; ++i) {
+    const Body& body = model.bodies[i];
+    assert(body.translation_only && body.parent == i - 1);  // the base's first joints
+    const int c = body.coordinate;
+    tree.parentMbody[i] = parentPlacement(body, q[c]);
+    const spatial::Motion<S> vj = jointMotion(body, qd[c]);
+    if (i == 0) {
+      tree.worldMbody[i] = tree.parentMbody[i];
+      tree.v[i] = vj;
+    } else {
+      tree.worldMbody[i] = spatial::compose(tree.worldMbody[i - 1], tree.parentMbody[i]);
+      const spatial::Motion<S> vp =
+          spatial::actInvTranslation(tree.parentMbody[i].p, tree.v[i - 1]);
+      tree.v[i] = {vp.w + vj.w, vp.v + vj.v};
+    }
+  }
+  // Below it, the rigid translation of the chain's end (its axes the world's).
+  const spatial::Vec3<S> dp = tree.worldMbody[np - 1].p - p_before;
+  const spatial::Vec3<S> dp_dot = tree.v[np - 1].v - p_dot_before;
+  const int nb = static_cast<int>(model.bodies.size());
+  for (int i = np; i < nb; ++i) {
+    tree.worldMbody[i].p += dp;
+    tree.v[i].v.noalias() += tree.worldMbody[i].R.transpose() * dp_dot;
+  }
+}
+
+template void translateBase<double>(const Model&, TreeData<double>&, const double*, const double*);
+template void translateBase<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*);
 
 void forwardKinematics(const Model& model, Workspace& ws,
                        const Eigen::Ref<const Eigen::VectorXd>& q) {

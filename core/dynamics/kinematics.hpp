@@ -16,6 +16,9 @@ enum PassFlags : unsigned {
   kGravityOffset = 1u << 0,
   // Also the placements in the world (contact kinematics and contact forces need them).
   kWorldPlacements = 1u << 1,
+  // The placements (both) and velocities are already in the tree, at q and qd (as
+  // translateBase leaves them): compute the accelerations alone.
+  kAccelerationsOnly = 1u << 2,
 };
 
 // The recursive forward pass over the tree, in scalar S (double or Dual), from raw coordinate
@@ -28,6 +31,18 @@ extern template void forwardPass<double>(const Model&, TreeData<double>&, const 
                                          const double*, const double*, unsigned);
 extern template void forwardPass<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*,
                                        const Dual*, unsigned);
+
+// A forward pass's placements (both, world ones included) and velocities moved to the base
+// translations and rates in q, qd (nq each; the rest of q, qd as in that pass). The translations
+// are the tree's first joints, along the world axes, so below them every world placement moves
+// with the translation and every velocity gains its rate (in the body's axes): the same tree as
+// a pass at (q, qd), for one rotation of a vector per body instead of a pass.
+template <typename S>
+void translateBase(const Model& model, TreeData<S>& tree, const S* q, const S* qd);
+
+extern template void translateBase<double>(const Model&, TreeData<double>&, const double*,
+                                           const double*);
+extern template void translateBase<Dual>(const Model&, TreeData<Dual>&, const Dual*, const Dual*);
 
 // Placements of every body, in the parent and in the world, at coordinates q (nq) into ws.tree.
 void forwardKinematics(const Model& model, Workspace& ws,

@@ -71,4 +71,13 @@ const Eigen::VectorXd& nonLinearEffects(const Model& model, Workspace& ws,
   return ws.bias;
 }
 
+const Eigen::VectorXd& nonLinearEffectsFromKinematics(const Model& model, Workspace& ws,
+                                                      const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  assert(qd.size() == model.nq && ws.nq == model.nq);  // documented sizes (debug builds)
+  rneaPass<double>(model, ws.tree, nullptr, qd.data(), ws.zeros.data(),
+                   kGravityOffset | kWorldPlacements | kAccelerationsOnly, -1, nullptr);
+  ws.bias = ws.tree.tau;
+  return ws.bias;
+}
+
 }  // namespace gaitopt

@@ -37,4 +37,9 @@ const Eigen::VectorXd& nonLinearEffects(const Model& model, Workspace& ws,
                                         const Eigen::Ref<const Eigen::VectorXd>& q,
                                         const Eigen::Ref<const Eigen::VectorXd>& qd);
 
+// The same where ws.tree already holds the placements (world ones included) and velocities at
+// (q, qd), as completeSupportState leaves them: the accelerations and forces alone.
+const Eigen::VectorXd& nonLinearEffectsFromKinematics(const Model& model, Workspace& ws,
+                                                      const Eigen::Ref<const Eigen::VectorXd>& qd);
+
 }  // namespace gaitopt

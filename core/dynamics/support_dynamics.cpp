@@ -26,6 +26,7 @@ void completeSupportState(const Model& model, TreeData<S>& tree, int stance, Vec
     q(ns + r) = -h(model.contactAxis(r));
     qd(ns + r) = -h_dot(model.contactAxis(r));
   }
+  translateBase<S>(model, tree, q.data(), qd.data());
 }
 
 template void completeSupportState<double>(const Model&, TreeData<double>&, int, VectorX<double>&,
@@ -58,7 +59,7 @@ bool supportForwardDynamics(const Model& model, Workspace& ws, int stance,
   out.xd.head(ns) = xd_s;
   completeSupportState<double>(model, ws.tree, stance, out.x, out.xd);
 
-  nonLinearEffects(model, ws, out.x, out.xd);  // leaves placements and velocities at (x, xd)
+  nonLinearEffectsFromKinematics(model, ws, out.xd);
   crbaFromPlacements(model, ws);
   const bool inertia_ok = factorInertiaMatrix(model, ws);
   contactJacobian(model, ws, stance);

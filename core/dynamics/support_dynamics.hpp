@@ -12,8 +12,8 @@ namespace gaitopt {
 
 // The full state the support coordinates imply: base position p = -h(theta, phi) and
 // velocity pd = -(J theta_d + R phi_d) (eq. 2-3), in scalar S, in place on q, qd (nq each)
-// whose first n_support entries are given. Leaves placements and velocities in `tree`
-// computed at p = 0.
+// whose first n_support entries are given. Leaves the placements (world ones included) and
+// velocities at the completed (q, qd) in `tree` (found at p = 0, then translated).
 template <typename S>
 void completeSupportState(const Model& model, TreeData<S>& tree, int stance, VectorX<S>& q,
                           VectorX<S>& qd);

@@ -46,6 +46,34 @@ TEST_P(SupportDynamicsTest, SatisfiesFullModelAndContact) {
   }
 }
 
+// The completion leaves the tree of a forward pass at the completed state (found at p = 0 and
+// translated: translateBase), and the bias from that tree is the bias from a pass of its own.
+// Equal to rounding: 1e-14 relative to each quantity's size.
+TEST_P(SupportDynamicsTest, CompletionLeavesTheTreeOfTheCompletedState) {
+  Workspace ws(*model);
+  Workspace fresh(*model);
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 6; ++trial) {
+    const int stance = trial % 2;
+    Eigen::VectorXd x = testing::randomCoordinates(*model, rng);
+    Eigen::VectorXd xd = testing::randomVelocities(*model, rng);
+    completeSupportState<double>(*model, ws.tree, stance, x, xd);
+    forwardKinematics(*model, fresh, x, xd);
+    for (std::size_t i = 0; i < model->bodies.size(); ++i) {
+      const double scale = 1.0 + fresh.tree.worldMbody[i].p.norm();
+      EXPECT_LT((ws.tree.worldMbody[i].p - fresh.tree.worldMbody[i].p).norm(), 1e-14 * scale)
+          << model->bodies[i].link_name;
+      EXPECT_LT((ws.tree.worldMbody[i].R - fresh.tree.worldMbody[i].R).norm(), 1e-14);
+      EXPECT_LT((ws.tree.parentMbody[i].p - fresh.tree.parentMbody[i].p).norm(), 1e-14 * scale);
+      const double speed = 1.0 + fresh.tree.v[i].v.norm() + fresh.tree.v[i].w.norm();
+      EXPECT_LT((ws.tree.v[i].v - fresh.tree.v[i].v).norm(), 1e-14 * speed);
+      EXPECT_LT((ws.tree.v[i].w - fresh.tree.v[i].w).norm(), 1e-14 * speed);
+    }
+    const Eigen::VectorXd from_tree = nonLinearEffectsFromKinematics(*model, ws, xd);
+    EXPECT_LT(relativeError(from_tree, nonLinearEffects(*model, fresh, x, xd)), 1e-14);
+  }
+}
+
 // The reduced equations of eq. 5 built explicitly, H_s xdd_s + C_s xd_s + g_s = u_s with
 // x = Z x_s + (0, p): an independent derivation of the support accelerations.
 TEST_P(SupportDynamicsTest, MatchesReducedEquationsOfMotion) {

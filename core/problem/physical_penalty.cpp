@@ -181,7 +181,6 @@ bool PhysicalPenalty::integrand(ProblemWorkspace& ws, const Eigen::Ref<const Eig
     q_.head(ns) = z.segment(p.xs(), ns);
     qd_.head(ns) = z.segment(p.xsd(), ns);
     completeSupportState<double>(model, ws.dynamics.tree, p.stance, q_, qd_);
-    forwardKinematics(model, ws.dynamics, q_);
     const double height = contactPosition(model, ws.dynamics.tree, p.landing).z();
     const double factor = term(0, -height / l);
     if (factor != 0.0 && dz != nullptr) {
