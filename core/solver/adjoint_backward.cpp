@@ -24,49 +24,58 @@ AdjointStatus PhaseIntegration::backward(const Eigen::MatrixXd& lambda1, int fir
     lambda.row(rows) = lambda1.row(alpha_row);
   else
     lambda.row(rows).setZero();
-  view(qB.get()).setZero();
-  if (!backward_ready) {
-    // Adams with fixed-point iteration: the costate equation is linear and no stiffer than the
-    // state's, and it needs no Newton matrix of the (nz x 15)-long stacked costate.
-    GAITOPT_CV(CVodeCreateB(mem.get(), CV_ADAMS, &which));
-    GAITOPT_CV(CVodeInitB(mem.get(), which, &PhaseIntegration::rhsB, 1.0, yB.get()));
-    GAITOPT_CV(CVodeSetUserDataB(mem.get(), which, this));
-    GAITOPT_CV(CVodeSetErrHandlerFn(CVodeGetAdjCVodeBmem(mem.get(), which),
-                                    &PhaseIntegration::errorHandler, this));
-    GAITOPT_CV(CVodeSetMaxNumStepsB(mem.get(), which, opt.max_steps));
-    GAITOPT_CV(CVodeSetNonlinearSolverB(mem.get(), which, nlsB.get()));
-    GAITOPT_CV(CVodeQuadInitB(mem.get(), which, &PhaseIntegration::quadratureB, qB.get()));
-    GAITOPT_CV(CVodeSetQuadErrConB(mem.get(), which, SUNTRUE));
-    backward_ready = true;
-  } else {
-    GAITOPT_CV(CVodeReInitB(mem.get(), which, 1.0, yB.get()));
-    GAITOPT_CV(CVodeQuadReInitB(mem.get(), which, qB.get()));
-  }
   // The inactive columns stay exactly zero but count in CVODES's RMS norms: scaling the
   // tolerances by sqrt(count / columns) makes the error test on the active ones exactly that
   // of a solve of those alone at `tolerance` (atol in the options' ratio to rtol).
   const double rtol = tolerance * std::sqrt(static_cast<double>(count) / ncol);
-  if (rtol != backward_tolerance) {
-    const double atol = rtol * opt.atol_adjoint / opt.rtol_adjoint;
-    GAITOPT_CV(CVodeSStolerancesB(mem.get(), which, rtol, atol));
-    GAITOPT_CV(CVodeQuadSStolerancesB(mem.get(), which, rtol, atol));
-    backward_tolerance = rtol;
-  }
+  const double atol = rtol * opt.atol_adjoint / opt.rtol_adjoint;
   cache_valid = false;
-  // Through the nodes from the last to the first, the moments read at each by CVODES's
-  // interpolation (CV_NORMAL: the step sequence is that of one call to tau = 0).
+  // Through the intervals from the last to the first, each from the costate and the moments
+  // the later one ended with; the moments read at each node by CVODES's interpolation
+  // (CV_NORMAL: within a memory the step sequence is that of one call to its first node).
+  view(qB.get()).setZero();
   node_moments.col(M - 1).setZero();
-  sunrealtype t = 0.0;
-  for (int k = M - 2; k >= 0; --k) {
-    const int flag = CVodeB(mem.get(), static_cast<double>(k) / (M - 1), CV_NORMAL);
-    if (flag < 0) return failure("backward (costate) solve failed", flag);
-    GAITOPT_CV(CVodeGetQuadB(mem.get(), which, &t, qB.get()));
-    node_moments.col(k) = view(qB.get());
+  for (auto it = intervals.rbegin(); it != intervals.rend(); ++it) {
+    Interval& interval = *it;
+    void* cv = interval.mem.get();
+    const double t1 = nodeTime(interval.last_node);
+    if (!interval.backward_ready) {
+      // Adams with fixed-point iteration: the costate equation is linear and no stiffer than
+      // the state's, and it needs no Newton matrix of the (nz x 15)-long stacked costate.
+      GAITOPT_CV(CVodeCreateB(cv, CV_ADAMS, &interval.which));
+      GAITOPT_CV(CVodeInitB(cv, interval.which, &PhaseIntegration::rhsB, t1, yB.get()));
+      GAITOPT_CV(CVodeSetUserDataB(cv, interval.which, this));
+      GAITOPT_CV(CVodeSetErrHandlerFn(CVodeGetAdjCVodeBmem(cv, interval.which),
+                                      &PhaseIntegration::errorHandler, this));
+      GAITOPT_CV(CVodeSetMaxNumStepsB(cv, interval.which, opt.max_steps));
+      GAITOPT_CV(CVodeSetNonlinearSolverB(cv, interval.which, interval.nlsB.get()));
+      GAITOPT_CV(CVodeQuadInitB(cv, interval.which, &PhaseIntegration::quadratureB, qB.get()));
+      GAITOPT_CV(CVodeSetQuadErrConB(cv, interval.which, SUNTRUE));
+      interval.backward_ready = true;
+    } else {
+      GAITOPT_CV(CVodeReInitB(cv, interval.which, t1, yB.get()));
+      GAITOPT_CV(CVodeQuadReInitB(cv, interval.which, qB.get()));
+    }
+    if (rtol != interval.backward_tolerance) {
+      GAITOPT_CV(CVodeSStolerancesB(cv, interval.which, rtol, atol));
+      GAITOPT_CV(CVodeQuadSStolerancesB(cv, interval.which, rtol, atol));
+      interval.backward_tolerance = rtol;
+    }
+    sunrealtype t = 0.0;
+    for (int k = interval.last_node - 1; k >= interval.first_node; --k) {
+      const int flag = CVodeB(cv, nodeTime(k), CV_NORMAL);
+      if (flag < 0) return failure("backward (costate) solve failed", flag);
+      GAITOPT_CV(CVodeGetQuadB(cv, interval.which, &t, qB.get()));
+      node_moments.col(k) = view(qB.get());
+    }
+    GAITOPT_CV(CVodeGetB(cv, interval.which, &t, yB.get()));
+    void* memB = CVodeGetAdjCVodeBmem(cv, interval.which);
+    long steps = 0, evaluations = 0;
+    CVodeGetNumSteps(memB, &steps);
+    CVodeGetNumRhsEvals(memB, &evaluations);
+    stats.backward_steps += steps;
+    stats.backward_rhs_evals += evaluations;
   }
-  GAITOPT_CV(CVodeGetB(mem.get(), which, &t, yB.get()));
-  void* memB = CVodeGetAdjCVodeBmem(mem.get(), which);
-  CVodeGetNumSteps(memB, &stats.backward_steps);
-  CVodeGetNumRhsEvals(memB, &stats.backward_rhs_evals);
   return {};
 }
 

@@ -33,34 +33,44 @@ AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z0, const Eigen::
   y_all.head(rows) = z0.segment(row0, rows);
   y_all(rows) = z0(alpha_row);
   y_all.tail(n_integrals).setZero();
-  if (!forward_ready) {
-    GAITOPT_CV(CVodeInit(mem.get(), &PhaseIntegration::rhs, 0.0, y.get()));
-    GAITOPT_CV(CVodeSetUserData(mem.get(), this));
-    GAITOPT_CV(CVodeSetErrHandlerFn(mem.get(), &PhaseIntegration::errorHandler, this));
-    GAITOPT_CV(CVodeWFtolerances(mem.get(), &PhaseIntegration::errorWeights));
-    GAITOPT_CV(CVodeSetMaxNumSteps(mem.get(), opt.max_steps));
-    GAITOPT_CV(CVodeSetNonlinearSolver(mem.get(), nls.get()));
-    GAITOPT_CV(CVodeAdjInit(mem.get(), opt.checkpoint_steps, CV_HERMITE));
-    forward_ready = true;
-  } else {
-    GAITOPT_CV(CVodeReInit(mem.get(), 0.0, y.get()));
-    GAITOPT_CV(CVodeAdjReInit(mem.get()));
+  // Interval by interval, each memory started at its first node from the previous one's end
+  // state (stopping at the nodes of one memory instead made the following CVodeB crash in
+  // SUNDIALS 6.4.1's checkpoint lookup). The forward solution is kept in full: the steps
+  // between checkpoints are shared out among the memories.
+  const int checkpoint_steps =
+      std::max(1, opt.checkpoint_steps / static_cast<int>(intervals.size()));
+  for (Interval& interval : intervals) {
+    void* cv = interval.mem.get();
+    const double t0 = nodeTime(interval.first_node);
+    const double t1 = nodeTime(interval.last_node);
+    if (!interval.forward_ready) {
+      GAITOPT_CV(CVodeInit(cv, &PhaseIntegration::rhs, t0, y.get()));
+      GAITOPT_CV(CVodeSetUserData(cv, this));
+      GAITOPT_CV(CVodeSetErrHandlerFn(cv, &PhaseIntegration::errorHandler, this));
+      GAITOPT_CV(CVodeWFtolerances(cv, &PhaseIntegration::errorWeights));
+      GAITOPT_CV(CVodeSetMaxNumSteps(cv, opt.max_steps));
+      GAITOPT_CV(CVodeSetNonlinearSolver(cv, interval.nls.get()));
+      GAITOPT_CV(CVodeAdjInit(cv, checkpoint_steps, CV_HERMITE));
+      interval.forward_ready = true;
+    } else {
+      GAITOPT_CV(CVodeReInit(cv, t0, y.get()));
+      GAITOPT_CV(CVodeAdjReInit(cv));
+    }
+    GAITOPT_CV(CVodeSetStopTime(cv, t1));
+    sunrealtype t = t0;
+    int checkpoints = 0;
+    const int flag = CVodeF(cv, t1, y.get(), &t, CV_NORMAL, &checkpoints);
+    if (flag < 0) {
+      char where[64];
+      std::snprintf(where, sizeof(where), "forward solve failed at tau = %.6g", t);
+      return failure(where, flag);
+    }
+    long steps = 0, evaluations = 0;
+    CVodeGetNumSteps(cv, &steps);
+    CVodeGetNumRhsEvals(cv, &evaluations);
+    stats.forward_steps += steps;
+    stats.forward_rhs_evals += evaluations;
   }
-
-  // One integration over [0, 1], the kinks of v at the nodes left to the step-size control.
-  // (Stopping at the nodes with CVodeSetStopTime and several CVodeF calls made the following
-  // CVodeB crash in SUNDIALS 6.4.1's checkpoint lookup; the gradient check passes without it.)
-  GAITOPT_CV(CVodeSetStopTime(mem.get(), 1.0));
-  sunrealtype t = 0.0;
-  int checkpoints = 0;
-  const int flag = CVodeF(mem.get(), 1.0, y.get(), &t, CV_NORMAL, &checkpoints);
-  if (flag < 0) {
-    char where[64];
-    std::snprintf(where, sizeof(where), "forward solve failed at tau = %.6g", t);
-    return failure(where, flag);
-  }
-  CVodeGetNumSteps(mem.get(), &stats.forward_steps);
-  CVodeGetNumRhsEvals(mem.get(), &stats.forward_rhs_evals);
   expand(y_all.data());
   z1 = z_full;
   for (int i = 0; i < n_integrals; ++i) integrals[i] = y_all(rows + 1 + i);

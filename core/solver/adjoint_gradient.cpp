@@ -2,6 +2,7 @@
 // adjoint_forward.cpp and adjoint_backward.cpp, CVODES's callbacks in adjoint_callbacks.cpp.
 #include "core/solver/adjoint_gradient.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "core/problem/control_nodes.hpp"
@@ -43,10 +44,18 @@ PhaseIntegration::PhaseIntegration(const GaitProblem& problem, Phases which_phas
       ctx(sundials::makeContext()),
       y(sundials::makeVector(rows + 1 + n_integrals, ctx.get())),
       yB(sundials::makeVector(static_cast<long>(rows + 1) * ncol, ctx.get())),
-      qB(sundials::makeVector(2L * na * ncol, ctx.get())),
-      nls(sundials::makeFixedPointSolver(y.get(), ctx.get())),
-      nlsB(sundials::makeFixedPointSolver(yB.get(), ctx.get())),
-      mem(sundials::makeStateCvode(ctx.get())) {}
+      qB(sundials::makeVector(2L * na * ncol, ctx.get())) {
+  const int count = std::min(M - 1, kMaxIntervals);
+  intervals.reserve(count);
+  for (int j = 0; j < count; ++j) {
+    Interval& interval = intervals.emplace_back();
+    interval.first_node = j * (M - 1) / count;
+    interval.last_node = (j + 1) * (M - 1) / count;
+    interval.nls = sundials::makeFixedPointSolver(y.get(), ctx.get());
+    interval.nlsB = sundials::makeFixedPointSolver(yB.get(), ctx.get());
+    interval.mem = sundials::makeStateCvode(ctx.get());
+  }
+}
 
 AdjointStatus PhaseIntegration::failure(const std::string& what, int flag) const {
   AdjointStatus result;

@@ -58,11 +58,12 @@ struct AdjointOptions {
   // rtol of the costate solves of takeoffJacobian (atol in the ratio above): its rows serve
   // the projection and the restoration, which need less than the gradient.
   double jacobian_tolerance = 1e-10;
-  long max_steps = 200000;  // forward and backward step limits
-  // Steps between CVODES checkpoints. More steps than a solve takes keeps the whole forward
-  // solution in memory (27 x 2 doubles per step for the five-link model, 0.9 MB at 2000 steps)
-  // instead of recomputing it in every backward solve: one gradient then costs 52 ms instead
-  // of 73 ms (five-link, M = 10; docs/performance.md).
+  long max_steps = 200000;  // forward and backward step limits of each node interval
+  // Steps between CVODES checkpoints over [0, 1], shared out evenly among the integrations of
+  // the node intervals. More steps than a solve takes keeps the whole forward solution in
+  // memory (27 x 2 doubles per step for the five-link model, 0.9 MB at 2000 steps) instead of
+  // recomputing it in every backward solve: one gradient then costs 52 ms instead of 73 ms
+  // (five-link, M = 10; docs/performance.md).
   int checkpoint_steps = 20000;
   // Raised by another thread: the integration in progress stops at its next right-hand side
   // evaluation (within milliseconds) and the evaluation reports `cancelled`.

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/problem/physical_penalty.hpp"
 #include "core/problem/problem_workspace.hpp"
@@ -84,7 +85,6 @@ struct PhaseIntegration {
   double forward_rtol = 0.0, forward_atol = 0.0;    // the state's
   double integral_rtol = 0.0, integral_atol = 0.0;  // the cost integrals'
   int first_column = 0, column_count = 1;
-  double backward_tolerance = 0.0;  // rtol the backward problem is set to
 
   const Eigen::MatrixXd* V = nullptr;  // the controls of the current solve
   Eigen::VectorXd z_full, f_full;      // the whole z and f (nz) the dynamics read and write
@@ -103,13 +103,28 @@ struct PhaseIntegration {
   bool dynamics_failed = false;
   std::string dynamics_message, cvodes_message;
 
+  // One CVODES memory per node interval [tau_k, tau_k+1] (per run of them when M - 1 exceeds
+  // kMaxIntervals), so that each integration starts afresh at a node: the controls' kinks there
+  // put a jump into the state's second derivative, which a step across them meets as an error
+  // of its order-2 term whatever its order. Integrated through, each kink cost the five-link
+  // support phase about 30 steps, 13 of them failing the error test, where a start at order 1
+  // costs a few (docs/solver.md). Each memory's forward solution is kept for its own backward
+  // solve; the state, the costate and the quadratures' moments pass from one to the next.
+  struct Interval {
+    int first_node = 0, last_node = 0;    // it spans [tau(first_node), tau(last_node)]
+    sundials::NonlinearSolver nls, nlsB;  // the state's and the costate's fixed-point iterations
+    sundials::Cvode mem;                  // after what it uses: destroyed first
+    int which = -1;
+    bool forward_ready = false, backward_ready = false;
+    double backward_tolerance = 0.0;  // rtol its backward problem is set to
+  };
+  static constexpr int kMaxIntervals = 32;  // bounds the memories a fine mesh of nodes makes
+  double nodeTime(int k) const { return static_cast<double>(k) / (M - 1); }
+
   // Creation order (sundials_handles.hpp): destroyed in reverse.
   sundials::Context ctx;
-  sundials::Vector y, yB, qB;           // y = (the phase's rows of z, alpha, the integrals)
-  sundials::NonlinearSolver nls, nlsB;  // the state's and the costate's fixed-point iterations
-  sundials::Cvode mem;
-  int which = -1;
-  bool forward_ready = false, backward_ready = false;
+  sundials::Vector y, yB, qB;  // y = (the phase's rows of z, alpha, the integrals)
+  std::vector<Interval> intervals;
 };
 
 struct AdjointGradient::Impl final : PhaseTask {
