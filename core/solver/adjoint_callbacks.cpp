@@ -129,22 +129,31 @@ int PhaseIntegration::errorWeights(N_Vector yv, N_Vector ewt, void* data) {
 // Lambda' = -A^T Lambda, minus (df0/dz)^T (running cost and physical penalty) in the
 // gradient's column 0, on the phase's rows and alpha's (the last row of the backward state):
 // the phase's rows of A are nonzero only in its own columns and alpha's, and alpha's row of A
-// is zero. Only the active columns are computed: the others stay zero.
+// is zero. Only the active columns are computed: the others stay zero. The phase's block of A
+// is [0, T I; T D_x, T D_xd] (eq. 35, n coordinates) and the joint rows of D are zero, the
+// joints being double integrators of their controls: A^T Lambda needs only D's rows of the
+// unactuated coordinates (the base's, the last ones), 1 to 6 of them.
 int PhaseIntegration::rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldot, void* data) {
   auto* self = static_cast<PhaseIntegration*>(data);
   if (self->cancelRequested()) return -1;
   self->expand(N_VGetArrayPointer(yv));
   if (!self->linearise(t, self->z_full)) return 1;
   const int nr = self->rows, r0 = self->row0, alpha = self->alpha_row;
+  const int n = nr / 2, na = self->na, nu = n - na;
   const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(lv), nr + 1, self->ncol);
   Eigen::Map<Eigen::MatrixXd> out(N_VGetArrayPointer(ldot), nr + 1, self->ncol);
   const int first = self->first_column, count = self->column_count;
-  const auto lambda_phase = lambda.block(0, first, nr, count);
+  const Eigen::MatrixXd& A = self->A;
+  const double T = A(r0, r0 + n);
+  const auto lambda_base = lambda.block(n + na, first, nu, count);
   out.setZero();
-  out.block(0, first, nr, count).noalias() =
-      -self->A.block(r0, r0, nr, nr).transpose() * lambda_phase;
+  out.block(0, first, n, count).noalias() =
+      -A.block(r0 + n + na, r0, nu, n).transpose().lazyProduct(lambda_base);
+  out.block(n, first, n, count).noalias() =
+      -T * lambda.block(0, first, n, count) -
+      A.block(r0 + n + na, r0 + n, nu, n).transpose().lazyProduct(lambda_base);
   out.block(nr, first, 1, count).noalias() =
-      -self->A.block(r0, alpha, nr, 1).transpose() * lambda_phase;
+      -A.block(r0, alpha, nr, 1).transpose() * lambda.block(0, first, nr, count);
   if (first == 0) {
     out.col(0).head(nr) -= self->df0dz.segment(r0, nr);
     out(nr, 0) -= self->df0dz(alpha);
@@ -157,18 +166,24 @@ int PhaseIntegration::rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldo
 // qB = (int_tau^1 g dtau, int_tau^1 g tau dtau), 2 na values per column (CVODES integrates
 // qB' = -(integrand) backward from qB(1) = 0). Their values at the nodes give each hat
 // function's integral exactly; integrating g h_k itself would put a kink at every node into
-// the error test and its step count would grow with M.
+// the error test and its step count would grow with M. The phase's block of B is
+// [0; T D_u] (eq. 40) with D_u's joint rows the identity, so g = T lambda_xd's joint rows plus
+// D_u's base rows against lambda_xd's base rows.
 int PhaseIntegration::quadratureB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector qdot,
                                   void* data) {
   auto* self = static_cast<PhaseIntegration*>(data);
   self->expand(N_VGetArrayPointer(yv));
   if (!self->linearise(t, self->z_full)) return 1;
   const int nr = self->rows, r0 = self->row0, c0 = self->control0, na = self->na;
+  const int n = nr / 2, nu = n - na;
   const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(lv), nr + 1, self->ncol);
   Eigen::Map<Eigen::MatrixXd> Q(N_VGetArrayPointer(qdot), 2 * na, self->ncol);
+  const double T = self->B(r0 + n, c0);
+  const auto B_base = self->B.block(r0 + n + na, c0, nu, na);
   Q.setZero();
   for (int j = self->first_column; j < self->first_column + self->column_count; ++j) {
-    self->gv.noalias() = self->B.block(r0, c0, nr, na).transpose() * lambda.col(j).head(nr);
+    self->gv = T * lambda.col(j).segment(n, na);
+    self->gv.noalias() += B_base.transpose() * lambda.col(j).segment(n + na, nu);
     if (j == 0) self->gv += self->df0dv.segment(c0, na);
     Q.col(j).head(na) = -self->gv;
     Q.col(j).tail(na) = -t * self->gv;

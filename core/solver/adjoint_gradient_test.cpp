@@ -39,11 +39,13 @@ double objective(AdjointGradient& solver, const Eigen::VectorXd& z0p, const Eige
 }
 
 // The adjoint gradient against central finite differences of the whole
-// objective J, relative error below 1e-5 on every component of z0' and along 10 random control
-// directions. Error measure: |adjoint - fd| / max(|fd|, floor), with the absolute floor 1e-2 of
-// the largest |dJ/dz0'| component: components that small are compared absolutely against it,
-// because the FD noise of the objective (about 1e-13 of J, amplified by the unstable step) is
-// about 1e-8 of the largest component and dominates the relative error of a small one.
+// objective J, relative error below 3e-6 on every component of z0' and along 10 random control
+// directions (the worst is 1.1e-6, the ground-force penalty's, the others' below 3.1e-7; up to
+// 7e-6 before the integrations restarted at the control nodes). Error measure: |adjoint - fd| /
+// max(|fd|, floor), with the absolute floor 1e-2 of the largest |dJ/dz0'| component: components
+// that small are compared absolutely against it, because the FD noise of the objective (about 1e-13
+// of J, amplified by the unstable step) is about 1e-8 of the largest component and dominates the
+// relative error of a small one.
 struct GradientCase {
   double torque_weight = 0.0;
   CostType cost = CostType::kNetWork;
@@ -52,7 +54,7 @@ struct GradientCase {
   double control_amplitude = 5.0;                           // of testControls [rad/s^2]
   // Relative FD step. Every derivative is Richardson's extrapolation of central differences at
   // h and 2h (truncation O(h^4)), so that h can be large enough for the noise of the adaptive
-  // integrator (not smooth in its inputs) to stay far below 1e-5 of the derivative.
+  // integrator (not smooth in its inputs) to stay far below 3e-6 of the derivative.
   double fd_step = 1e-3;
   int nodes = 10;                                            // M
   double adjoint_tolerance = AdjointOptions{}.rtol_adjoint;  // rtol = atol of the costate
@@ -75,7 +77,8 @@ void checkGradient(const GradientCase& test) {
   // error is not smooth in the inputs, and the open-loop unstable step amplifies it (at 1e-10
   // and h = 1e-6 the FD noise alone reached 1e-1 relative on small components). At 1e-13 one
   // direction of the 3D biped's physical penalty came within 1 % of the bound under ASan's
-  // rounding; at 1e-14 the worst error of every case is below 4e-6.
+  // rounding (with a bound of 1e-5 then); at 1e-14 the worst error of every case is below
+  // 1.1e-6.
   AdjointOptions fd_options = options;
   fd_options.rtol = fd_options.atol = 1e-14;
   AdjointGradient fd_solver(p, M, fd_options);
@@ -112,7 +115,7 @@ void checkGradient(const GradientCase& test) {
     const double err = std::abs(g_z0p(i) - fd) / std::max(std::abs(fd), floor);
     worst = std::max(worst, err);
     std::printf("  dJ/dz0'[%2d] adjoint % .10e  fd % .10e  rel %.2e\n", i, g_z0p(i), fd, err);
-    EXPECT_LT(err, 1e-5) << "component " << i;
+    EXPECT_LT(err, 3e-6) << "component " << i;
   }
 
   std::mt19937 rng(7);
@@ -141,7 +144,7 @@ void checkGradient(const GradientCase& test) {
     const double err = std::abs(adjoint - fd) / std::abs(fd);
     worst = std::max(worst, err);
     std::printf("  dJ/dV . d[%d]  adjoint % .10e  fd % .10e  rel %.2e\n", d, adjoint, fd, err);
-    EXPECT_LT(err, 1e-5) << "direction " << d;
+    EXPECT_LT(err, 3e-6) << "direction " << d;
   }
   std::printf("worst relative error %.2e\n", worst);
 }
@@ -445,10 +448,10 @@ TEST(AdjointGradient, FailuresAreReported) {
 }
 
 // The take-off Jacobian (one costate per row of c) against central differences of c: each z0'
-// column relative to its own largest entry, the control columns to 1e-5 of the largest entry of
-// the control block but not below the floor the quadrature through the control kinks leaves,
-// 1e-6 absolute (single columns of a far node are 1e-2 of the block's largest; measured up to
-// 6.3e-7 there, 8.5e-7 in the sanitizer build, whose rounding takes other steps).
+// column to 1e-7 of its own largest entry, the control columns to 1e-7 of the largest entry of
+// the control block (measured: 1.8e-9 and 2.4e-9 of it). Before the integrations restarted at
+// the control nodes, the quadratures through the kinks left a floor of up to 8.5e-7 absolute
+// under the control columns, 1e-5 of the block.
 TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   const int M = 5;
@@ -477,14 +480,16 @@ TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
     };
     return Eigen::VectorXd((4.0 * central(h) - central(2.0 * h)) / 3.0);
   };
+  double worst_state = 0.0, worst_control = 0.0;
   for (int i = 0; i < p.nz0(); ++i) {
     const Eigen::VectorXd fd = derivative([&](double step) {
       Eigen::VectorXd z = z0p;
       z(i) += step;
       return residual(z, V);
     });
-    EXPECT_LT((dc_dz0p.col(i) - fd).cwiseAbs().maxCoeff(), 1e-5 * fd.cwiseAbs().maxCoeff())
-        << "z0' entry " << i;
+    const double error = (dc_dz0p.col(i) - fd).cwiseAbs().maxCoeff() / fd.cwiseAbs().maxCoeff();
+    worst_state = std::max(worst_state, error);
+    EXPECT_LT(error, 1e-7) << "z0' entry " << i;
   }
   const double control_scale = dc_dV.cwiseAbs().maxCoeff();
   for (int i = 0; i < M * p.nv(); i += 3) {
@@ -493,9 +498,14 @@ TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
       W.data()[i] += step;
       return residual(z0p, W);
     });
-    EXPECT_LT((dc_dV.col(i) - fd).cwiseAbs().maxCoeff(), std::max(1e-5 * control_scale, 1e-6))
-        << "control entry " << i;
+    const double error = (dc_dV.col(i) - fd).cwiseAbs().maxCoeff();
+    worst_control = std::max(worst_control, error);
+    EXPECT_LT(error, 1e-7 * control_scale) << "control entry " << i;
   }
+  std::printf(
+      "worst z0' column error %.2e (relative), control column error %.2e (absolute; "
+      "block's largest entry %.3g)\n",
+      worst_state, worst_control, control_scale);
 }
 
 // Runs the flight phase on a thread of the test's own, as a caller with a free core would.
