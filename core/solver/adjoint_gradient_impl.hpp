@@ -107,9 +107,10 @@ struct PhaseIntegration {
   // kMaxIntervals), so that each integration starts afresh at a node: the controls' kinks there
   // put a jump into the state's second derivative, which a step across them meets as an error
   // of its order-2 term whatever its order. Integrated through, each kink cost the five-link
-  // support phase about 30 steps, 13 of them failing the error test, where a start at order 1
-  // costs a few (docs/solver.md). Each memory's forward solution is kept for its own backward
-  // solve; the state, the costate and the quadratures' moments pass from one to the next.
+  // support phase about 30 steps, 13 of them failing the error test; restarted at order 1, its
+  // solve took 258 steps instead of 350 (docs/solver.md). Each memory's forward solution is
+  // kept for its own backward solve; the state, the costate and the quadratures' moments pass
+  // from one to the next.
   struct Interval {
     int first_node = 0, last_node = 0;    // it spans [tau(first_node), tau(last_node)]
     sundials::NonlinearSolver nls, nlsB;  // the state's and the costate's fixed-point iterations
