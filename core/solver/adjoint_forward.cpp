@@ -87,6 +87,21 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   if (controlsV.rows() != M || controlsV.cols() != nv)
     return failure("the control matrix V has the wrong shape", 0);
   if (!z0p.allFinite() || !controlsV.allFinite()) return failure("non-finite z0' or V", 0);
+  // A solve with derivatives at the inputs and tolerances of the last successful one finds its
+  // integration in the CVODES memories already (the restoration's last forward solve is at the
+  // point whose gradient is asked next): only the ends' derivatives, D and dc, are missing.
+  const bool integrated = last_forward_ok && rtol == last_rtol && atol == last_atol &&
+                          z0p == last_z0p && controlsV == V;
+  last_forward_ok = false;
+  if (integrated && gradient) {
+    if (!landingState(p, ws, z0p, z0, &D))
+      return failure("the landing state (eq. 22-25) failed", 0);
+    takeoffResidual(p, ws, z1, c, &dc);
+    value = last_value;
+    last_forward_ok = true;
+    stats.forward_seconds = watch.seconds();
+    return {};
+  }
   V = controlsV;
   if (!landingState(p, ws, z0p, z0, gradient ? &D : nullptr) || !z0.allFinite())
     return failure("the landing state (eq. 22-25) failed", 0);
@@ -117,6 +132,11 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   value.objective =
       value.penalty + value.running_cost + value.regularisation + value.physical_penalty;
   if (!std::isfinite(value.objective)) return failure("non-finite objective", 0);
+  last_forward_ok = true;
+  last_rtol = rtol;
+  last_atol = atol;
+  last_z0p = z0p;
+  last_value = value;
   return {};
 }
 

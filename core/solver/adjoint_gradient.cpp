@@ -87,6 +87,7 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       V(Eigen::MatrixXd::Zero(nodes, p.nv())),
       z0(Eigen::VectorXd::Zero(p.nz)),
       z1(Eigen::VectorXd::Zero(p.nz)),
+      last_z0p(Eigen::VectorXd::Zero(p.nz0())),
       D(Eigen::MatrixXd::Zero(p.nz, p.nz0())),
       c(Eigen::VectorXd::Zero(2 * p.nq)),
       dc(Eigen::MatrixXd::Zero(2 * p.nq, p.nz)),

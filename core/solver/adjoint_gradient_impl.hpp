@@ -184,6 +184,12 @@ struct AdjointGradient::Impl final : PhaseTask {
 
   Eigen::MatrixXd V;  // the controls of the current solve (M x nv)
   Eigen::VectorXd z0, z1;
+  // The last successful forward solve's inputs, tolerances and value: its integration is what
+  // the CVODES memories hold.
+  bool last_forward_ok = false;
+  double last_rtol = 0.0, last_atol = 0.0;
+  Eigen::VectorXd last_z0p;
+  ObjectiveValue last_value;
   Eigen::MatrixXd D;  // dz0/dz0'
   Eigen::VectorXd c;
   Eigen::MatrixXd dc;

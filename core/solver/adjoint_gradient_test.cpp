@@ -447,6 +447,79 @@ TEST(AdjointGradient, FailuresAreReported) {
   EXPECT_FALSE(solver.evaluate(bad, testControls(p, 4), value).ok);
 }
 
+// A gradient asked at the point, and tolerances, of the last forward solve takes that solve's
+// integration from the CVODES memories instead of repeating it: the same numbers bit for bit as
+// a fresh solver's, with no forward step; at another point, or after a solve at another
+// tolerance, it integrates again.
+TEST(AdjointGradient, AGradientAtTheLastSolvedPointReusesItsIntegration) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  const int M = 10;
+  AdjointGradient reusing(p, M), fresh(p, M);
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+  Eigen::VectorXd other = z0p;
+  other(0) += 1e-3;
+  const Eigen::MatrixXd V = testControls(p, M);
+  ObjectiveValue value, fresh_value;
+  Eigen::VectorXd g, fresh_g;
+  Eigen::MatrixXd g_V, fresh_g_V, dc_dz0p, dc_dV, fresh_dc_dz0p, fresh_dc_dV;
+  ASSERT_TRUE(fresh.evaluate(z0p, V, fresh_value, fresh_g, fresh_g_V).ok);
+  ASSERT_TRUE(fresh.takeoffJacobian(z0p, V, fresh_value, fresh_dc_dz0p, fresh_dc_dV).ok);
+
+  ASSERT_TRUE(reusing.evaluate(z0p, V, value).ok);
+  ASSERT_TRUE(reusing.evaluate(z0p, V, value, g, g_V).ok);
+  EXPECT_EQ(reusing.stats().forward_steps, 0);
+  EXPECT_EQ(g, fresh_g);
+  EXPECT_EQ(g_V, fresh_g_V);
+  EXPECT_EQ(value.objective, fresh_value.objective);
+  ASSERT_TRUE(reusing.takeoffJacobian(z0p, V, value, dc_dz0p, dc_dV).ok);
+  EXPECT_EQ(reusing.stats().forward_steps, 0);
+  EXPECT_EQ(dc_dz0p, fresh_dc_dz0p);
+  EXPECT_EQ(dc_dV, fresh_dc_dV);
+
+  ASSERT_TRUE(reusing.evaluate(other, V, value).ok);
+  ASSERT_TRUE(reusing.evaluate(z0p, V, value, g, g_V).ok);
+  EXPECT_GT(reusing.stats().forward_steps, 0);
+  EXPECT_EQ(g, fresh_g);
+  ASSERT_TRUE(reusing.evaluateAtTolerance(z0p, V, 1e-9, value).ok);
+  ASSERT_TRUE(reusing.evaluate(z0p, V, value, g, g_V).ok);
+  EXPECT_GT(reusing.stats().forward_steps, 0);
+  EXPECT_EQ(g, fresh_g);
+}
+
+// The gradient and the take-off Jacobian from one backward solve (the minimiser's evaluation at
+// a trial point) against each from a solve of its own at the same tolerance (1e-10), on both
+// models: the same within 2e-8 of each block's largest entry (measured 1.3e-9 to 3.5e-9; the
+// step sequences differ).
+TEST(AdjointGradient, TheGradientAndTheJacobianInOneSolveAreThoseOfTheirOwnSolves) {
+  for (const GaitProblem& p :
+       {testing::fiveLinkRunningProblem(), testing::biped12RunningProblem()}) {
+    const int M = 10;
+    AdjointOptions options;
+    options.jacobian_tolerance = options.rtol_adjoint;
+    AdjointGradient solver(p, M, options);
+    const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+    const Eigen::MatrixXd V = testControls(p, M);
+    ObjectiveValue value;
+    Eigen::VectorXd g_z0p, own_g_z0p;
+    Eigen::MatrixXd g_V, own_g_V, dc_dz0p, dc_dV, own_dc_dz0p, own_dc_dV;
+    AdjointStatus status = solver.evaluate(z0p, V, value, g_z0p, g_V, dc_dz0p, dc_dV);
+    ASSERT_TRUE(status.ok) << status.message;
+    status = solver.evaluate(z0p, V, value, own_g_z0p, own_g_V);
+    ASSERT_TRUE(status.ok) << status.message;
+    status = solver.takeoffJacobian(z0p, V, value, own_dc_dz0p, own_dc_dV);
+    ASSERT_TRUE(status.ok) << status.message;
+    const auto error = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+      return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+    };
+    const double gradient_error = std::max(error(g_z0p, own_g_z0p), error(g_V, own_g_V));
+    const double jacobian_error = std::max(error(dc_dz0p, own_dc_dz0p), error(dc_dV, own_dc_dV));
+    std::printf("nq %d: gradient within %.2e, Jacobian within %.2e of their own solves\n", p.nq,
+                gradient_error, jacobian_error);
+    EXPECT_LT(gradient_error, 2e-8);
+    EXPECT_LT(jacobian_error, 2e-8);
+  }
+}
+
 // The take-off Jacobian (one costate per row of c) against central differences of c: each z0'
 // column to 1e-7 of its own largest entry, the control columns to 1e-7 of the largest entry of
 // the control block (measured: 1.8e-9 and 2.4e-9 of it). Before the integrations restarted at
