@@ -49,6 +49,8 @@ AdjointStatus PhaseIntegration::backward(const Eigen::MatrixXd& lambda1, int fir
                                       &PhaseIntegration::errorHandler, this));
       GAITOPT_CV(CVodeSetMaxNumStepsB(cv, interval.which, opt.max_steps));
       GAITOPT_CV(CVodeSetNonlinearSolverB(cv, interval.which, interval.nlsB.get()));
+      GAITOPT_CV(CVodeSetNonlinConvCoef(CVodeGetAdjCVodeBmem(cv, interval.which),
+                                        sundials::kFixedPointConvergence));
       GAITOPT_CV(CVodeQuadInitB(cv, interval.which, &PhaseIntegration::quadratureB, qB.get()));
       GAITOPT_CV(CVodeSetQuadErrConB(cv, interval.which, SUNTRUE));
       interval.backward_ready = true;

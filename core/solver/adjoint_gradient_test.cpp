@@ -40,7 +40,7 @@ double objective(AdjointGradient& solver, const Eigen::VectorXd& z0p, const Eige
 
 // The adjoint gradient against central finite differences of the whole
 // objective J, relative error below 3e-6 on every component of z0' and along 10 random control
-// directions (the worst is 1.1e-6, the ground-force penalty's, the others' below 3.1e-7; up to
+// directions (the worst is 9.4e-7, the ground-force penalty's, the others' below 1.3e-7; up to
 // 7e-6 before the integrations restarted at the control nodes). Error measure: |adjoint - fd| /
 // max(|fd|, floor), with the absolute floor 1e-2 of the largest |dJ/dz0'| component: components
 // that small are compared absolutely against it, because the FD noise of the objective (about 1e-13
@@ -522,7 +522,7 @@ TEST(AdjointGradient, TheGradientAndTheJacobianInOneSolveAreThoseOfTheirOwnSolve
 
 // The take-off Jacobian (one costate per row of c) against central differences of c: each z0'
 // column to 1e-7 of its own largest entry, the control columns to 1e-7 of the largest entry of
-// the control block (measured: 1.8e-9 and 2.4e-9 of it). Before the integrations restarted at
+// the control block (measured: 2.4e-9 and 5.2e-9 of it). Before the integrations restarted at
 // the control nodes, the quadratures through the kinks left a floor of up to 8.5e-7 absolute
 // under the control columns, 1e-5 of the block.
 TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {

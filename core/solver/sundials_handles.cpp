@@ -32,7 +32,9 @@ NonlinearSolver makeFixedPointSolver(N_Vector y, SUNContext context) {
 }
 
 Cvode makeStateCvode(SUNContext context) {
-  return checked(Cvode(CVodeCreate(CV_ADAMS, context)), "the CVODES memory");
+  Cvode mem = checked(Cvode(CVodeCreate(CV_ADAMS, context)), "the CVODES memory");
+  CVodeSetNonlinConvCoef(mem.get(), kFixedPointConvergence);
+  return mem;
 }
 
 std::string flagName(int flag) {

@@ -43,12 +43,21 @@ void useVectorisedOps(N_Vector v);
 NonlinearSolver makeFixedPointSolver(N_Vector y, SUNContext context);
 
 // The CVODES memory of the Bolza state, for the forward solves and the sampler alike:
-// Adams-Moulton (orders 1-12), to be given makeFixedPointSolver's iteration after CVodeInit.
+// Adams-Moulton (orders 1-12), to be given makeFixedPointSolver's iteration after CVodeInit,
+// its convergence test at kFixedPointConvergence.
 // The state's equations are not stiff: the joint accelerations are the controls, so the
 // joints are double integrators and only the base's accelerations depend on the state, through
 // the momentum and the stance constraint. At the solver's tolerance BDF (orders up to 5) took
 // 2.3 times as many steps, each with a Newton iteration on a dense LU (docs/solver.md).
 Cvode makeStateCvode(SUNContext context);
+
+// The fixed-point iteration's convergence test (CVodeSetNonlinConvCoef), for the state's and
+// the costate's memories: the iteration's error held below 0.3 of the error test's tolerance,
+// not CVODES's 0.1, so that a step's correction mostly converges in one iteration. The
+// faithful example's solve then evaluates 17 % fewer state and 16 % fewer costate right-hand
+// sides in the same steps, and the adjoint's finite-difference checks stay as close; at 0.5
+// the steps grow (docs/solver.md).
+inline constexpr double kFixedPointConvergence = 0.3;
 
 // A serial vector's entries as an Eigen vector (no copy).
 inline Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
