@@ -334,25 +334,33 @@ TEST(AdjointGradient, TakeoffJacobianLeavesThePhysicalPenaltyOut) {
   EXPECT_LT((a_V - b_V).cwiseAbs().maxCoeff(), 1e-6 * a_V.cwiseAbs().maxCoeff());
 }
 
-// Repeated evaluations reuse the CVODES memory and give the same numbers.
+// Repeated evaluations reuse the CVODES memory and give the same numbers. A solve at another
+// point goes before each, so that each integrates afresh (a gradient at the last solved point
+// takes that solve's integration: AGradientAtTheLastSolvedPointReusesItsIntegration).
 TEST(AdjointGradient, RepeatedEvaluationsAgree) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   AdjointGradient solver(p, 10);
   const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+  Eigen::VectorXd other = z0p;
+  other(0) += 1e-3;
   const Eigen::MatrixXd V = testControls(p, 10);
-  ObjectiveValue a, b;
+  ObjectiveValue a, b, elsewhere;
   Eigen::VectorXd ga, gb;
   Eigen::MatrixXd gVa, gVb;
   ASSERT_TRUE(solver.evaluate(z0p, V, a, ga, gVa).ok);
   ObjectiveValue only;
+  ASSERT_TRUE(solver.evaluate(other, V, elsewhere).ok);
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_TRUE(solver.evaluate(z0p, V, only).ok);
   const auto t1 = std::chrono::steady_clock::now();
-  ASSERT_TRUE(solver.evaluate(z0p, V, b, gb, gVb).ok);
+  ASSERT_TRUE(solver.evaluate(other, V, elsewhere).ok);
   const auto t2 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(solver.evaluate(z0p, V, b, gb, gVb).ok);
+  const auto t3 = std::chrono::steady_clock::now();
+  EXPECT_GT(solver.stats().forward_steps, 0);
   std::printf("reused solver: forward %.2f ms, forward+backward %.2f ms\n",
               1e3 * std::chrono::duration<double>(t1 - t0).count(),
-              1e3 * std::chrono::duration<double>(t2 - t1).count());
+              1e3 * std::chrono::duration<double>(t3 - t2).count());
   EXPECT_EQ(a.objective, only.objective);
   EXPECT_EQ(a.objective, b.objective);
   EXPECT_EQ(ga, gb);
