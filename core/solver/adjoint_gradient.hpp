@@ -3,7 +3,8 @@
 // checkpoints, then one backward solve of the costate with CVODES's adjoint module, whose
 // quadratures give the gradient with respect to the controls. Each solve is two: the support
 // and the flight phase do not interact inside the interval, and each is integrated alone
-// (possibly at once, AdjointOptions::phase_executor).
+// (possibly at once, AdjointOptions::phase_executor), restarting at every control node, where
+// the controls kink.
 //
 // Controls: per phase, piecewise linear on a uniform grid of M nodes tau_k = k / (M - 1); the
 // (M x 2N) matrix V holds node k in row k, columns v = (u_s, u_f), the joint accelerations
@@ -102,7 +103,7 @@ struct AdjointStats {
   double backward_seconds = 0.0;  // costate and gradient quadratures
 };
 
-// One gradient evaluator per thread: the CVODES memory and all buffers are allocated once and
+// One gradient evaluator per thread: the CVODES memories and all buffers are allocated once and
 // reused by every evaluation. Not copyable.
 class AdjointGradient {
  public:
