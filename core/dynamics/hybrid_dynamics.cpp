@@ -174,7 +174,7 @@ bool supportHybridDynamicsDerivatives(const Model& model, Workspace& ws, int sta
   const int no = model.n_orientation;
   // The residuals (H xdd + b - Jc^T grf - [n; 0], Jc xdd + Jc_dot xd) differentiated at fixed
   // (xdd, grf, n); their base and contact rows fix d b_dd and d grf, their joint rows d n.
-  supportResidualDerivatives(model, ws, stance, x_s, xd_s, out.xdd, out.grf);
+  supportResidualDerivatives(model, ws, stance, out.x, out.xd, out.xdd, out.grf);
   const auto Ja = ws.Jc.leftCols(na);
   const auto Jb = ws.Jc.rightCols(nb);
   auto rb = out.rhs_b.leftCols(2 * ns);

@@ -59,11 +59,12 @@ struct SupportDynamics {
 // ws.dres_dstate, nq x 2 n_support) and of the stance point's acceleration (ws.dcon_dstate,
 // contact_dim x 2 n_support) w.r.t. (x_s, xd_s), through the state completion, at fixed
 // accelerations xdd (nq) and ground force grf: the implicit function theorem's right-hand
-// sides for the forward and the hybrid dynamics alike. Analytic (rnea_derivatives.hpp); leaves
-// the placements at the completed state in ws.tree.
+// sides for the forward and the hybrid dynamics alike. Takes the completed state (x, xd), nq
+// each, as completeSupportState leaves it (both dynamics have it already). Analytic
+// (rnea_derivatives.hpp); leaves the placements at (x, xd) in ws.tree.
 void supportResidualDerivatives(const Model& model, Workspace& ws, int stance,
-                                const Eigen::Ref<const Eigen::VectorXd>& x_s,
-                                const Eigen::Ref<const Eigen::VectorXd>& xd_s,
+                                const Eigen::Ref<const Eigen::VectorXd>& x,
+                                const Eigen::Ref<const Eigen::VectorXd>& xd,
                                 const Eigen::Ref<const Eigen::VectorXd>& xdd,
                                 const Eigen::Ref<const Eigen::VectorXd>& grf);
 

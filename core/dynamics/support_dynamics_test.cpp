@@ -115,7 +115,11 @@ TEST_P(SupportDynamicsTest, AnalyticResidualDerivativesMatchForwardModeDifferent
     const Eigen::VectorXd xsd = testing::randomVelocities(*model, rng).head(ns);
     const Eigen::VectorXd xdd = testing::randomVector(model->nq, 5.0, rng);
     const Eigen::VectorXd grf = testing::randomVector(model->contact_dim(), 300.0, rng);
-    supportResidualDerivatives(*model, ws, stance, xs, xsd, xdd, grf);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(model->nq), xd = Eigen::VectorXd::Zero(model->nq);
+    x.head(ns) = xs;
+    xd.head(ns) = xsd;
+    completeSupportState<double>(*model, ws.tree, stance, x, xd);
+    supportResidualDerivatives(*model, ws, stance, x, xd, xdd, grf);
     const Eigen::MatrixXd res = ws.dres_dstate.leftCols(2 * ns);
     const Eigen::MatrixXd con = ws.dcon_dstate.leftCols(2 * ns);
     supportResidualDerivativesAD(*model, ws, stance, xs, xsd, xdd, grf);

@@ -52,8 +52,6 @@ Workspace::Workspace(const Model& model)
       dvc_dx(Eigen::MatrixXd::Zero(nc, nq)),
       dvc_dstate(Eigen::MatrixXd::Zero(nc, 2 * nq)),
       dac_dstate(Eigen::MatrixXd::Zero(nc, 2 * nq)),
-      x_full(Eigen::VectorXd::Zero(nq)),
-      xd_full(Eigen::VectorXd::Zero(nq)),
       Hinv_JcT(Eigen::MatrixXd::Zero(nq, nc)),
       contact_gram(Eigen::MatrixXd::Zero(nc, nc)),
       gram_llt(nc),

@@ -69,13 +69,12 @@ struct Workspace {
   Eigen::VectorXd tau;          // inverse dynamics output (nq)
   Eigen::MatrixXd dtau_dstate;  // d tau / d(x, xd) (nq x 2 nq)
   RneaDerivativeTerms rnea_terms;
-  Eigen::VectorXd zeros;            // (nq) of zeros
-  Eigen::MatrixXd Jc;               // contact Jacobian (nc x nq), world axes
-  Eigen::MatrixXd Jc_dot;           // its time derivative (nc x nq)
-  Eigen::MatrixXd dvc_dx;           // d(contact velocity)/dx (nc x nq)
-  Eigen::MatrixXd dvc_dstate;       // d(contact velocity)/d(x, xd) (nc x 2 nq)
-  Eigen::MatrixXd dac_dstate;       // d(contact acceleration)/d(x, xd) at fixed xdd (nc x 2 nq)
-  Eigen::VectorXd x_full, xd_full;  // (nq) the support state completed
+  Eigen::VectorXd zeros;       // (nq) of zeros
+  Eigen::MatrixXd Jc;          // contact Jacobian (nc x nq), world axes
+  Eigen::MatrixXd Jc_dot;      // its time derivative (nc x nq)
+  Eigen::MatrixXd dvc_dx;      // d(contact velocity)/dx (nc x nq)
+  Eigen::MatrixXd dvc_dstate;  // d(contact velocity)/d(x, xd) (nc x 2 nq)
+  Eigen::MatrixXd dac_dstate;  // d(contact acceleration)/d(x, xd) at fixed xdd (nc x 2 nq)
 
   // Scratch of the constrained (support, impact) solves.
   Eigen::MatrixXd Hinv_JcT;              // H^-1 Jc^T (nq x nc)
