@@ -9,6 +9,9 @@ import time
 import urllib.error
 import urllib.request
 
+# The repository's root, for its examples.
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+
 
 class Server:
     """One gaitoptd process. start() waits for its ready line, never a fixed sleep. With a list
@@ -108,10 +111,16 @@ def quick_job(models_warm_start=None):
 
 
 def long_job():
-    """A five-link job whose convergence test it cannot meet: it runs until cancelled (or for
-    its 5000 iterations), for a test that needs a job running while it acts."""
+    """A five-link job that runs until cancelled (or for its 5000 iterations), for a test that
+    needs a job running while it acts: the physical example's problem, whose penalty's tail is
+    long, under convergence tests it cannot meet (the net-work problem under them stalled in its
+    line search after about 9 s)."""
     job = json.loads(quick_job())
-    job["solver"] = {"gradient_tolerance": 1e-14, "max_iterations": 5000}
+    with open(os.path.join(ROOT, "examples", "five_link_running_physical.json")) as f:
+        physical = json.load(f)
+    for key in ("gait", "cost", "constraints"):
+        job[key] = physical[key]
+    job["solver"] = {"gradient_tolerance": 1e-14, "function_tolerance": 0.0, "max_iterations": 5000}
     return json.dumps(job)
 
 
