@@ -217,6 +217,19 @@ void registerAll(Subject& s) {
     DoNotOptimize(out.support.dxdd_dxs.data());
   });
 
+  // The derivatives the costate equations take at every backward step.
+  addGaitopt(s, "FlightHybridDerivatives", [&, na](Workspace& ws, Outputs& out, int k) {
+    DoNotOptimize(flightHybridDynamicsDerivatives(model, ws, s.x[k], s.xd[k], s.xdd[k].head(na),
+                                                  out.flight_hybrid));
+    DoNotOptimize(out.flight_hybrid.dxdd_dx.data());
+  });
+  addGaitopt(s, "SupportHybridDerivatives", [&, ns, na](Workspace& ws, Outputs& out, int k) {
+    DoNotOptimize(supportHybridDynamicsDerivatives(model, ws, kStance, s.x[k].head(ns),
+                                                   s.xd[k].head(ns), s.xdd[k].head(na),
+                                                   out.support_hybrid));
+    DoNotOptimize(out.support_hybrid.dxdd_dxs.data());
+  });
+
   addGaitopt(s, "RneaDerivatives", [&](Workspace& ws, Outputs&, int k) {
     DoNotOptimize(rneaDerivatives(model, ws, s.x[k], s.xd[k], s.xdd[k]).data());
   });

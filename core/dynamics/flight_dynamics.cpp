@@ -38,7 +38,8 @@ bool flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
                                       FlightDynamics& out) {
   const int nq = model.nq;
   if (!flightForwardDynamics(model, ws, x, xd, n, out)) return false;
-  rneaDerivatives(model, ws, x, xd, out.xdd);
+  // The forward dynamics left the world placements at x in ws.tree.
+  rneaDerivatives(model, ws, x, xd, out.xdd, -1, nullptr, kGravityOffset | kAccelerationsOnly);
   // One solve for every right-hand side: -d tau / d(x, xd), then the torques' [I; 0].
   const int na = model.n_actuated;
   RowMatrixXd& rhs = ws.rows_q;

@@ -78,7 +78,9 @@ const Eigen::MatrixXd& rneaDerivatives(const Model& model, Workspace& ws,
   const int nq = model.nq;
   const int nb = static_cast<int>(model.bodies.size());
   RneaDerivativeTerms& t = ws.rnea_terms;
-  forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, kWorldPlacements);
+  if (!(flags & kAccelerationsOnly)) {
+    forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, kWorldPlacements);
+  }
   Vector6d root_a = Vector6d::Zero();
   if (flags & kGravityOffset) root_a.tail<3>() = -model.gravity_W;
   for (int i = 0; i < nb; ++i) {
@@ -125,7 +127,7 @@ const Eigen::MatrixXd& rneaDerivatives(const Model& model, Workspace& ws,
   for (int i = 0; i < nb; ++i) {
     const Vector6d& J = t.J[i];
     t.A[i].noalias() = t.Ic[i] * J;
-    t.B[i].noalias() = t.Yc[i].transpose() * J;
+    t.B[i].noalias() = t.Yc[i] * J;  // Yc is symmetric
     t.g[i] = crossForce(J, t.h[i]);
     t.w[i] = crossMotion(J, t.v[i]);
     t.u[i] = crossMotion(J, t.a[i]) - crossMotion(t.w[i], t.v[i]);

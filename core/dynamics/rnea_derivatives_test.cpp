@@ -41,6 +41,27 @@ TEST_P(RneaDerivatives, MatchFiniteDifferences) {
   }
 }
 
+// With kAccelerationsOnly the derivatives take the tree's placements (here from the bias's
+// pass at x) and do not read q: the same matrix, bit for bit, with q replaced by zeros.
+TEST_P(RneaDerivatives, PlacementsFromTheTreeGiveTheSameMatrix) {
+  const auto model = GetParam()();
+  Workspace ws(*model);
+  std::mt19937 rng(13);
+  const int nq = model->nq;
+  const Eigen::VectorXd x = testing::randomCoordinates(*model, rng);
+  const Eigen::VectorXd xd = testing::randomVelocities(*model, rng);
+  const Eigen::VectorXd xdd = testing::randomVector(nq, 5.0, rng);
+  const Eigen::VectorXd f = testing::randomVector(model->contact_dim(), 300.0, rng);
+  for (int contact : {-1, 0}) {
+    const Eigen::MatrixXd fresh = rneaDerivatives(*model, ws, x, xd, xdd, contact, f.data());
+    nonLinearEffects(*model, ws, x, xd);
+    const Eigen::MatrixXd reused =
+        rneaDerivatives(*model, ws, Eigen::VectorXd::Zero(nq), xd, xdd, contact, f.data(),
+                        kGravityOffset | kAccelerationsOnly);
+    EXPECT_EQ(reused, fresh) << "contact " << contact;
+  }
+}
+
 // The analytic derivatives against forward-mode differentiation of the RNEA pass itself, with
 // and without a contact force: equal to 1e-10 relative to the matrix's largest entry (both are
 // exact; what is left is rounding), and the analytic pass's forces are RNEA's.

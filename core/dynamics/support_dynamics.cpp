@@ -127,7 +127,8 @@ void supportResidualDerivatives(const Model& model, Workspace& ws, int stance,
   // The full model's derivatives at the completed state, then the completion's chain rule:
   // the base translations are p = -h(x_s) and pd = -Jc_s xd_s (Jc_s: the contact Jacobian's
   // support columns), so dp/dx_s = -Jc_s, dpd/dx_s = -d(Jc_s xd_s)/dx_s, dpd/dxd_s = -Jc_s.
-  const Eigen::MatrixXd& D = rneaDerivatives(model, ws, x, xd, xdd, stance, grf.data());
+  const Eigen::MatrixXd& D = rneaDerivatives(model, ws, x, xd, xdd, stance, grf.data(),
+                                             kGravityOffset | kAccelerationsOnly);
   contactMotionDerivatives(model, ws, stance);
   const auto Jc_s = ws.dvc_dstate.block(0, nq, np, ns);
   const auto dvc_s = ws.dvc_dstate.leftCols(ns);

@@ -60,8 +60,8 @@ struct SupportDynamics {
 // contact_dim x 2 n_support) w.r.t. (x_s, xd_s), through the state completion, at fixed
 // accelerations xdd (nq) and ground force grf: the implicit function theorem's right-hand
 // sides for the forward and the hybrid dynamics alike. Takes the completed state (x, xd), nq
-// each, as completeSupportState leaves it (both dynamics have it already). Analytic
-// (rnea_derivatives.hpp); leaves the placements at (x, xd) in ws.tree.
+// each, and ws.tree at it, as completeSupportState leaves both (both dynamics have them
+// already). Analytic (rnea_derivatives.hpp).
 void supportResidualDerivatives(const Model& model, Workspace& ws, int stance,
                                 const Eigen::Ref<const Eigen::VectorXd>& x,
                                 const Eigen::Ref<const Eigen::VectorXd>& xd,

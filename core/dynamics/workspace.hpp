@@ -46,7 +46,7 @@ struct RneaDerivativeTerms {
   std::vector<Vector6d> h;            // the subtree's momentum
   std::vector<Matrix6d> Ic;           // the subtree's inertia
   std::vector<Matrix6d> Yc;           // the subtree's sum of (v x*) I - I (v x)
-  std::vector<Vector6d> A, B, g;      // per row: Ic J, Yc^T J, J x* h
+  std::vector<Vector6d> A, B, g;      // per row: Ic J, Yc J, J x* h
   std::vector<Vector6d> u, w;         // per column: J x a - w x v, J x v
   std::vector<Vector6d> P, Q;         // per column, for its ancestors' rows (w.r.t. x and xd)
   std::vector<char> carries_contact;  // the subtree holds the contact point
