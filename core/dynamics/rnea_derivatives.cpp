@@ -28,7 +28,10 @@ Vector6d crossForce(const Vector6d& m, const Vector6d& f) {
 Matrix6d inertiaMatrix(const spatial::Inertia& I) {
   Matrix6d M;
   const Eigen::Matrix3d H = spatial::skew(I.h);
-  M << I.I, H, -H, I.m * Eigen::Matrix3d::Identity();
+  M.topLeftCorner<3, 3>() = I.I;
+  M.topRightCorner<3, 3>() = H;
+  M.bottomLeftCorner<3, 3>() = -H;
+  M.bottomRightCorner<3, 3>() = I.m * Eigen::Matrix3d::Identity();
   return M;
 }
 
@@ -134,9 +137,8 @@ const Eigen::MatrixXd& rneaDerivatives(const Model& model, Workspace& ws,
     Vector6d D = -(t.Ic[i] * t.u[i]) - crossForce(t.w[i], t.h[i]) - t.Yc[i] * t.w[i];
     if (t.carries_contact[i]) D += contactDeviation(p_c, f_c, J.head<3>());
     t.P[i] = crossForce(J, t.F[i]) + D;
-    t.Q[i].noalias() = t.Yc[i] * J;
+    t.Q[i] = t.B[i] + t.g[i];
     t.Q[i].noalias() -= 2.0 * (t.Ic[i] * t.w[i]);
-    t.Q[i] += t.g[i];
   }
 
   Eigen::MatrixXd& d = ws.dtau_dstate;
