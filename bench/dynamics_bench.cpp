@@ -13,10 +13,15 @@
 //  - support dynamics, RNEA derivatives and the impact map have no MuJoCo 2.2.2 counterpart on a
 //    URDF import (no equality constraints, no mjd_inverseFD, no impact map).
 // States cycle through kStates fixed random states, so no call sees the previous one's input.
+// After the table: the derivatives as multiples of mj_forward on the same model, from the same
+// run (each benchmark's median when repeated, else its fastest run).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -253,6 +258,54 @@ void registerAll(Subject& s) {
   });
 }
 
+// The console table, keeping each benchmark's CPU time per call [ns] for the ratios.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  RatioReporter() : ConsoleReporter(OO_None) {}
+
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& run : runs) {
+      const bool median = run.run_type == Run::RT_Aggregate && run.aggregate_name == "median";
+      if (run.error_occurred || (run.run_type == Run::RT_Aggregate && !median)) continue;
+      const double ns =
+          run.GetAdjustedCPUTime() * 1e9 / benchmark::GetTimeUnitMultiplier(run.time_unit);
+      auto [it, inserted] = times_.try_emplace(run.run_name.str(), Time{ns, median});
+      if (inserted || (median && !it->second.median)) {
+        it->second = {ns, median};
+      } else if (!median && !it->second.median) {
+        it->second.ns = std::min(it->second.ns, ns);
+      }
+    }
+  }
+
+  // "quantity/impl over FlightFD/mujoco" for each subject that ran both.
+  void printRatios(const std::vector<std::string>& labels) const {
+    const char* quantities[] = {"FlightFDDerivatives/gaitopt", "FlightHybridDerivatives/gaitopt",
+                                "SupportHybridDerivatives/gaitopt"};
+    bool header = false;
+    for (const std::string& label : labels) {
+      const auto base = times_.find("BM_" + label + "_FlightFD/mujoco");
+      if (base == times_.end()) continue;
+      for (const char* q : quantities) {
+        const auto it = times_.find("BM_" + label + "_" + q);
+        if (it == times_.end()) continue;
+        if (!header) std::printf("\nAs multiples of mj_forward on the same model (this run):\n");
+        header = true;
+        std::printf("  %-9s %-33s %5.2fx  (%.0f ns / %.0f ns)\n", label.c_str(), q,
+                    it->second.ns / base->second.ns, it->second.ns, base->second.ns);
+      }
+    }
+  }
+
+ private:
+  struct Time {
+    double ns;
+    bool median;
+  };
+  std::map<std::string, Time> times_;
+};
+
 }  // namespace
 }  // namespace gaitopt
 
@@ -266,7 +319,9 @@ int main(int argc, char** argv) {
   gaitopt::Subject biped12("Biped12", gaitopt::testing::biped12(), "biped12.urdf", 2);
   gaitopt::registerAll(five_link);
   gaitopt::registerAll(biped12);
-  benchmark::RunSpecifiedBenchmarks();
+  gaitopt::RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  reporter.printRatios({five_link.label, biped12.label});
   benchmark::Shutdown();
   return 0;
 }
