@@ -73,7 +73,7 @@ bool flightHybridDynamicsDerivatives(const Model& model, Workspace& ws,
   const int na = model.n_actuated;
   const int nb = nq - na;
   // tau = H xdd + bias is (n, 0): differentiated at fixed xdd, its base rows are balanced by
-  // H_bb d b_dd, its joint rows give d n.
+  // H_bb d b_dd, its joint rows give d n. The bias's pass left the world placements at x.
   rneaDerivatives(model, ws, x, xd, out.xdd, -1, nullptr, kGravityOffset | kAccelerationsOnly);
   out.rhs = -ws.dtau_dstate.bottomRows(nb);
   out.base_llt.solveInPlace(out.rhs);

@@ -50,6 +50,7 @@ void impactResidualDerivatives(const Model& model, Workspace& ws, int contact,
   ws.dres_dstate.leftCols(nq) =
       rneaDerivatives(model, ws, x, ws.zeros, ws.tau, contact, out.impulse.data(), kLocalOnly)
           .leftCols(nq);
+  // The call before left the world placements at x in ws.tree.
   rneaDerivatives(model, ws, x, out.xd_post, ws.zeros, -1, nullptr, kAccelerationsOnly);
   contactMotionDerivatives(model, ws, contact);
   ws.dcon_dstate.leftCols(nq) = ws.dvc_dstate.leftCols(nq);

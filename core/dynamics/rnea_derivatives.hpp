@@ -12,10 +12,10 @@
 namespace gaitopt {
 
 // d tau / d x and d tau / d xd at (q, qd, qdd), with gravity unless `flags` (forwardPass's)
-// leave kGravityOffset out, into ws.dtau_dstate. With kAccelerationsOnly the world placements
-// at q are taken from ws.tree, as a pass with kWorldPlacements left them, and q is not read
-// (nq x 2 nq: the first nq columns w.r.t. x, the next nq w.r.t. xd). When contact >= 0 the
-// contact force (contact_dim values, world axes [N]) is held fixed, as in rneaPass.
+// leave kGravityOffset out, into ws.dtau_dstate (nq x 2 nq: the first nq columns w.r.t. x,
+// the next nq w.r.t. xd). When contact >= 0 the contact force (contact_dim values, world axes
+// [N]) is held fixed, as in rneaPass. With kAccelerationsOnly in `flags` the world placements
+// at q are taken from ws.tree, as a pass with kWorldPlacements left them, and q is not read.
 const Eigen::MatrixXd& rneaDerivatives(const Model& model, Workspace& ws,
                                        const Eigen::Ref<const Eigen::VectorXd>& q,
                                        const Eigen::Ref<const Eigen::VectorXd>& qd,
