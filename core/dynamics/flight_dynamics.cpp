@@ -39,7 +39,7 @@ bool flightForwardDynamicsDerivatives(const Model& model, Workspace& ws,
   const int nq = model.nq;
   if (!flightForwardDynamics(model, ws, x, xd, n, out)) return false;
   // The forward dynamics left the world placements at x in ws.tree.
-  rneaDerivatives(model, ws, x, xd, out.xdd, -1, nullptr, kGravityOffset | kAccelerationsOnly);
+  rneaDerivativesFromPlacements(model, ws, xd, out.xdd);
   // One solve for every right-hand side: -d tau / d(x, xd), then the torques' [I; 0].
   const int na = model.n_actuated;
   RowMatrixXd& rhs = ws.rows_q;

@@ -74,7 +74,7 @@ bool flightHybridDynamicsDerivatives(const Model& model, Workspace& ws,
   const int nb = nq - na;
   // tau = H xdd + bias is (n, 0): differentiated at fixed xdd, its base rows are balanced by
   // H_bb d b_dd, its joint rows give d n. The bias's pass left the world placements at x.
-  rneaDerivatives(model, ws, x, xd, out.xdd, -1, nullptr, kGravityOffset | kAccelerationsOnly);
+  rneaDerivativesFromPlacements(model, ws, xd, out.xdd);
   out.rhs = -ws.dtau_dstate.bottomRows(nb);
   out.base_llt.solveInPlace(out.rhs);
   out.dxdd_dx.bottomRows(nb) = out.rhs.leftCols(nq);
@@ -174,7 +174,7 @@ bool supportHybridDynamicsDerivatives(const Model& model, Workspace& ws, int sta
   const int no = model.n_orientation;
   // The residuals (H xdd + b - Jc^T grf - [n; 0], Jc xdd + Jc_dot xd) differentiated at fixed
   // (xdd, grf, n); their base and contact rows fix d b_dd and d grf, their joint rows d n.
-  supportResidualDerivatives(model, ws, stance, out.x, out.xd, out.xdd, out.grf);
+  supportResidualDerivatives(model, ws, stance, out.xd, out.xdd, out.grf);
   const auto Ja = ws.Jc.leftCols(na);
   const auto Jb = ws.Jc.rightCols(nb);
   auto rb = out.rhs_b.leftCols(2 * ns);

@@ -51,7 +51,7 @@ void impactResidualDerivatives(const Model& model, Workspace& ws, int contact,
       rneaDerivatives(model, ws, x, ws.zeros, ws.tau, contact, out.impulse.data(), kLocalOnly)
           .leftCols(nq);
   // The call before left the world placements at x in ws.tree.
-  rneaDerivatives(model, ws, x, out.xd_post, ws.zeros, -1, nullptr, kAccelerationsOnly);
+  rneaDerivativesFromPlacements(model, ws, out.xd_post, ws.zeros, -1, nullptr, kLocalOnly);
   contactMotionDerivatives(model, ws, contact);
   ws.dcon_dstate.leftCols(nq) = ws.dvc_dstate.leftCols(nq);
 }

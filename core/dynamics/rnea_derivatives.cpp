@@ -76,14 +76,21 @@ const Eigen::MatrixXd& rneaDerivatives(const Model& model, Workspace& ws,
                                        const Eigen::Ref<const Eigen::VectorXd>& qd,
                                        const Eigen::Ref<const Eigen::VectorXd>& qdd, int contact,
                                        const double* contact_force, unsigned flags) {
-  assert(q.size() == model.nq && qd.size() == model.nq && qdd.size() == model.nq &&
+  assert(q.size() == model.nq && ws.nq == model.nq);  // documented sizes (debug builds)
+  forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, kWorldPlacements);
+  return rneaDerivativesFromPlacements(model, ws, qd, qdd, contact, contact_force, flags);
+}
+
+const Eigen::MatrixXd& rneaDerivativesFromPlacements(const Model& model, Workspace& ws,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                                                     int contact, const double* contact_force,
+                                                     unsigned flags) {
+  assert(qd.size() == model.nq && qdd.size() == model.nq &&
          ws.nq == model.nq);  // sizes of the documented arguments (debug builds)
   const int nq = model.nq;
   const int nb = static_cast<int>(model.bodies.size());
   RneaDerivativeTerms& t = ws.rnea_terms;
-  if (!(flags & kAccelerationsOnly)) {
-    forwardPass<double>(model, ws.tree, q.data(), nullptr, nullptr, kWorldPlacements);
-  }
   Vector6d root_a = Vector6d::Zero();
   if (flags & kGravityOffset) root_a.tail<3>() = -model.gravity_W;
   for (int i = 0; i < nb; ++i) {

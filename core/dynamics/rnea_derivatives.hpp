@@ -14,14 +14,23 @@ namespace gaitopt {
 // d tau / d x and d tau / d xd at (q, qd, qdd), with gravity unless `flags` (forwardPass's)
 // leave kGravityOffset out, into ws.dtau_dstate (nq x 2 nq: the first nq columns w.r.t. x,
 // the next nq w.r.t. xd). When contact >= 0 the contact force (contact_dim values, world axes
-// [N]) is held fixed, as in rneaPass. With kAccelerationsOnly in `flags` the world placements
-// at q are taken from ws.tree, as a pass with kWorldPlacements left them, and q is not read.
+// [N]) is held fixed, as in rneaPass.
 const Eigen::MatrixXd& rneaDerivatives(const Model& model, Workspace& ws,
                                        const Eigen::Ref<const Eigen::VectorXd>& q,
                                        const Eigen::Ref<const Eigen::VectorXd>& qd,
                                        const Eigen::Ref<const Eigen::VectorXd>& qdd,
                                        int contact = -1, const double* contact_force = nullptr,
                                        unsigned flags = kGravityOffset);
+
+// The same at the world placements already in ws.tree (a pass with kWorldPlacements at q, or
+// the support state's completion, left them there): the dynamics that need the derivatives
+// have just made that pass.
+const Eigen::MatrixXd& rneaDerivativesFromPlacements(const Model& model, Workspace& ws,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& qdd,
+                                                     int contact = -1,
+                                                     const double* contact_force = nullptr,
+                                                     unsigned flags = kGravityOffset);
 
 // After rneaDerivatives at (q, qd, qdd): the derivatives of the world velocity and classical
 // acceleration of contact point `contact` w.r.t. (q, qd), at fixed qdd, from the same pass's

@@ -41,9 +41,9 @@ TEST_P(RneaDerivatives, MatchFiniteDifferences) {
   }
 }
 
-// With kAccelerationsOnly the derivatives take the tree's placements (here from the bias's
-// pass at x) and do not read q: the same matrix, bit for bit, with q replaced by zeros.
-TEST_P(RneaDerivatives, PlacementsFromTheTreeGiveTheSameMatrix) {
+// From the placements in the tree the derivatives are those of a pass of their own, bit for bit
+// when the tree is at x (the bias's pass left it there), and not when it is elsewhere.
+TEST_P(RneaDerivatives, FromThePlacementsInTheTreeTheyAreTheSame) {
   const auto model = GetParam()();
   Workspace ws(*model);
   std::mt19937 rng(13);
@@ -54,10 +54,11 @@ TEST_P(RneaDerivatives, PlacementsFromTheTreeGiveTheSameMatrix) {
   const Eigen::VectorXd f = testing::randomVector(model->contact_dim(), 300.0, rng);
   for (int contact : {-1, 0}) {
     const Eigen::MatrixXd fresh = rneaDerivatives(*model, ws, x, xd, xdd, contact, f.data());
+    forwardKinematics(*model, ws, testing::randomCoordinates(*model, rng));
+    EXPECT_NE(rneaDerivativesFromPlacements(*model, ws, xd, xdd, contact, f.data()), fresh);
     nonLinearEffects(*model, ws, x, xd);
     const Eigen::MatrixXd reused =
-        rneaDerivatives(*model, ws, Eigen::VectorXd::Zero(nq), xd, xdd, contact, f.data(),
-                        kGravityOffset | kAccelerationsOnly);
+        rneaDerivativesFromPlacements(*model, ws, xd, xdd, contact, f.data());
     EXPECT_EQ(reused, fresh) << "contact " << contact;
   }
 }

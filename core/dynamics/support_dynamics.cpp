@@ -116,19 +116,17 @@ void supportResidualDerivativesAD(const Model& model, Workspace& ws, int stance,
 }
 
 void supportResidualDerivatives(const Model& model, Workspace& ws, int stance,
-                                const Eigen::Ref<const Eigen::VectorXd>& x,
                                 const Eigen::Ref<const Eigen::VectorXd>& xd,
                                 const Eigen::Ref<const Eigen::VectorXd>& xdd,
                                 const Eigen::Ref<const Eigen::VectorXd>& grf) {
   const int nq = model.nq;
   const int ns = model.n_support();
   const int np = model.n_position;
-  assert(np == model.contact_dim() && x.size() == nq && xd.size() == nq);  // documented sizes
+  assert(np == model.contact_dim() && xd.size() == nq);  // documented sizes (debug builds)
   // The full model's derivatives at the completed state, then the completion's chain rule:
   // the base translations are p = -h(x_s) and pd = -Jc_s xd_s (Jc_s: the contact Jacobian's
   // support columns), so dp/dx_s = -Jc_s, dpd/dx_s = -d(Jc_s xd_s)/dx_s, dpd/dxd_s = -Jc_s.
-  const Eigen::MatrixXd& D = rneaDerivatives(model, ws, x, xd, xdd, stance, grf.data(),
-                                             kGravityOffset | kAccelerationsOnly);
+  const Eigen::MatrixXd& D = rneaDerivativesFromPlacements(model, ws, xd, xdd, stance, grf.data());
   contactMotionDerivatives(model, ws, stance);
   const auto Jc_s = ws.dvc_dstate.block(0, nq, np, ns);
   const auto dvc_s = ws.dvc_dstate.leftCols(ns);
@@ -157,7 +155,7 @@ bool supportForwardDynamicsDerivatives(const Model& model, Workspace& ws, int st
   if (!supportForwardDynamics(model, ws, stance, x_s, xd_s, n, out)) return false;
   const int ns = model.n_support();
   const int na = model.n_actuated;
-  supportResidualDerivatives(model, ws, stance, out.x, out.xd, out.xdd, out.grf);
+  supportResidualDerivatives(model, ws, stance, out.xd, out.xdd, out.grf);
   // One solve for every right-hand side: the residuals' state derivatives, then the torques,
   // which enter as [S^T n; 0].
   const int m = 2 * ns + na;

@@ -59,11 +59,10 @@ struct SupportDynamics {
 // ws.dres_dstate, nq x 2 n_support) and of the stance point's acceleration (ws.dcon_dstate,
 // contact_dim x 2 n_support) w.r.t. (x_s, xd_s), through the state completion, at fixed
 // accelerations xdd (nq) and ground force grf: the implicit function theorem's right-hand
-// sides for the forward and the hybrid dynamics alike. Takes the completed state (x, xd), nq
-// each, and ws.tree at it, as completeSupportState leaves both (both dynamics have them
-// already). Analytic (rnea_derivatives.hpp).
+// sides for the forward and the hybrid dynamics alike. Takes the completed velocities xd (nq)
+// with ws.tree at the completed state, as completeSupportState leaves them (both dynamics have
+// them already). Analytic (rnea_derivatives.hpp).
 void supportResidualDerivatives(const Model& model, Workspace& ws, int stance,
-                                const Eigen::Ref<const Eigen::VectorXd>& x,
                                 const Eigen::Ref<const Eigen::VectorXd>& xd,
                                 const Eigen::Ref<const Eigen::VectorXd>& xdd,
                                 const Eigen::Ref<const Eigen::VectorXd>& grf);

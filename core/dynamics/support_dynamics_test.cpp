@@ -119,7 +119,7 @@ TEST_P(SupportDynamicsTest, AnalyticResidualDerivativesMatchForwardModeDifferent
     x.head(ns) = xs;
     xd.head(ns) = xsd;
     completeSupportState<double>(*model, ws.tree, stance, x, xd);
-    supportResidualDerivatives(*model, ws, stance, x, xd, xdd, grf);
+    supportResidualDerivatives(*model, ws, stance, xd, xdd, grf);
     const Eigen::MatrixXd res = ws.dres_dstate.leftCols(2 * ns);
     const Eigen::MatrixXd con = ws.dcon_dstate.leftCols(2 * ns);
     supportResidualDerivativesAD(*model, ws, stance, xs, xsd, xdd, grf);
