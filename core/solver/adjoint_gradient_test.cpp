@@ -16,6 +16,7 @@
 #include "core/problem/landing_state.hpp"
 #include "core/problem/physical_constraints.hpp"
 #include "core/problem/problem_workspace.hpp"
+#include "core/solver/gait_solver.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace gaitopt {
@@ -432,6 +433,61 @@ TEST(AdjointGradient, TheCostIntegralsAtTheirOwnToleranceKeepTheirDigits) {
   near("objective", b.objective, a.objective, 1.0);
   EXPECT_LT((loose.lastTakeoffResidual() - exact.lastTakeoffResidual()).norm(),
             1e-6 * exact.lastTakeoffResidual().norm());
+}
+
+// The solver's costate tolerance (GaitSolverOptions::adjoint_tolerance) against a costate
+// solved at 1e-13, with the solver's own options (no take-off penalty: continuity is held by
+// the restoration), on both models, with and without the physical penalty: the gradient keeps
+// its digits to 1e-6 relative (measured up to 1.4e-7, biped12's physical penalty), in fewer
+// backward steps than at 1e-10.
+TEST(AdjointGradient, TheSolversCostateToleranceKeepsTheGradientsDigits) {
+  struct Case {
+    const char* name;
+    GaitProblem problem;
+    bool physical;
+  };
+  const Case cases[] = {{"five-link", testing::fiveLinkRunningProblem(), false},
+                        {"biped12", testing::biped12RunningProblem(), false},
+                        {"five-link, physical", lowLimitProblem(), true},
+                        {"biped12, physical", lowLimitBiped(), true}};
+  const GaitSolverOptions solver_options;
+  for (const Case& test : cases) {
+    AdjointOptions options;
+    options.penalty_weight = 0.0;
+    options.torque_weight = solver_options.torque_weight;
+    options.rtol = options.atol = solver_options.integration_tolerance;
+    options.integral_tolerance = solver_options.cost_tolerance;
+    if (test.physical) {
+      options.cost.type = CostType::kPositiveWork;
+      options.physical = allPhysicalConstraints();
+    }
+    const Eigen::VectorXd z0p = testing::runningTestPoint(test.problem);
+    const Eigen::MatrixXd V =
+        testControls(test.problem, 10, test.physical ? kPhysicalAmplitude : 5.0);
+    auto gradient = [&](double tolerance, Eigen::VectorXd& g, long& backward_steps) {
+      AdjointOptions o = options;
+      o.rtol_adjoint = o.atol_adjoint = tolerance;
+      AdjointGradient solver(test.problem, 10, o);
+      ObjectiveValue value;
+      Eigen::VectorXd g_z0p;
+      Eigen::MatrixXd g_V;
+      ASSERT_TRUE(solver.evaluate(z0p, V, value, g_z0p, g_V).ok);
+      g.resize(g_z0p.size() + g_V.size());
+      g << g_z0p, g_V.reshaped();
+      backward_steps = solver.stats().backward_steps;
+    };
+    Eigen::VectorXd exact, loose, tight;
+    long exact_steps = 0, loose_steps = 0, tight_steps = 0;
+    gradient(1e-13, exact, exact_steps);
+    gradient(solver_options.adjoint_tolerance, loose, loose_steps);
+    gradient(1e-10, tight, tight_steps);
+    const double error = (loose - exact).norm() / exact.norm();
+    std::printf(
+        "%-20s costate at %.0e: gradient %.2e relative, %ld backward steps (%ld at 1e-10)\n",
+        test.name, solver_options.adjoint_tolerance, error, loose_steps, tight_steps);
+    EXPECT_LT(error, 1e-6) << test.name;
+    EXPECT_LT(loose_steps, tight_steps) << test.name;
+  }
 }
 
 // Bad inputs and failing integrations come back as a status with a message, not an exception.
