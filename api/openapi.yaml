@@ -770,7 +770,7 @@ components:
         max_corrections: {type: integer, minimum: 1, maximum: 100, default: 12}
         integration_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-12}
         cost_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-9, description: 'rtol = atol of the cost integrals (the objective, the net work) in the state integration, where looser than integration_tolerance'}
-        adjoint_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-8, description: 'rtol = atol of the costate solves (the gradient and the take-off Jacobian)'}
+        adjoint_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-8, description: 'rtol = atol of the gradient''s costate solves (which carry the take-off Jacobian''s columns at trial points)'}
         threads: {type: integer, minimum: 1, maximum: 2, default: 1, description: 'threads of the solve: 2 integrates the flight phase on a second thread beside the support phase, the same result sooner where a core is free'}
         restoration:
           type: object

@@ -464,23 +464,24 @@ TEST(AdjointGradient, TheSolversCostateToleranceKeepsTheGradientsDigits) {
     const Eigen::VectorXd z0p = testing::runningTestPoint(test.problem);
     const Eigen::MatrixXd V =
         testControls(test.problem, 10, test.physical ? kPhysicalAmplitude : 5.0);
-    auto gradient = [&](double tolerance, Eigen::VectorXd& g, long& backward_steps) {
+    // The gradient (z0' then V) at a costate tolerance, and the backward steps it took.
+    auto gradient = [&](double tolerance, long* backward_steps) {
       AdjointOptions o = options;
       o.rtol_adjoint = o.atol_adjoint = tolerance;
       AdjointGradient solver(test.problem, 10, o);
       ObjectiveValue value;
       Eigen::VectorXd g_z0p;
       Eigen::MatrixXd g_V;
-      ASSERT_TRUE(solver.evaluate(z0p, V, value, g_z0p, g_V).ok);
-      g.resize(g_z0p.size() + g_V.size());
+      EXPECT_TRUE(solver.evaluate(z0p, V, value, g_z0p, g_V).ok) << test.name;
+      if (backward_steps != nullptr) *backward_steps = solver.stats().backward_steps;
+      Eigen::VectorXd g(g_z0p.size() + g_V.size());
       g << g_z0p, g_V.reshaped();
-      backward_steps = solver.stats().backward_steps;
+      return g;
     };
-    Eigen::VectorXd exact, loose, tight;
-    long exact_steps = 0, loose_steps = 0, tight_steps = 0;
-    gradient(1e-13, exact, exact_steps);
-    gradient(solver_options.adjoint_tolerance, loose, loose_steps);
-    gradient(1e-10, tight, tight_steps);
+    long loose_steps = 0, tight_steps = 0;
+    const Eigen::VectorXd exact = gradient(1e-13, nullptr);
+    const Eigen::VectorXd loose = gradient(solver_options.adjoint_tolerance, &loose_steps);
+    gradient(1e-10, &tight_steps);
     const double error = (loose - exact).norm() / exact.norm();
     std::printf(
         "%-20s costate at %.0e: gradient %.2e relative, %ld backward steps (%ld at 1e-10)\n",

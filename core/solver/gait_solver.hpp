@@ -70,18 +70,19 @@ struct GaitSolverOptions {
   double max_time_seconds = 600.0;
   RestorationOptions restoration;  // its tolerance is capped at 0.1 continuity_tolerance
   int max_corrections = 12;        // restoration steps per trial point (PeriodicObjective)
-  // CVODES rtol = atol of the state (forward). The five-link
-  // step amplifies the local error about 1e4 times: at 1e-10 the take-off residual carries
-  // 1e-6 of noise, at 1e-12 below 1e-8 (docs/solver.md).
+  // CVODES rtol = atol of the state (forward). The five-link step amplifies the local error
+  // about 1e4 times: at 1e-10 the take-off residual carries 1e-6 of noise, at 1e-12 below 1e-8
+  // (docs/solver.md).
   double integration_tolerance = 1e-12;
   // The cost integrals' rtol = atol in the forward solves' error test, where looser than the
   // state's (AdjointOptions::integral_tolerance): the objective to about 1e-9 relative, four
   // orders below function_tolerance, in fewer steps where the physical penalty's integrand
   // bends (docs/solver.md).
   double cost_tolerance = 1e-9;
-  // The costate's rtol = atol, for the gradient and the take-off Jacobian alike: the gradient
-  // to about 1e-7 relative against a solve at 1e-13, five orders below what the minimiser's
-  // tests read, in 28-49 % fewer backward steps than at 1e-10 (docs/solver.md).
+  // rtol = atol of the gradient's costate solves (with the take-off Jacobian's columns at a
+  // trial point): the gradient to about 1e-7 relative against a solve at 1e-13, five orders
+  // below what the minimiser's tests read, in 28-49 % fewer backward steps than at 1e-10
+  // (docs/solver.md).
   double adjoint_tolerance = 1e-8;
   double jacobian_tolerance = 1e-8;  // the take-off Jacobian's costate solves (AdjointOptions)
   const std::atomic<bool>* cancel = nullptr;
