@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # gaitoptd under HTTP load while every solver thread is busy: starts gaitoptd (loopback, a free
-# port, a temporary database, 2 solver threads), submits 2 five-link jobs so both solvers run,
-# then measures with wrk (a second process):
+# port, a temporary database, 2 solver threads), submits 2 jobs of the biped12 physical example
+# (about a minute each) so that both solvers run through the GET measurements, then measures
+# with wrk (a second process):
 #   1. GET /v1/jobs/{id} at a fixed rate of 1000 requests/s (10 connections, each pacing its
 #      requests with wrk's delay() hook): the latency p50 / p99 against the
 #      5 ms p99 goal (docs/performance.md);
@@ -26,14 +27,15 @@ url=$(sed -n 's/^gaitoptd listening on //p' "$work/out")
 [ -n "$url" ] || { echo "bench-http: gaitoptd did not start" >&2; cat "$work/err" >&2; exit 1; }
 
 submit() {
-  curl -sf -H 'Content-Type: application/json' --data-binary @"$root/examples/five_link_running.json" \
+  curl -sf -H 'Content-Type: application/json' \
+    --data-binary @"$root/examples/biped12_running_physical.json" \
     "$url/v1/jobs" | sed -n 's/.*"id": "\(j[0-9a-f]*\)".*/\1/p'
 }
+busy() { curl -sf "$url/metrics" | sed -n 's/^gaitopt_jobs_running //p'; }
 id=$(submit)
 submit >/dev/null
 sleep 1
-running=$(curl -sf "$url/metrics" | sed -n 's/^gaitopt_jobs_running //p')
-echo "== gaitoptd at $url: $running of 2 solver threads busy; wrk -t2 -c16 -d${seconds}s"
+echo "== gaitoptd at $url: $(busy) of 2 solver threads busy; wrk -t2 -c16 -d${seconds}s"
 
 cat >"$work/rate.lua" <<'LUA'
 -- 10 connections, each waiting 9 ms between its requests (plus its ~1 ms answer): about
@@ -42,8 +44,10 @@ function delay() return 9 end
 LUA
 echo "== GET /v1/jobs/$id at a fixed 1000 requests/s (wrk -t2 -c10, 9 ms between requests per connection)"
 wrk -t2 -c10 -d"${seconds}s" --latency -s "$work/rate.lua" "$url/v1/jobs/$id"
+echo "== $(busy) of 2 solver threads busy after it"
 echo "== GET /v1/jobs/$id as fast as it goes"
 wrk -t2 -c16 -d"${seconds}s" --latency "$url/v1/jobs/$id"
+echo "== $(busy) of 2 solver threads busy after it"
 echo "== GET /healthz"
 wrk -t2 -c16 -d"${seconds}s" --latency "$url/healthz"
 cat >"$work/post.lua" <<LUA

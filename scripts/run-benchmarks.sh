@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Runs every benchmark program under BUILD_DIR/bench and prints its figures (ns per call of the
-# dynamics core; seconds and counters of one whole solve per minimiser for solver_bench), then
+# dynamics core; seconds and counters of whole solves of the examples for solver_bench), then
 # gaitoptd under HTTP load with its solvers busy (scripts/bench-http.sh, wrk on loopback), then
 # several gaitoptd sharing one PostgreSQL database of the script's own (scripts/bench-servers.sh).
 # Usage: scripts/run-benchmarks.sh BUILD_DIR [extra Google Benchmark flags...]
 # A short --benchmark_min_time keeps dynamics_bench under ~2 minutes; solver_bench runs each
-# solve exactly once whatever the flags (half a minute to a few minutes each). Exits non-zero if any program
+# solve exactly once whatever the flags (about 3 minutes in all). Exits non-zero if any program
 # fails or none is found.
 set -euo pipefail
 
