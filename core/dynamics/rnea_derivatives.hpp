@@ -32,10 +32,10 @@ const Eigen::MatrixXd& rneaDerivativesFromPlacements(const Model& model, Workspa
                                                      const double* contact_force = nullptr,
                                                      unsigned flags = kGravityOffset);
 
-// After rneaDerivatives at (q, qd, qdd): the derivatives of the world velocity and classical
-// acceleration of contact point `contact` w.r.t. (q, qd), at fixed qdd, from the same pass's
-// terms, into ws.dvc_dstate and ws.dac_dstate (contact_dim x 2 nq each; d velocity / d qd is
-// the contact Jacobian).
+// After rneaDerivatives (or rneaDerivativesFromPlacements) at (q, qd, qdd): the derivatives of
+// the world velocity and classical acceleration of contact point `contact` w.r.t. (q, qd), at
+// fixed qdd, from the same pass's terms, into ws.dvc_dstate and ws.dac_dstate (contact_dim x
+// 2 nq each; d velocity / d qd is the contact Jacobian).
 void contactMotionDerivatives(const Model& model, Workspace& ws, int contact);
 
 // The same by forward-mode differentiation of rneaPass, in chunks of kDualDirections.
