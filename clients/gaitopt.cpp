@@ -23,10 +23,10 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <mutex>
 #include <string>
-#include <thread>
 
 #include "api/gait_job.hpp"
 #include "api/job_run.hpp"
@@ -212,34 +212,23 @@ int solve(const SolveArgs& args) {
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
 
-  api::JobOutcome outcome;
-  std::exception_ptr error;
-  std::atomic<bool> done{false};
+  // The solve runs on its own thread so that this one can tick the progress line; waiting on
+  // the future returns the moment the solve ends, not at the next tick.
   const auto start = std::chrono::steady_clock::now();
-  std::thread worker([&] {
-    try {
-      outcome = api::runJob(job, run);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    done = true;
-  });
-  while (!done.load()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::future<api::JobOutcome> solving =
+      std::async(std::launch::async, [&] { return api::runJob(job, run); });
+  while (solving.wait_for(std::chrono::milliseconds(200)) != std::future_status::ready)
     progress.tick(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  worker.join();
   progress.finish();
-  if (error) {
-    try {
-      std::rethrow_exception(error);
-    } catch (const api::ApiError& e) {
-      std::fprintf(stderr, "gaitopt: %s: %s\n", args.job_file.c_str(), e.what());
-      return kBadInput;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "gaitopt: the solver failed: %s\n", e.what());
-      return kNotConverged;
-    }
+  api::JobOutcome outcome;
+  try {
+    outcome = solving.get();
+  } catch (const api::ApiError& e) {
+    std::fprintf(stderr, "gaitopt: %s: %s\n", args.job_file.c_str(), e.what());
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gaitopt: the solver failed: %s\n", e.what());
+    return kNotConverged;
   }
   const GaitSolverSummary& summary = outcome.summary;
   std::printf("%s", summary.fullReport().c_str());
