@@ -35,10 +35,10 @@ AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z0, const Eigen::
   y_all.tail(n_integrals).setZero();
   // Interval by interval, each memory started at its first node from the previous one's end
   // state (stopping at the nodes of one memory instead made the following CVodeB crash in
-  // SUNDIALS 6.4.1's checkpoint lookup). The forward solution is kept in full: the steps
-  // between checkpoints are shared out among the memories.
-  const int checkpoint_steps =
-      std::max(1, opt.checkpoint_steps / static_cast<int>(intervals.size()));
+  // SUNDIALS 6.4.1's checkpoint lookup). Each keeps its whole forward solution for the
+  // backward solve: a solve that made a checkpoint (its store was full) grows the store and
+  // runs again from the interval's start; the store's backward problem goes with it. Past
+  // max_stored_steps the solve keeps its checkpoints, and the backward solve recomputes.
   for (Interval& interval : intervals) {
     void* cv = interval.mem.get();
     const double t0 = nodeTime(interval.first_node);
@@ -50,26 +50,44 @@ AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z0, const Eigen::
       GAITOPT_CV(CVodeWFtolerances(cv, &PhaseIntegration::errorWeights));
       GAITOPT_CV(CVodeSetMaxNumSteps(cv, opt.max_steps));
       GAITOPT_CV(CVodeSetNonlinearSolver(cv, interval.nls.get()));
-      GAITOPT_CV(CVodeAdjInit(cv, checkpoint_steps, CV_HERMITE));
+      interval.stored_steps = opt.checkpoint_steps;
+      stored_steps += interval.stored_steps;
+      GAITOPT_CV(CVodeAdjInit(cv, interval.stored_steps, CV_HERMITE));
       interval.forward_ready = true;
     } else {
       GAITOPT_CV(CVodeReInit(cv, t0, y.get()));
       GAITOPT_CV(CVodeAdjReInit(cv));
     }
-    GAITOPT_CV(CVodeSetStopTime(cv, t1));
-    sunrealtype t = t0;
-    int checkpoints = 0;
-    const int flag = CVodeF(cv, t1, y.get(), &t, CV_NORMAL, &checkpoints);
-    if (flag < 0) {
-      char where[64];
-      std::snprintf(where, sizeof(where), "forward solve failed at tau = %.6g", t);
-      return failure(where, flag);
+    y_start = y_all;
+    for (;;) {
+      GAITOPT_CV(CVodeSetStopTime(cv, t1));
+      sunrealtype t = t0;
+      int checkpoints = 0;
+      const int flag = CVodeF(cv, t1, y.get(), &t, CV_NORMAL, &checkpoints);
+      if (flag < 0) {
+        char where[64];
+        std::snprintf(where, sizeof(where), "forward solve failed at tau = %.6g", t);
+        return failure(where, flag);
+      }
+      long steps = 0, evaluations = 0;
+      CVodeGetNumSteps(cv, &steps);
+      CVodeGetNumRhsEvals(cv, &evaluations);
+      stats.forward_steps += steps;
+      stats.forward_rhs_evals += evaluations;
+      if (checkpoints == 0) break;
+      const long room = opt.max_stored_steps - stored_steps;
+      const long grown =
+          std::min(std::max(2 * interval.stored_steps, steps + 1), interval.stored_steps + room);
+      if (grown <= steps) break;  // beyond the bound: CVODES recomputes between checkpoints
+      CVodeAdjFree(cv);
+      stored_steps += grown - interval.stored_steps;
+      interval.stored_steps = grown;
+      GAITOPT_CV(CVodeAdjInit(cv, interval.stored_steps, CV_HERMITE));
+      interval.backward_ready = false;
+      interval.backward_tolerance = 0.0;
+      y_all = y_start;
+      GAITOPT_CV(CVodeReInit(cv, t0, y.get()));
     }
-    long steps = 0, evaluations = 0;
-    CVodeGetNumSteps(cv, &steps);
-    CVodeGetNumRhsEvals(cv, &evaluations);
-    stats.forward_steps += steps;
-    stats.forward_rhs_evals += evaluations;
   }
   expand(y_all.data());
   z1 = z_full;

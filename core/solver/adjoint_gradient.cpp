@@ -39,6 +39,7 @@ PhaseIntegration::PhaseIntegration(const GaitProblem& problem, Phases which_phas
       dPdz(Eigen::VectorXd::Zero(p.nz)),
       dPdv(Eigen::VectorXd::Zero(p.nv())),
       cache_z(Eigen::VectorXd::Zero(p.nz)),
+      y_start(Eigen::VectorXd::Zero(rows + 1 + n_integrals)),
       z1(Eigen::VectorXd::Zero(p.nz)),
       node_moments(Eigen::MatrixXd::Zero(2 * na * columns, nodes)),
       ctx(sundials::makeContext()),
@@ -137,7 +138,7 @@ AdjointGradient::AdjointGradient(const GaitProblem& problem, int nodes,
     throw std::invalid_argument("AdjointGradient: tolerances must be positive");
   if (!(options.jacobian_tolerance > 0.0) || !(options.integral_tolerance >= 0.0))
     throw std::invalid_argument("AdjointGradient: tolerances must be positive");
-  if (options.max_steps <= 0 || options.checkpoint_steps <= 0)
+  if (options.max_steps <= 0 || options.checkpoint_steps <= 0 || options.max_stored_steps <= 0)
     throw std::invalid_argument("AdjointGradient: step limits must be positive");
   if (!(options.penalty_weight >= 0.0) || !(options.torque_weight >= 0.0))
     throw std::invalid_argument("AdjointGradient: weights must be non-negative");

@@ -60,12 +60,17 @@ struct AdjointOptions {
   // the projection and the restoration, which need less than the gradient.
   double jacobian_tolerance = 1e-10;
   long max_steps = 200000;  // forward and backward step limits of each node interval
-  // Steps between CVODES checkpoints over [0, 1], shared out evenly among the integrations of
-  // the node intervals. More steps than a solve takes keeps the whole forward solution in
-  // memory (27 x 2 doubles per step for the five-link model, 0.9 MB at 2000 steps) instead of
-  // recomputing it in every backward solve: one gradient then costs 52 ms instead of 73 ms
-  // (five-link, M = 10; docs/performance.md).
-  int checkpoint_steps = 20000;
+  // Forward steps each node interval's CVODES memory stores for its backward solve, at first.
+  // The whole forward solution is kept: recomputed between checkpoints in every backward solve,
+  // a gradient cost 73 ms instead of 52 ms (five-link, M = 10; docs/performance.md), and the
+  // costate's steps would stop at the checkpoints. A solve that takes more steps grows its
+  // interval's store (twice, or to that solve's steps) and is solved again, so the numbers do
+  // not depend on this. The solver's intervals take up to about 120 steps; each stored step
+  // is two CVODES vectors, allocated with the store.
+  int checkpoint_steps = 128;
+  // The steps a phase's stores may hold together: the memory a stiff solve may take. A solve
+  // whose store cannot grow enough keeps its checkpoints, and the backward solve recomputes.
+  long max_stored_steps = 20000;
   // Raised by another thread: the integration in progress stops at its next right-hand side
   // evaluation (within milliseconds) and the evaluation reports `cancelled`.
   const std::atomic<bool>* cancel = nullptr;

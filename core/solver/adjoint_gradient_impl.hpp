@@ -95,6 +95,7 @@ struct PhaseIntegration {
   bool cache_valid = false;
   double cache_t = 0.0;
   Eigen::VectorXd cache_z;
+  Eigen::VectorXd y_start;                     // y at the start of the interval being solved
   Eigen::VectorXd z1;                          // z at tau = 1 (nz)
   double integrals[4] = {0.0, 0.0, 0.0, 0.0};  // running cost, net work, regularisation, P
   Eigen::MatrixXd node_moments;                // qB at node k in column k (2 na ncol x M)
@@ -117,9 +118,11 @@ struct PhaseIntegration {
     sundials::Cvode mem;                  // after what it uses: destroyed first
     int which = -1;
     bool forward_ready = false, backward_ready = false;
+    long stored_steps = 0;            // the forward steps its store holds for the backward solve
     double backward_tolerance = 0.0;  // rtol its backward problem is set to
   };
   static constexpr int kMaxIntervals = 32;  // bounds the memories a fine mesh of nodes makes
+  long stored_steps = 0;                    // what the intervals' stores hold together
   double nodeTime(int k) const { return static_cast<double>(k) / (M - 1); }
 
   // Creation order (sundials_handles.hpp): destroyed in reverse.

@@ -740,6 +740,66 @@ TEST(AdjointGradient, TwoThreadsGiveTheNumbersOfOneBitForBit) {
   EXPECT_EQ(one.stats().forward_steps, two.stats().forward_steps);
 }
 
+// A forward solution store too small for a node interval's solve grows, and that interval is
+// solved again: the numbers are those of a store that held the whole solution from the start,
+// before the growth and after it (in which the store's backward problems are made anew).
+TEST(AdjointGradient, AStoreTooSmallForTheForwardSolutionChangesNoNumber) {
+  for (const GaitProblem& p :
+       {testing::fiveLinkRunningProblem(), testing::biped12RunningProblem()}) {
+    const int M = 6;
+    AdjointOptions small;
+    small.checkpoint_steps = 3;
+    AdjointGradient grown(p, M, small);
+    AdjointGradient whole(p, M);
+    const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+    for (int call = 0; call < 3; ++call) {
+      const Eigen::MatrixXd V = testControls(p, M, call == 1 ? 2.0 : 5.0);
+      ObjectiveValue a, b;
+      Eigen::VectorXd ga, gb;
+      Eigen::MatrixXd gVa, gVb, dza, dzb, dVa, dVb;
+      ASSERT_TRUE(whole.evaluate(z0p, V, a, ga, gVa, dza, dVa).ok);
+      ASSERT_TRUE(grown.evaluate(z0p, V, b, gb, gVb, dzb, dVb).ok);
+      EXPECT_EQ(a.objective, b.objective);
+      EXPECT_EQ(ga, gb);
+      EXPECT_EQ(gVa, gVb);
+      EXPECT_EQ(dza, dzb);
+      EXPECT_EQ(dVa, dVb);
+      EXPECT_EQ(whole.stats().backward_steps, grown.stats().backward_steps);
+      // The first solve ran again wherever the store grew; the third, a repeat of the first's
+      // controls, fits in what the stores have become.
+      if (call == 0) {
+        EXPECT_GT(grown.stats().forward_steps, whole.stats().forward_steps);
+      } else if (call == 2) {
+        EXPECT_EQ(grown.stats().forward_steps, whole.stats().forward_steps);
+      }
+    }
+  }
+}
+
+// Where the stores may not grow, the backward solve recomputes the forward solution between
+// checkpoints: the same forward solve, a gradient that differs within the costate's tolerance.
+TEST(AdjointGradient, StoresAtTheirBoundRecomputeBetweenCheckpoints) {
+  const GaitProblem p = testing::fiveLinkRunningProblem();
+  const int M = 6;
+  AdjointOptions bounded;
+  bounded.checkpoint_steps = 3;
+  bounded.max_stored_steps = 3 * (M - 1);  // what the first stores take
+  AdjointGradient recomputing(p, M, bounded);
+  AdjointGradient whole(p, M);
+  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+  const Eigen::MatrixXd V = testControls(p, M);
+  ObjectiveValue a, b;
+  Eigen::VectorXd ga, gb;
+  Eigen::MatrixXd gVa, gVb;
+  ASSERT_TRUE(whole.evaluate(z0p, V, a, ga, gVa).ok);
+  ASSERT_TRUE(recomputing.evaluate(z0p, V, b, gb, gVb).ok);
+  EXPECT_EQ(a.objective, b.objective);
+  EXPECT_EQ(whole.stats().forward_steps, recomputing.stats().forward_steps);
+  EXPECT_NE(whole.stats().backward_steps, recomputing.stats().backward_steps);
+  EXPECT_LT((ga - gb).norm(), 1e-6 * ga.norm());
+  EXPECT_LT((gVa - gVb).norm(), 1e-6 * gVa.norm());
+}
+
 // A raised cancel flag stops the integration in progress and is reported as such.
 TEST(AdjointGradient, CancelFlagStopsTheIntegration) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
