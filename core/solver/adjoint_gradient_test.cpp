@@ -712,6 +712,30 @@ TEST(AdjointGradient, ThePhasesIntegratedApartAreTheWholeState) {
   }
 }
 
+// An evaluation with everything it gives: the objective, its gradient and the take-off
+// Jacobian.
+struct FullEvaluation {
+  ObjectiveValue value;
+  Eigen::VectorXd grad_z0p;
+  Eigen::MatrixXd grad_V, dc_dz0p, dc_dV;
+};
+
+FullEvaluation evaluateFully(AdjointGradient& adjoint, const Eigen::VectorXd& z0p,
+                             const Eigen::MatrixXd& V) {
+  FullEvaluation e;
+  EXPECT_TRUE(adjoint.evaluate(z0p, V, e.value, e.grad_z0p, e.grad_V, e.dc_dz0p, e.dc_dV).ok);
+  return e;
+}
+
+void expectTheSameBits(const FullEvaluation& a, const FullEvaluation& b) {
+  EXPECT_EQ(a.value.objective, b.value.objective);
+  EXPECT_EQ(a.value.net_work, b.value.net_work);
+  EXPECT_EQ(a.grad_z0p, b.grad_z0p);
+  EXPECT_EQ(a.grad_V, b.grad_V);
+  EXPECT_EQ(a.dc_dz0p, b.dc_dz0p);
+  EXPECT_EQ(a.dc_dV, b.dc_dV);
+}
+
 // Two threads give the numbers of one, bit for bit: the phases share only read-only inputs
 // and their sums are taken in a fixed order.
 TEST(AdjointGradient, TwoThreadsGiveTheNumbersOfOneBitForBit) {
@@ -724,19 +748,11 @@ TEST(AdjointGradient, TwoThreadsGiveTheNumbersOfOneBitForBit) {
   AdjointGradient one(p, M);
   const Eigen::VectorXd z0p = testing::runningTestPoint(p);
   const Eigen::MatrixXd V = testControls(p, M);
-  ObjectiveValue a, b;
-  Eigen::VectorXd ga, gb;
-  Eigen::MatrixXd gVa, gVb, dza, dzb, dVa, dVb;
-  ASSERT_TRUE(one.evaluate(z0p, V, a, ga, gVa, dza, dVa).ok);
-  ASSERT_TRUE(two.evaluate(z0p, V, b, gb, gVb, dzb, dVb).ok);
+  const FullEvaluation a = evaluateFully(one, z0p, V);
+  const FullEvaluation b = evaluateFully(two, z0p, V);
   EXPECT_EQ(threads.calls, 2);  // the forward and the backward solve
-  EXPECT_EQ(a.objective, b.objective);
-  EXPECT_EQ(a.net_work, b.net_work);
+  expectTheSameBits(a, b);
   EXPECT_EQ(one.lastTakeoffResidual(), two.lastTakeoffResidual());
-  EXPECT_EQ(ga, gb);
-  EXPECT_EQ(gVa, gVb);
-  EXPECT_EQ(dza, dzb);
-  EXPECT_EQ(dVa, dVb);
   EXPECT_EQ(one.stats().forward_steps, two.stats().forward_steps);
 }
 
@@ -754,16 +770,7 @@ TEST(AdjointGradient, AStoreTooSmallForTheForwardSolutionChangesNoNumber) {
     const Eigen::VectorXd z0p = testing::runningTestPoint(p);
     for (int call = 0; call < 3; ++call) {
       const Eigen::MatrixXd V = testControls(p, M, call == 1 ? 2.0 : 5.0);
-      ObjectiveValue a, b;
-      Eigen::VectorXd ga, gb;
-      Eigen::MatrixXd gVa, gVb, dza, dzb, dVa, dVb;
-      ASSERT_TRUE(whole.evaluate(z0p, V, a, ga, gVa, dza, dVa).ok);
-      ASSERT_TRUE(grown.evaluate(z0p, V, b, gb, gVb, dzb, dVb).ok);
-      EXPECT_EQ(a.objective, b.objective);
-      EXPECT_EQ(ga, gb);
-      EXPECT_EQ(gVa, gVb);
-      EXPECT_EQ(dza, dzb);
-      EXPECT_EQ(dVa, dVb);
+      expectTheSameBits(evaluateFully(whole, z0p, V), evaluateFully(grown, z0p, V));
       EXPECT_EQ(whole.stats().backward_steps, grown.stats().backward_steps);
       // The first solve ran again wherever the store grew; the third, a repeat of the first's
       // controls, fits in what the stores have become.
