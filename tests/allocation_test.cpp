@@ -21,6 +21,7 @@
 #include "core/problem/physical_penalty.hpp"
 #include "core/problem/problem_workspace.hpp"
 #include "core/problem/running_cost.hpp"
+#include "core/solver/adjoint_gradient.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace {
@@ -184,6 +185,40 @@ TEST(Allocation, BolzaRightHandSidesAllocateNothing) {
   EXPECT_EQ(allocationsPerCall([&] { ok &= penalty.integrand(ws, z, value, &dz, &dv); }), 0);
   EXPECT_TRUE(ok);
   EXPECT_GT(value, 0.0);  // the penalty saw violations, so its gradient branches ran
+}
+
+// The costate solves: CVODES calls the costate's and the quadratures' right-hand sides
+// thousands of times per gradient. (Its forward solves allocate a checkpoint record per node
+// interval inside CVODES, which no option avoids.)
+TEST(Allocation, CostateSolvesAllocateNothing) {
+  for (const GaitProblem& p :
+       {testing::fiveLinkRunningProblem(), testing::biped12RunningProblem()}) {
+    const int M = 6;
+    AdjointOptions options;
+    options.cost.type = CostType::kPositiveWork;
+    options.physical.normal_force = options.physical.friction = options.physical.foot_clearance =
+        options.physical.torque_limits = options.physical.velocity_limits =
+            options.physical.joint_limits = true;
+    AdjointGradient adjoint(p, M, options);
+    const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+    const Eigen::MatrixXd V =
+        Eigen::VectorXd::LinSpaced(M, -20.0, 20.0) * Eigen::RowVectorXd::Ones(p.nv());
+    ObjectiveValue value;
+    Eigen::VectorXd grad_z0p;
+    Eigen::MatrixXd grad_V, dc_dz0p, dc_dV;
+    // The first evaluation creates the backward problems and sizes the outputs.
+    ASSERT_TRUE(adjoint.evaluate(z0p, V, value, grad_z0p, grad_V, dc_dz0p, dc_dV).ok);
+    const Eigen::MatrixXd W = 0.5 * V;
+    ASSERT_TRUE(adjoint.evaluate(z0p, W, value).ok);
+    const long before = g_allocations.load();
+    // The gradient and the Jacobian at the point just integrated: the costates alone.
+    const bool ok = adjoint.evaluate(z0p, W, value, grad_z0p, grad_V, dc_dz0p, dc_dV).ok;
+    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_TRUE(ok);
+    EXPECT_EQ(adjoint.stats().forward_steps, 0);  // the forward solve was the one before
+    EXPECT_GT(adjoint.stats().backward_steps, 0);
+    EXPECT_GT(value.physical_penalty, 0.0);  // the penalty's derivative branches ran
+  }
 }
 
 }  // namespace

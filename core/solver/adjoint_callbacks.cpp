@@ -152,8 +152,9 @@ int PhaseIntegration::rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldo
   out.block(n, first, n, count).noalias() =
       -T * lambda.block(0, first, n, count) -
       A.block(r0 + n + na, r0 + n, nu, n).transpose().lazyProduct(lambda_base);
+  // A row of `out` is strided: a general product into it would go through a heap temporary.
   out.block(nr, first, 1, count).noalias() =
-      -A.block(r0, alpha, nr, 1).transpose() * lambda.block(0, first, nr, count);
+      -A.block(r0, alpha, nr, 1).transpose().lazyProduct(lambda.block(0, first, nr, count));
   if (first == 0) {
     out.col(0).head(nr) -= self->df0dz.segment(r0, nr);
     out(nr, 0) -= self->df0dz(alpha);
