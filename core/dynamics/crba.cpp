@@ -37,7 +37,7 @@ const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws) {
   // link; they are massless. So every base coordinate's row of H is its joint axis against the
   // force a subtree needs, taken in the base link's frame (the power is the same in any frame)
   // instead of carried down the chain body by body, and the base block is S^T Ic S there.
-  const int base = model.nq - model.n_actuated - 1;
+  const int base = model.baseBody();
   assert(base >= 0 && base < kMaxBaseCoordinates);
   // Backward: composite inertia of each subtree of the base link, in the subtree root's frame.
   for (int i = base; i < nb; ++i) ws.composite[i] = model.bodies[i].inertia_B;

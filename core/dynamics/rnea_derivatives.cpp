@@ -90,6 +90,7 @@ const Eigen::MatrixXd& rneaDerivativesFromPlacements(const Model& model, Workspa
          ws.nq == model.nq);  // sizes of the documented arguments (debug builds)
   const int nq = model.nq;
   const int nb = static_cast<int>(model.bodies.size());
+  const int base = model.baseBody();
   RneaDerivativeTerms& t = ws.rnea_terms;
   Vector6d root_a = Vector6d::Zero();
   if (flags & kGravityOffset) root_a.tail<3>() = -model.gravity_W;
@@ -105,6 +106,14 @@ const Eigen::MatrixXd& rneaDerivativesFromPlacements(const Model& model, Workspa
     t.v[i] = (body.parent < 0 ? Vector6d::Zero() : t.v[body.parent]) + J * qd(c);
     t.a[i] =
         (body.parent < 0 ? root_a : t.a[body.parent]) + J * qdd(c) + crossMotion(t.v[i], J) * qd(c);
+    t.carries_contact[i] = 0;
+    if (i < base) {  // a massless virtual base body: its inertia terms are zero
+      t.Ic[i].setZero();
+      t.h[i].setZero();
+      t.F[i].setZero();
+      t.Yc[i].setZero();
+      continue;
+    }
     t.Ic[i] = inertiaMatrix(spatial::act(X, body.inertia_B));
     t.h[i].noalias() = t.Ic[i] * t.v[i];
     t.F[i].noalias() = t.Ic[i] * t.a[i];
@@ -112,7 +121,6 @@ const Eigen::MatrixXd& rneaDerivativesFromPlacements(const Model& model, Workspa
     // (v x*) I - I (v x) = -(M + M^T) with M = I (v x), since (v x*) = -(v x)^T.
     const Matrix6d M = timesMotionCross(t.Ic[i], t.v[i]);
     t.Yc[i] = -(M + M.transpose());
-    t.carries_contact[i] = 0;
   }
   Eigen::Vector3d p_c = Eigen::Vector3d::Zero();
   Eigen::Vector3d f_c = Eigen::Vector3d::Zero();

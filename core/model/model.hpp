@@ -101,6 +101,8 @@ struct Model {
   int n_position = 0;     // length of p: 2 planar, 3 free
   // Support-phase coordinates x_s = (theta, phi) are the first n_support of x.
   int n_support() const { return n_actuated + n_orientation; }
+  // The base link's body: the last virtual base body. The ones before it are massless.
+  int baseBody() const { return nq - n_actuated - 1; }
   // Rows of a contact constraint: planar (x, z) = 2, free (x, y, z) = 3.
   int contact_dim() const { return n_position; }
 
