@@ -11,8 +11,10 @@ void rneaPass(const Model& model, TreeData<S>& tree, const S* q, const S* qd, co
               unsigned flags, int contact, const S* contact_force) {
   forwardPass<S>(model, tree, q, qd, qdd, contact >= 0 ? flags | kWorldPlacements : flags);
   const int nb = static_cast<int>(model.bodies.size());
-  // Forward: each body's inertial force I a + v x* I v.
-  for (int i = 0; i < nb; ++i) {
+  const int base = model.baseBody();
+  // Forward: each body's inertial force I a + v x* I v (none on the massless virtual bodies).
+  for (int i = 0; i < base; ++i) tree.f[i] = spatial::Force<S>::Zero();
+  for (int i = base; i < nb; ++i) {
     const spatial::Inertia& I = model.bodies[i].inertia_B;
     const spatial::Force<S> ma = spatial::apply(I, tree.a[i]);
     const spatial::Force<S> gyro = spatial::crossForce(tree.v[i], spatial::apply(I, tree.v[i]));
