@@ -22,9 +22,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <string>
 
 #include "api/gait_job.hpp"
@@ -105,15 +103,9 @@ void solveRunning(benchmark::State& state, GaitProblem (*makeProblem)(), Minimiz
 // An example job of examples/, parsed as gaitoptd and `gaitopt solve` parse it.
 void solveExample(benchmark::State& state, const char* file, int threads) {
   const std::string path = std::string(GAITOPT_EXAMPLES_DIR) + "/" + file;
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  if (!in) {
-    state.SkipWithError(("cannot read " + path).c_str());
-    return;
-  }
   try {
-    const api::GaitJob job = api::parseJob(text.str(), api::ModelCatalog::load(GAITOPT_MODELS_DIR));
+    const api::GaitJob job =
+        api::parseJob(api::readTextFile(path), api::ModelCatalog::load(GAITOPT_MODELS_DIR));
     timeSolve(state, job.problem, job.solver, job.start, threads, &job.sampler);
   } catch (const std::exception& e) {
     state.SkipWithError((path + ": " + e.what()).c_str());
