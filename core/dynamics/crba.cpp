@@ -15,20 +15,7 @@ const Eigen::MatrixXd& crba(const Model& model, Workspace& ws,
 }
 
 namespace {
-
 constexpr int kMaxBaseCoordinates = 6;  // a free base
-
-// The motion a unit rate of body i's joint gives it, in its own frame.
-spatial::Motion<double> jointAxis(const Body& body) {
-  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
-  return body.joint_type == JointType::kRevolute ? spatial::Motion<double>{body.axis_B, zero}
-                                                 : spatial::Motion<double>{zero, body.axis_B};
-}
-
-double power(const spatial::Motion<double>& m, const spatial::Force<double>& f) {
-  return m.w.dot(f.n) + m.v.dot(f.f);
-}
-
 }  // namespace
 
 const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws) {
@@ -51,7 +38,7 @@ const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws) {
   spatial::Motion<double> axes[kMaxBaseCoordinates];
   spatial::Placement<double> kMbase = spatial::Placement<double>::Identity();
   for (int k = base;; --k) {
-    axes[k] = spatial::actInv(kMbase, jointAxis(model.bodies[k]));
+    axes[k] = spatial::actInv(kMbase, jointMotion(model.bodies[k], 1.0));
     if (k == 0) break;
     kMbase = spatial::compose(ws.tree.parentMbody[k], kMbase);
   }
@@ -59,7 +46,7 @@ const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws) {
   // every joint on the way to the base link, gives one row and column of H.
   for (int i = base + 1; i < nb; ++i) {
     const Body& body = model.bodies[i];
-    spatial::Force<double> F = spatial::apply(ws.composite[i], jointAxis(body));
+    spatial::Force<double> F = spatial::apply(ws.composite[i], jointMotion(body, 1.0));
     int j = i;
     do {
       const Body& bj = model.bodies[j];
@@ -73,14 +60,14 @@ const Eigen::MatrixXd& crbaFromPlacements(const Model& model, Workspace& ws) {
     } while (j != base);
     for (int k = 0; k <= base; ++k) {
       const int c = model.bodies[k].coordinate;
-      ws.H(c, body.coordinate) = ws.H(body.coordinate, c) = power(axes[k], F);
+      ws.H(c, body.coordinate) = ws.H(body.coordinate, c) = spatial::power(axes[k], F);
     }
   }
   for (int l = 0; l <= base; ++l) {
     const spatial::Force<double> F = spatial::apply(ws.composite[base], axes[l]);
     for (int k = 0; k <= l; ++k) {
       const int ck = model.bodies[k].coordinate, cl = model.bodies[l].coordinate;
-      ws.H(ck, cl) = ws.H(cl, ck) = power(axes[k], F);
+      ws.H(ck, cl) = ws.H(cl, ck) = spatial::power(axes[k], F);
     }
   }
   return ws.H;

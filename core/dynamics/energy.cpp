@@ -11,7 +11,7 @@ double kineticEnergy(const Model& model, Workspace& ws, const Eigen::Ref<const E
   for (size_t i = 0; i < model.bodies.size(); ++i) {
     const spatial::Motion<double>& v = ws.tree.v[i];
     const spatial::Force<double> h = spatial::apply(model.bodies[i].inertia_B, v);
-    T += 0.5 * (v.w.dot(h.n) + v.v.dot(h.f));
+    T += 0.5 * spatial::power(v, h);
   }
   return T;
 }

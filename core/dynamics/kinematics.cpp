@@ -21,15 +21,6 @@ spatial::Placement<S> parentPlacement(const Body& body, const S& q) {
   return {X0.R * Rj, X0.p.cast<S>()};
 }
 
-// Motion subspace times a joint rate: the joint's contribution to the body's spatial velocity.
-template <typename S>
-spatial::Motion<S> jointMotion(const Body& body, const S& rate) {
-  if (body.joint_type == JointType::kRevolute) {
-    return {body.axis_B * rate, spatial::Vec3<S>::Zero()};
-  }
-  return {spatial::Vec3<S>::Zero(), body.axis_B * rate};
-}
-
 }  // namespace
 
 template <typename S>

@@ -21,6 +21,16 @@ enum PassFlags : unsigned {
   kAccelerationsOnly = 1u << 2,
 };
 
+// Motion subspace times a joint rate, in the body's frame: the joint's contribution to the
+// body's spatial velocity (a rate of 1: the joint's axis as a motion).
+template <typename S>
+spatial::Motion<S> jointMotion(const Body& body, const S& rate) {
+  if (body.joint_type == JointType::kRevolute) {
+    return {body.axis_B * rate, spatial::Vec3<S>::Zero()};
+  }
+  return {spatial::Vec3<S>::Zero(), body.axis_B * rate};
+}
+
 // The recursive forward pass over the tree, in scalar S (double or Dual), from raw coordinate
 // arrays of length nq (qd, qdd may be null to stop after placements or velocities).
 template <typename S>

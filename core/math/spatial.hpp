@@ -145,6 +145,12 @@ Force<S> crossForce(const Motion<S>& m, const Force<S>& f) {
   return {m.w.cross(f.n) + m.v.cross(f.f), m.w.cross(f.f)};
 }
 
+// The power of force f on motion m (both in the same frame; the same in any frame).
+template <typename S>
+S power(const Motion<S>& m, const Force<S>& f) {
+  return m.w.dot(f.n) + m.v.dot(f.f);
+}
+
 // Momentum (or inertial force) I * m of a body moving with m, about the same frame's origin.
 template <typename S>
 Force<S> apply(const Inertia& I, const Motion<S>& m) {
