@@ -160,15 +160,19 @@ const Eigen::MatrixXd& rneaDerivativesFromPlacements(const Model& model, Workspa
   d.setZero();
   for (int i = 0; i < nb; ++i) {
     const int ci = model.bodies[i].coordinate;
+    // Row i's terms as locals: d's stores could alias the arrays, so they would be read again
+    // for every ancestor.
+    const Vector6d A = t.A[i], E = t.g[i] - t.B[i], P = t.P[i], Q = t.Q[i], Ji = t.J[i];
+    const bool contact_row = t.carries_contact[i] != 0;
     for (int j = i; j >= 0; j = model.bodies[j].parent) {
       const int cj = model.bodies[j].coordinate;
-      double dq = -t.A[i].dot(t.u[j]) + (t.g[i] - t.B[i]).dot(t.w[j]);
-      if (t.carries_contact[i]) dq += t.J[i].dot(contactDeviation(p_c, f_c, t.J[j].head<3>()));
+      double dq = E.dot(t.w[j]) - A.dot(t.u[j]);
+      if (contact_row) dq += Ji.dot(contactDeviation(p_c, f_c, t.J[j].head<3>()));
       d(ci, cj) = dq;
-      d(ci, nq + cj) = (t.B[i] - t.g[i]).dot(t.J[j]) - 2.0 * t.A[i].dot(t.w[j]);
+      d(ci, nq + cj) = -E.dot(t.J[j]) - 2.0 * A.dot(t.w[j]);
       if (j == i) continue;
-      d(cj, ci) = t.J[j].dot(t.P[i]);
-      d(cj, nq + ci) = t.J[j].dot(t.Q[i]);
+      d(cj, ci) = t.J[j].dot(P);
+      d(cj, nq + ci) = t.J[j].dot(Q);
     }
   }
   return d;
