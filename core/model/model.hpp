@@ -109,7 +109,12 @@ struct Model {
   std::vector<std::string> coordinate_names;  // names of x, in order
   std::vector<Body> bodies;                   // parents before children; virtual base bodies first
   std::vector<int> body_of_coordinate;        // inverse of Body::coordinate
-  std::vector<LinkFrame> links;               // every URDF link, merged or not
+  // Body i's ancestors' coordinates, parent first, are ancestor_coordinates[ancestors_begin[i]]
+  // up to ancestor_coordinates[ancestors_begin[i + 1]]: the tree-sparse factorisation of H
+  // walks them as arrays instead of chasing parents through the bodies.
+  std::vector<int> ancestors_begin;  // (bodies + 1)
+  std::vector<int> ancestor_coordinates;
+  std::vector<LinkFrame> links;  // every URDF link, merged or not
   std::vector<ContactPoint> contacts;
   double total_mass = 0.0;  // [kg]
 

@@ -273,6 +273,14 @@ void assignCoordinates(Model& model) {
     b.coordinate = static_cast<int>(it - model.coordinate_names.begin());
     model.body_of_coordinate[b.coordinate] = static_cast<int>(i);
   }
+  model.ancestors_begin.assign(1, 0);
+  model.ancestor_coordinates.clear();
+  for (const Body& b : model.bodies) {
+    for (int j = b.parent; j >= 0; j = model.bodies[j].parent) {
+      model.ancestor_coordinates.push_back(model.bodies[j].coordinate);
+    }
+    model.ancestors_begin.push_back(static_cast<int>(model.ancestor_coordinates.size()));
+  }
 }
 
 void checkInertias(const Model& model, int base_body) {

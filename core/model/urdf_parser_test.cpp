@@ -56,6 +56,18 @@ TEST(UrdfParser, Biped12FreeBaseAndFixedJointMerging) {
   EXPECT_TRUE(torso.bodyMlink.p.isApprox(Eigen::Vector3d(0, 0, 0.05)));
   const Body& pelvis = model->bodies[torso.body];
   EXPECT_NEAR(pelvis.inertia_B.m, 24.0, 1e-12);
+  // A foot's ancestors, parent first: its leg's joints, then the base coordinates.
+  const int foot = model->body_of_coordinate[model->coordinateIndex("left_ankle_roll")];
+  const std::vector<int> ancestors(
+      model->ancestor_coordinates.begin() + model->ancestors_begin[foot],
+      model->ancestor_coordinates.begin() + model->ancestors_begin[foot + 1]);
+  std::vector<int> expected;
+  for (const char* name :
+       {"left_ankle_pitch", "left_knee", "left_hip_pitch", "left_hip_roll", "left_hip_yaw",
+        "base_roll", "base_pitch", "base_yaw", "base_z", "base_y", "base_x"}) {
+    expected.push_back(model->coordinateIndex(name));
+  }
+  EXPECT_EQ(ancestors, expected);
 }
 
 // Combining the inertias of fixed links must equal the inertia of the rigid union computed

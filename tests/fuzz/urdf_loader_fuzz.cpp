@@ -34,6 +34,18 @@ void checkModel(const gaitopt::Model& m) {
     check(m.bodies[i].parent >= -1 && m.bodies[i].parent < i, "a parent after its child");
     check(m.bodies[i].coordinate >= 0 && m.bodies[i].coordinate < m.nq, "a body's coordinate");
   }
+  // The ancestor lists the factorisation of H walks: each body's parent chain.
+  check(static_cast<int>(m.ancestors_begin.size()) == nb + 1 && m.ancestors_begin[0] == 0 &&
+            m.ancestors_begin[nb] == static_cast<int>(m.ancestor_coordinates.size()),
+        "ancestors_begin");
+  for (int i = 0; i < nb; ++i) {
+    int p = m.ancestors_begin[i];
+    for (int j = m.bodies[i].parent; j >= 0; j = m.bodies[j].parent, ++p) {
+      check(p < m.ancestors_begin[i + 1] && m.ancestor_coordinates[p] == m.bodies[j].coordinate,
+            "body " + m.bodies[i].link_name + "'s ancestor list");
+    }
+    check(p == m.ancestors_begin[i + 1], "body " + m.bodies[i].link_name + "'s ancestor count");
+  }
   for (const gaitopt::LinkFrame& l : m.links) check(l.body >= 0 && l.body < nb, "a link's body");
   for (const gaitopt::ContactPoint& c : m.contacts)
     check(c.body >= 0 && c.body < nb, "a contact's body");
