@@ -127,10 +127,17 @@ template <typename S>
 Force<S> actTranslation(const Vec3<S>& p, const Force<S>& f_b) {
   return {f_b.n + p.cross(f_b.f), f_b.f};
 }
+// The inertia's shift by p of its first moment h and mass m:
+// [h]x[p]x + [p]x[h]x + m [p]x[p]x = p h^T + h p^T - 2 (h . p) 1 + m (p p^T - |p|^2 1),
+// from [a]x[b]x = b a^T - (a . b) 1: outer products instead of 3x3 matrix products.
+inline Eigen::Matrix3d inertiaShift(const Eigen::Vector3d& p, const Eigen::Vector3d& h, double m) {
+  Eigen::Matrix3d S = p * (h + 0.5 * m * p).transpose();
+  S += S.transpose().eval();
+  S.diagonal().array() -= 2.0 * h.dot(p) + m * p.squaredNorm();
+  return S;
+}
 inline Inertia actTranslation(const Eigen::Vector3d& p, const Inertia& I_b) {
-  const Eigen::Matrix3d P = skew(p);
-  const Eigen::Matrix3d hP = skew(I_b.h) * P;
-  return {I_b.m, I_b.h + I_b.m * p, I_b.I - hP - hP.transpose() - I_b.m * (P * P)};
+  return {I_b.m, I_b.h + I_b.m * p, I_b.I - inertiaShift(p, I_b.h, I_b.m)};
 }
 
 // Spatial cross product of motions, m1 x m2.
@@ -161,12 +168,11 @@ Force<S> apply(const Inertia& I, const Motion<S>& m) {
 // for every mass element: I_a = R I_b R^T - [Rh]x[p]x - [p]x[Rh]x - m [p]x[p]x, no division.
 inline Inertia act(const Placement<double>& aMb, const Inertia& I_b) {
   const Eigen::Vector3d Rh = aMb.R * I_b.h;
-  const Eigen::Matrix3d P = skew(aMb.p);
-  const Eigen::Matrix3d RhP = skew(Rh) * P;
   Inertia I_a;
   I_a.m = I_b.m;
   I_a.h = Rh + I_b.m * aMb.p;
-  I_a.I = aMb.R * I_b.I * aMb.R.transpose() - RhP - RhP.transpose() - I_b.m * (P * P);
+  I_a.I.noalias() = aMb.R * I_b.I * aMb.R.transpose();
+  I_a.I -= inertiaShift(aMb.p, Rh, I_b.m);
   return I_a;
 }
 
