@@ -8,6 +8,9 @@
 //  - Placement aMb: the pose of frame b in frame a, R = rotation of b's axes in a, p = position
 //    of b's origin in a [m]. act(aMb, x_b) re-expresses x from frame b in frame a.
 //  - This header knows nothing of Model or Workspace.
+//  - The transforms the recursive passes call per body are always inlined: GCC left them out of
+//    line in forwardPass and rneaPass, where the calls cost more than their arithmetic (the
+//    bias pass 554 -> 435 ns on the five-link model, docs/performance.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -78,7 +81,8 @@ struct Inertia {
 
 // aMb * bMc = aMc.
 template <typename SA, typename SB>
-Placement<Promote<SA, SB>> compose(const Placement<SA>& aMb, const Placement<SB>& bMc) {
+[[gnu::always_inline]] inline Placement<Promote<SA, SB>> compose(const Placement<SA>& aMb,
+                                                                 const Placement<SB>& bMc) {
   return {aMb.R * bMc.R, aMb.p + aMb.R * bMc.p};
 }
 
@@ -92,7 +96,8 @@ Motion<Promote<SX, SV>> act(const Placement<SX>& aMb, const Motion<SV>& m_b) {
 
 // Motion in a re-expressed in b.
 template <typename SX, typename SV>
-Motion<Promote<SX, SV>> actInv(const Placement<SX>& aMb, const Motion<SV>& m_a) {
+[[gnu::always_inline]] inline Motion<Promote<SX, SV>> actInv(const Placement<SX>& aMb,
+                                                             const Motion<SV>& m_a) {
   return {aMb.R.transpose() * m_a.w, aMb.R.transpose() * (m_a.v - aMb.p.cross(m_a.w))};
 }
 
@@ -142,7 +147,7 @@ inline Inertia actTranslation(const Eigen::Vector3d& p, const Inertia& I_b) {
 
 // Spatial cross product of motions, m1 x m2.
 template <typename S>
-Motion<S> cross(const Motion<S>& m1, const Motion<S>& m2) {
+[[gnu::always_inline]] inline Motion<S> cross(const Motion<S>& m1, const Motion<S>& m2) {
   return {m1.w.cross(m2.w), m1.w.cross(m2.v) + m1.v.cross(m2.w)};
 }
 
@@ -160,7 +165,7 @@ S power(const Motion<S>& m, const Force<S>& f) {
 
 // Momentum (or inertial force) I * m of a body moving with m, about the same frame's origin.
 template <typename S>
-Force<S> apply(const Inertia& I, const Motion<S>& m) {
+[[gnu::always_inline]] inline Force<S> apply(const Inertia& I, const Motion<S>& m) {
   return {I.I * m.w + I.h.cross(m.v), I.m * m.v - I.h.cross(m.w)};
 }
 
