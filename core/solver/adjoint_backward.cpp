@@ -16,25 +16,51 @@ AdjointStatus PhaseIntegration::backward(const Eigen::MatrixXd& lambda1, int fir
                                          double tolerance) {
   first_column = first;
   column_count = count;
-  stats.backward_steps = stats.backward_rhs_evals = 0;
+  source_column = first == 0 ? 0 : -1;
   Eigen::Map<Eigen::MatrixXd> lambda(N_VGetArrayPointer(yB.get()), rows + 1, ncol);
   lambda.topRows(rows) = lambda1.middleRows(row0, rows);
-  // alpha's costate collects both phases' shares; its terminal value is counted once.
-  if (phase == Phases::kSupport)
+  // alpha's costate collects every part's share; its terminal value is counted once.
+  if (carries_alpha)
     lambda.row(rows) = lambda1.row(alpha_row);
   else
     lambda.row(rows).setZero();
+  view(qB.get()).setZero();
+  return integrateBackward(tolerance);
+}
+
+AdjointStatus PhaseIntegration::backwardAfter(const PhaseIntegration& later, int first, int count,
+                                              double tolerance) {
+  first_column = first;
+  column_count = count;
+  source_column = first == 0 ? 0 : -1;
+  view(yB.get()) = view(later.yB.get());
+  view(qB.get()) = view(later.qB.get());
+  return integrateBackward(tolerance);
+}
+
+AdjointStatus PhaseIntegration::backwardBasis(bool source, double tolerance) {
+  first_column = 0;
+  column_count = rows + 1 + (source ? 1 : 0);
+  source_column = source ? rows + 1 : -1;
+  Eigen::Map<Eigen::MatrixXd> lambda(N_VGetArrayPointer(yB.get()), rows + 1, ncol);
+  lambda.setZero();
+  lambda.leftCols(rows + 1).setIdentity();
+  view(qB.get()).setZero();
+  return integrateBackward(tolerance);
+}
+
+AdjointStatus PhaseIntegration::integrateBackward(double tolerance) {
+  stats.backward_steps = stats.backward_rhs_evals = 0;
   // The inactive columns stay exactly zero but count in CVODES's RMS norms: scaling the
   // tolerances by sqrt(count / columns) makes the error test on the active ones exactly that
   // of a solve of those alone at `tolerance` (atol in the options' ratio to rtol).
-  const double rtol = tolerance * std::sqrt(static_cast<double>(count) / ncol);
+  const double rtol = tolerance * std::sqrt(static_cast<double>(column_count) / ncol);
   const double atol = rtol * opt.atol_adjoint / opt.rtol_adjoint;
   cache_valid = false;
   // Through the intervals from the last to the first, each from the costate and the moments
   // the later one ended with; the moments read at each node by CVODES's interpolation
   // (CV_NORMAL: within a memory the step sequence is that of one call to its first node).
-  view(qB.get()).setZero();
-  node_moments.col(M - 1).setZero();
+  node_moments.col(last_node) = view(qB.get());
   for (auto it = intervals.rbegin(); it != intervals.rend(); ++it) {
     Interval& interval = *it;
     void* cv = interval.mem.get();
@@ -92,30 +118,70 @@ AdjointStatus AdjointGradient::Impl::backward(int first, int count, double toler
   pending_first = first;
   pending_count = count;
   pending_tolerance = tolerance;
+  // The basis of the support costate on [0, tau_m] has a column per row of the phase's backward
+  // state (and one for the source): worth it only when the columns asked are at least as many.
+  pending_basis = split && support_early.rows + 1 + (first == 0 ? 1 : 0) <= count;
   runPhases();
   stats.backward_steps = stats.backward_rhs_evals = 0;
-  for (const PhaseIntegration* integration : {&support, &flight}) {
-    stats.backward_steps += integration->stats.backward_steps;
-    stats.backward_rhs_evals += integration->stats.backward_rhs_evals;
+  for (const PhaseIntegration* part : integrations) {
+    stats.backward_steps += part->stats.backward_steps;
+    stats.backward_rhs_evals += part->stats.backward_rhs_evals;
   }
   stats.backward_seconds = watch.seconds();
   if (AdjointStatus status = phaseStatus(); !status.ok) return status;
+  combineSupport();
   // The costate equation is linear: the two phases' solutions add up to the whole, alpha's row
   // the sum of both shares; each phase's moments are those of its own controls.
-  lambda0.row(p.alpha()).setZero();
-  for (const PhaseIntegration* phase : {&support, &flight}) {
-    const Eigen::Map<const Eigen::MatrixXd> lambda(N_VGetArrayPointer(phase->yB.get()),
-                                                   phase->rows + 1, ncol);
-    lambda0.middleRows(phase->row0, phase->rows) = lambda.topRows(phase->rows);
-    lambda0.row(p.alpha()) += lambda.row(phase->rows);
-    const int na = phase->na, c0 = phase->control0;
+  const int rs = support_early.rows;
+  lambda0.middleRows(p.xs(), rs) = support_lambda0.topRows(rs);
+  lambda0.row(p.alpha()) = support_lambda0.row(rs);
+  lambda0.middleRows(flight.row0, flight.rows) = flight.costate().topRows(flight.rows);
+  lambda0.row(p.alpha()) += flight.costate().row(flight.rows);
+  const int na = p.model->n_actuated;
+  for (const auto& [moments, c0] : {std::pair{&support_moments, support_early.control0},
+                                    std::pair{&flight.node_moments, flight.control0}}) {
     for (int j = 0; j < ncol; ++j) {
-      node_moments.middleRows(2 * nv * j + c0, na) = phase->node_moments.middleRows(2 * na * j, na);
-      node_moments.middleRows(2 * nv * j + nv + c0, na) =
-          phase->node_moments.middleRows(2 * na * j + na, na);
+      node_moments.middleRows(2 * nv * j + c0, na) = moments->middleRows(2 * na * j, na);
+      node_moments.middleRows(2 * nv * j + nv + c0, na) = moments->middleRows(2 * na * j + na, na);
     }
   }
   return {};
+}
+
+void AdjointGradient::Impl::combineSupport() {
+  const int k_m = split_node;
+  if (!split || !pending_basis) {
+    // One costate through both parts (or the whole phase in one): the earlier part's moments
+    // continue the later one's.
+    support_lambda0 = support_early.costate();
+    support_moments = support_early.node_moments;
+    if (split) support_moments.rightCols(M - k_m) = support_late.node_moments.rightCols(M - k_m);
+    return;
+  }
+  // lambda(0) = Psi(0) lambda(tau_m) + r(0) per column, and the moments on [0, tau_m] likewise,
+  // after the later part's moments at tau_m (coefficient-wise products: no GEMM workspace).
+  const int basis = support_early.rows + 1;
+  const int na = support_early.na;
+  const auto lambda_m = support_late.costate();
+  const auto psi = support_early.costate();
+  const int first = pending_first, count = pending_count;
+  support_lambda0.setZero();
+  support_lambda0.middleCols(first, count).noalias() =
+      psi.leftCols(basis).lazyProduct(lambda_m.middleCols(first, count));
+  if (first == 0) support_lambda0.col(0) += psi.col(basis);
+  support_moments.setZero();
+  support_moments.rightCols(M - k_m) = support_late.node_moments.rightCols(M - k_m);
+  for (int k = 0; k < k_m; ++k) {
+    const Eigen::Map<const Eigen::MatrixXd> early(support_early.node_moments.col(k).data(), 2 * na,
+                                                  ncol);
+    const Eigen::Map<const Eigen::MatrixXd> at_m(support_late.node_moments.col(k_m).data(), 2 * na,
+                                                 ncol);
+    Eigen::Map<Eigen::MatrixXd> out(support_moments.col(k).data(), 2 * na, ncol);
+    out.middleCols(first, count) = at_m.middleCols(first, count);
+    out.middleCols(first, count).noalias() +=
+        early.leftCols(basis).lazyProduct(lambda_m.middleCols(first, count));
+    if (first == 0) out.col(0) += early.col(basis);
+  }
 }
 
 void AdjointGradient::Impl::hatIntegrals(int column,

@@ -15,8 +15,9 @@ namespace gaitopt {
 
 using sundials::view;
 
-AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z0, const Eigen::MatrixXd& controls,
-                                        double rtol, double atol) {
+AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z_start,
+                                        const Eigen::MatrixXd& controls, double rtol, double atol,
+                                        const double* integrals_start) {
   dynamics_failed = false;
   cancelled = false;
   dynamics_message.clear();
@@ -28,11 +29,12 @@ AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z0, const Eigen::
   integral_rtol = std::max(rtol, opt.integral_tolerance);
   integral_atol = std::max(atol, opt.integral_tolerance);
   V = &controls;
-  z_full = z0;  // the other phase's rows stay there
+  z_full = z_start;  // the other phase's rows stay there
   Eigen::Map<Eigen::VectorXd> y_all = view(y.get());
-  y_all.head(rows) = z0.segment(row0, rows);
-  y_all(rows) = z0(alpha_row);
-  y_all.tail(n_integrals).setZero();
+  y_all.head(rows) = z_start.segment(row0, rows);
+  y_all(rows) = z_start(alpha_row);
+  for (int i = 0; i < n_integrals; ++i)
+    y_all(rows + 1 + i) = integrals_start != nullptr ? integrals_start[i] : 0.0;
   // Interval by interval, each memory started at its first node from the previous one's end
   // state (stopping at the nodes of one memory instead made the following CVodeB crash in
   // SUNDIALS 6.4.1's checkpoint lookup). Each keeps its whole forward solution for the
@@ -75,7 +77,7 @@ AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z0, const Eigen::
       stats.forward_steps += steps;
       stats.forward_rhs_evals += evaluations;
       if (checkpoints == 0) break;
-      const long room = opt.max_stored_steps - stored_steps;
+      const long room = max_stored_steps - stored_steps;
       const long grown =
           std::min(std::max(2 * interval.stored_steps, steps + 1), interval.stored_steps + room);
       if (grown <= steps) break;  // beyond the bound: CVODES recomputes between checkpoints
@@ -130,12 +132,14 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   runPhases();
   double integrals[4] = {0.0, 0.0, 0.0, 0.0};
   z1 = z0;  // alpha is constant (eq. 16)
-  for (const PhaseIntegration* integration : {&support, &flight}) {
-    stats.forward_steps += integration->stats.forward_steps;
-    stats.forward_rhs_evals += integration->stats.forward_rhs_evals;
-    z1.segment(integration->row0, integration->rows) =
-        integration->z1.segment(integration->row0, integration->rows);
-    for (int i = 0; i < n_integrals; ++i) integrals[i] += integration->integrals[i];
+  for (const PhaseIntegration* part : integrations) {
+    stats.forward_steps += part->stats.forward_steps;
+    stats.forward_rhs_evals += part->stats.forward_rhs_evals;
+  }
+  // The support phase's later part continues the earlier one's integrals.
+  for (const PhaseIntegration* end : {split ? &support_late : &support_early, &flight}) {
+    z1.segment(end->row0, end->rows) = end->z1.segment(end->row0, end->rows);
+    for (int i = 0; i < n_integrals; ++i) integrals[i] += end->integrals[i];
   }
   stats.forward_seconds = watch.seconds();
   if (AdjointStatus status = phaseStatus(); !status.ok) return status;

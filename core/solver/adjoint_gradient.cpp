@@ -11,7 +11,8 @@
 namespace gaitopt {
 
 PhaseIntegration::PhaseIntegration(const GaitProblem& problem, Phases which_phase, int nodes,
-                                   const AdjointOptions& options, int integral_count, int columns)
+                                   int first, int last, const AdjointOptions& options,
+                                   int integral_count, int columns, long max_stored)
     : p(problem),
       phase(which_phase),
       name(which_phase == Phases::kSupport ? "support phase: " : "flight phase: "),
@@ -28,6 +29,10 @@ PhaseIntegration::PhaseIntegration(const GaitProblem& problem, Phases which_phas
       control0(which_phase == Phases::kSupport ? 0 : p.model->n_actuated),
       na(p.model->n_actuated),
       alpha_row(p.alpha()),
+      first_node(first),
+      last_node(last),
+      carries_alpha(which_phase == Phases::kSupport && last == nodes - 1),
+      max_stored_steps(max_stored),
       z_full(Eigen::VectorXd::Zero(p.nz)),
       f_full(Eigen::VectorXd::Zero(p.nz)),
       v(Eigen::VectorXd::Zero(p.nv())),
@@ -46,12 +51,13 @@ PhaseIntegration::PhaseIntegration(const GaitProblem& problem, Phases which_phas
       y(sundials::makeVector(rows + 1 + n_integrals, ctx.get())),
       yB(sundials::makeVector(static_cast<long>(rows + 1) * ncol, ctx.get())),
       qB(sundials::makeVector(2L * na * ncol, ctx.get())) {
-  const int count = std::min(M - 1, kMaxIntervals);
+  const int span = last_node - first_node;
+  const int count = std::min(span, kMaxIntervals);
   intervals.reserve(count);
   for (int j = 0; j < count; ++j) {
     Interval& interval = intervals.emplace_back();
-    interval.first_node = j * (M - 1) / count;
-    interval.last_node = (j + 1) * (M - 1) / count;
+    interval.first_node = first_node + j * span / count;
+    interval.last_node = first_node + (j + 1) * span / count;
     interval.nls = sundials::makeFixedPointSolver(y.get(), ctx.get());
     interval.nlsB = sundials::makeFixedPointSolver(yB.get(), ctx.get());
     interval.mem = sundials::makeStateCvode(ctx.get());
@@ -73,6 +79,20 @@ AdjointStatus PhaseIntegration::failure(const std::string& what, int flag) const
   return result;
 }
 
+namespace {
+
+// The node tau_m that splits the support phase: about two thirds in, where its costate on
+// [0, tau_m] (from its basis, on one thread) takes about as long as the rest of the support
+// phase's with the flight phase's (on the other; docs/solver.md). M - 1: no split.
+int supportSplitNode(int nodes) { return (2 * (nodes - 1) + 1) / 3; }
+
+// The support part's share of the phase's store bound.
+long storeShare(const AdjointOptions& options, int span, int nodes) {
+  return std::max(1L, options.max_stored_steps * span / (nodes - 1));
+}
+
+}  // namespace
+
 AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const AdjointOptions& options)
     : p(problem),
       ws(p),
@@ -83,8 +103,14 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       nc(2 * p.nq),
       n_integrals(options.physical.any() ? 4 : 3),
       ncol(1 + nc),
-      support(p, Phases::kSupport, nodes, opt, n_integrals, ncol),
-      flight(p, Phases::kFlight, nodes, opt, n_integrals, ncol),
+      split_node(supportSplitNode(nodes)),
+      split(split_node < nodes - 1),
+      support_early(p, Phases::kSupport, nodes, 0, split_node, opt, n_integrals, ncol,
+                    storeShare(opt, split_node, nodes)),
+      support_late(p, Phases::kSupport, nodes, split_node, nodes - 1, opt, n_integrals, ncol,
+                   storeShare(opt, nodes - 1 - split_node, nodes)),
+      flight(p, Phases::kFlight, nodes, 0, nodes - 1, opt, n_integrals, ncol, opt.max_stored_steps),
+      integrations{&support_early, &support_late, &flight},
       V(Eigen::MatrixXd::Zero(nodes, p.nv())),
       z0(Eigen::VectorXd::Zero(p.nz)),
       z1(Eigen::VectorXd::Zero(p.nz)),
@@ -95,6 +121,8 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       lambda1(Eigen::MatrixXd::Zero(p.nz, ncol)),
       lambda0(Eigen::MatrixXd::Zero(p.nz, ncol)),
       node_moments(Eigen::MatrixXd::Zero(2 * p.nv() * ncol, nodes)),
+      support_lambda0(Eigen::MatrixXd::Zero(2 * p.ns + 1, ncol)),
+      support_moments(Eigen::MatrixXd::Zero(2 * p.model->n_actuated * ncol, nodes)),
       scratch_V(Eigen::MatrixXd::Zero(nodes, p.nv())) {}
 
 AdjointStatus AdjointGradient::Impl::failure(const std::string& what, int flag) const {
@@ -106,10 +134,38 @@ AdjointStatus AdjointGradient::Impl::failure(const std::string& what, int flag) 
 }
 
 void AdjointGradient::Impl::run(int phase) {
-  PhaseIntegration& integration = phase == 0 ? support : flight;
-  integration.status = pending_forward ? integration.forward(z0, V, pending_rtol, pending_atol)
-                                       : integration.backward(lambda1, pending_first, pending_count,
-                                                              pending_tolerance);
+  const int first = pending_first, count = pending_count;
+  const double tolerance = pending_tolerance;
+  if (pending_forward) {
+    if (phase == 1) {
+      flight.status = flight.forward(z0, V, pending_rtol, pending_atol);
+      return;
+    }
+    support_early.status = support_early.forward(z0, V, pending_rtol, pending_atol);
+    support_late.status = {};
+    support_late.stats = AdjointStats{};
+    if (split && support_early.status.ok)
+      support_late.status = support_late.forward(support_early.z1, V, pending_rtol, pending_atol,
+                                                 support_early.integrals);
+    return;
+  }
+  if (phase == 1) {
+    // After a basis solve the support phase's later part runs here, beside it.
+    if (pending_basis)
+      support_late.status = support_late.backward(lambda1, first, count, tolerance);
+    flight.status = flight.backward(lambda1, first, count, tolerance);
+    return;
+  }
+  if (pending_basis) {
+    support_early.status = support_early.backwardBasis(first == 0, tolerance);
+  } else if (split) {
+    support_late.status = support_late.backward(lambda1, first, count, tolerance);
+    support_early.status = support_late.status.ok
+                               ? support_early.backwardAfter(support_late, first, count, tolerance)
+                               : AdjointStatus{};
+  } else {
+    support_early.status = support_early.backward(lambda1, first, count, tolerance);
+  }
 }
 
 void AdjointGradient::Impl::runPhases() {
@@ -123,10 +179,10 @@ void AdjointGradient::Impl::runPhases() {
 
 AdjointStatus AdjointGradient::Impl::phaseStatus() const {
   // A cancellation stops both phases; it is reported as such, whichever saw it first.
-  for (const PhaseIntegration* phase : {&support, &flight})
-    if (!phase->status.ok && phase->status.cancelled) return phase->status;
-  for (const PhaseIntegration* phase : {&support, &flight})
-    if (!phase->status.ok) return phase->status;
+  for (const PhaseIntegration* part : integrations)
+    if (!part->status.ok && part->status.cancelled) return part->status;
+  for (const PhaseIntegration* part : integrations)
+    if (!part->status.ok) return part->status;
   return {};
 }
 

@@ -13,6 +13,14 @@
 // tau = 0 and the quadratures are the sums of the two phases' (the costate equation is linear
 // and block-diagonal but for alpha's row, which collects both phases' shares; the support
 // phase carries its terminal value).
+//
+// The support phase, the longer, is integrated in two parts, split at a control node tau_m: its
+// forward solve runs through both in turn, but its costate on [0, tau_m] need not wait for the
+// costate at tau_m. Being linear, it is Psi(tau) lambda(tau_m) + r(tau), Psi from the unit
+// terminal values (one column per row of the phase's backward state) and r from zero with the
+// source: that basis is solved beside the costate on [tau_m, 1], and the columns asked are
+// combined from it after both. Only where the columns asked are at least as many as the
+// basis's (the take-off Jacobian's), so that the basis is no more work than they are.
 #pragma once
 
 #include <string>
@@ -32,21 +40,35 @@ namespace gaitopt {
 // other phase's rows stay at z0), so CVODES's vectors hold only what moves: its work per step
 // (the Nordsieck history, the norms) grows with their length.
 struct PhaseIntegration {
-  PhaseIntegration(const GaitProblem& problem, Phases phase, int nodes,
-                   const AdjointOptions& options, int n_integrals, int ncol);
+  // Integrates the node intervals between first_node and last_node (the phase's part of
+  // [0, 1]); its stores hold at most max_stored steps together.
+  PhaseIntegration(const GaitProblem& problem, Phases phase, int nodes, int first_node,
+                   int last_node, const AdjointOptions& options, int n_integrals, int ncol,
+                   long max_stored);
 
   // ---- adjoint_forward.cpp ----
-  // From z0 (nz) under the controls V (M x nv, read only) at the tolerances rtol, atol; the
-  // final state lands in z1, the cost integrals in `integrals`.
-  AdjointStatus forward(const Eigen::VectorXd& z0, const Eigen::MatrixXd& V, double rtol,
-                        double atol);
+  // From z_start (nz: the state at its first node) under the controls V (M x nv, read only) at
+  // the tolerances rtol, atol; the state at its last node lands in z1, the cost integrals in
+  // `integrals` (from integrals_start, or from zero when null).
+  AdjointStatus forward(const Eigen::VectorXd& z_start, const Eigen::MatrixXd& V, double rtol,
+                        double atol, const double* integrals_start = nullptr);
 
   // ---- adjoint_backward.cpp ----
   // The costate columns [first, first + count) from this phase's rows of lambda1 (nz x ncol;
-  // alpha's row in the support phase only) at tau = 1 to tau = 0, into yB ((rows + 1) x ncol:
+  // alpha's row where carries_alpha) at its last node to its first, into yB ((rows + 1) x ncol:
   // the phase's rows, then alpha's), and the moments of the quadratures at the nodes, into
-  // node_moments.
+  // node_moments (column 0 with the running cost as source).
   AdjointStatus backward(const Eigen::MatrixXd& lambda1, int first, int count, double tolerance);
+  // The same from the costate and moments the `later` part (which starts at this one's last
+  // node) ended with.
+  AdjointStatus backwardAfter(const PhaseIntegration& later, int first, int count,
+                              double tolerance);
+  // The same for the basis of the costates: column b < rows + 1 from the unit terminal value of
+  // row b without source, then (with `source`) column rows + 1 from zero with the running cost.
+  AdjointStatus backwardBasis(bool source, double tolerance);
+  // The backward solve of the active columns from the terminal values yB and the moments qB
+  // hold.
+  AdjointStatus integrateBackward(double tolerance);
 
   // ---- adjoint_callbacks.cpp ----
   // A = df/dz, B = df/dv and, when the gradient's column is integrated, df0/dz, df0/dv at
@@ -77,14 +99,18 @@ struct PhaseIntegration {
   const AdjointOptions& opt;
   PhysicalPenalty physical;
   int M, nz, nv, n_integrals, ncol;
-  int row0, rows;        // this phase's rows of z: [row0, row0 + rows); y holds rows + 1
-  int control0, na;      // this phase's controls in v: [control0, control0 + na)
-  int alpha_row;         // z's last row
+  int row0, rows;             // this phase's rows of z: [row0, row0 + rows); y holds rows + 1
+  int control0, na;           // this phase's controls in v: [control0, control0 + na)
+  int alpha_row;              // z's last row
+  int first_node, last_node;  // the part of [0, 1] integrated: [tau(first_node), tau(last_node)]
+  bool carries_alpha;  // alpha's terminal costate is this part's (the one that ends at tau = 1)
+  long max_stored_steps;
   AdjointStats stats;    // steps and right-hand sides of this phase's last solves
   AdjointStatus status;  // of the last call, for the caller once both phases are done
   double forward_rtol = 0.0, forward_atol = 0.0;    // the state's
   double integral_rtol = 0.0, integral_atol = 0.0;  // the cost integrals'
   int first_column = 0, column_count = 1;
+  int source_column = 0;  // the active column with the running cost as source, or -1
 
   const Eigen::MatrixXd* V = nullptr;  // the controls of the current solve
   Eigen::VectorXd z_full, f_full;      // the whole z and f (nz) the dynamics read and write
@@ -124,6 +150,10 @@ struct PhaseIntegration {
   static constexpr int kMaxIntervals = 32;  // bounds the memories a fine mesh of nodes makes
   long stored_steps = 0;                    // what the intervals' stores hold together
   double nodeTime(int k) const { return static_cast<double>(k) / (M - 1); }
+  // The costate at the first node (rows + 1) x ncol, in yB after a backward solve.
+  Eigen::Map<const Eigen::MatrixXd> costate() const {
+    return {N_VGetArrayPointer(yB.get()), rows + 1, ncol};
+  }
 
   // Creation order (sundials_handles.hpp): destroyed in reverse.
   sundials::Context ctx;
@@ -156,10 +186,14 @@ struct AdjointGradient::Impl final : PhaseTask {
   AdjointStatus gradientFromColumn0(Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
   AdjointStatus jacobianFromColumns(Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
 
-  // Both phases' pending solve, on the executor when there is one.
+  // Both phases' pending solve, on the executor when there is one: run(0) the support phase's
+  // (but for its costate on [tau_m, 1] after a basis solve), run(1) the flight phase's.
   void runPhases();
   void run(int phase) override;
-  // The first failure of the two phases (a cancellation first), or ok.
+  // The support phase's costate at tau = 0 and moments at the nodes (support_lambda0,
+  // support_moments) from its two parts' backward solves.
+  void combineSupport();
+  // The first failure of the integrations (a cancellation first), or ok.
   AdjointStatus phaseStatus() const;
 
   // ---- adjoint_gradient.cpp ----
@@ -177,13 +211,19 @@ struct AdjointGradient::Impl final : PhaseTask {
   // linearisation A, B of the dynamics shared by all of them.
   int ncol;
   AdjointStats stats;
-  PhaseIntegration support, flight;
+  // The support phase on [0, tau_m] and [tau_m, 1] (split: tau_m < 1, else support_late
+  // integrates nothing), the flight phase on [0, 1].
+  int split_node;
+  bool split;
+  PhaseIntegration support_early, support_late, flight;
+  const PhaseIntegration* integrations[3];
 
   // The solve both phases run next (runPhases): forward at (rtol, atol), or backward.
   bool pending_forward = true;
   double pending_rtol = 0.0, pending_atol = 0.0;
   int pending_first = 0, pending_count = 1;
   double pending_tolerance = 0.0;
+  bool pending_basis = false;  // the support costate on [0, tau_m] from its basis
 
   Eigen::MatrixXd V;  // the controls of the current solve (M x nv)
   Eigen::VectorXd z0, z1;
@@ -198,6 +238,8 @@ struct AdjointGradient::Impl final : PhaseTask {
   Eigen::MatrixXd dc;
   Eigen::MatrixXd lambda1, lambda0;  // the costates at tau = 1 and 0 (nz x ncol)
   Eigen::MatrixXd node_moments;      // both phases' (2 nv ncol x M)
+  Eigen::MatrixXd support_lambda0;   // (2 ns + 1) x ncol
+  Eigen::MatrixXd support_moments;   // 2 na ncol x M
   Eigen::MatrixXd scratch_V;         // M x nv
 };
 

@@ -553,8 +553,10 @@ TEST(AdjointGradient, AGradientAtTheLastSolvedPointReusesItsIntegration) {
 
 // The gradient and the take-off Jacobian from one backward solve (the minimiser's evaluation at
 // a trial point) against each from a solve of its own at the same tolerance (1e-10), on both
-// models: the same within 2e-8 of each block's largest entry (measured 1.3e-9 to 3.5e-9; the
-// step sequences differ).
+// models: the same within 2e-8 of each block's largest entry (measured 1.8e-9 to 3.5e-9; the
+// step sequences differ). The gradient's own solve carries its one column through the support
+// phase's two parts in turn; with the Jacobian's columns the part on [0, tau_m] is solved for
+// its basis and combined, so this also checks the one against the other.
 TEST(AdjointGradient, TheGradientAndTheJacobianInOneSolveAreThoseOfTheirOwnSolves) {
   for (const GaitProblem& p :
        {testing::fiveLinkRunningProblem(), testing::biped12RunningProblem()}) {
@@ -587,63 +589,66 @@ TEST(AdjointGradient, TheGradientAndTheJacobianInOneSolveAreThoseOfTheirOwnSolve
 
 // The take-off Jacobian (one costate per row of c) against central differences of c: each z0'
 // column to 1e-7 of its own largest entry, the control columns to 1e-7 of the largest entry of
-// the control block (measured: 2.4e-9 and 5.2e-9 of it). Before the integrations restarted at
-// the control nodes, the quadratures through the kinks left a floor of up to 8.5e-7 absolute
-// under the control columns, 1e-5 of the block.
+// the control block (measured: 2.4e-9 and 5.2e-9 of it). At M = 2 the support phase's costate
+// is one solve; at M = 5 its part on [0, tau_m] comes from its basis (the Jacobian's 14
+// columns outnumber the basis's 11). Before the integrations restarted at the control nodes, the
+// quadratures through the kinks left a floor of up to 8.5e-7 absolute under the control columns,
+// 1e-5 of the block.
 TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
-  const int M = 5;
-  AdjointOptions options;
-  options.rtol = options.atol = options.rtol_adjoint = options.atol_adjoint = 1e-12;
-  AdjointGradient adjoint(p, M, options);
-  const Eigen::VectorXd z0p = testing::runningTestPoint(p);
-  const Eigen::MatrixXd V = testControls(p, M);
-  ObjectiveValue value;
-  Eigen::MatrixXd dc_dz0p, dc_dV;
-  const AdjointStatus status = adjoint.takeoffJacobian(z0p, V, value, dc_dz0p, dc_dV);
-  ASSERT_TRUE(status.ok) << status.message;
-  ASSERT_EQ(dc_dz0p.rows(), 2 * p.nq);
-  ASSERT_EQ(dc_dV.cols(), M * p.nv());
-  auto residual = [&](const Eigen::VectorXd& zz, const Eigen::MatrixXd& VV) {
-    ObjectiveValue v;
-    EXPECT_TRUE(adjoint.evaluate(zz, VV, v).ok);
-    return Eigen::VectorXd(adjoint.lastTakeoffResidual());
-  };
-  // Richardson's extrapolation of central differences at h and 2h: truncation O(h^4), so that
-  // h is large enough for the adaptive integrator's noise (1e-12 |c| / h) to stay below 1e-8.
-  const double h = 1e-3;
-  auto derivative = [&](const auto& shifted) {
-    auto central = [&](double step) {
-      return Eigen::VectorXd((shifted(step) - shifted(-step)) / (2.0 * step));
+  for (const int M : {2, 5}) {
+    AdjointOptions options;
+    options.rtol = options.atol = options.rtol_adjoint = options.atol_adjoint = 1e-12;
+    AdjointGradient adjoint(p, M, options);
+    const Eigen::VectorXd z0p = testing::runningTestPoint(p);
+    const Eigen::MatrixXd V = testControls(p, M);
+    ObjectiveValue value;
+    Eigen::MatrixXd dc_dz0p, dc_dV;
+    const AdjointStatus status = adjoint.takeoffJacobian(z0p, V, value, dc_dz0p, dc_dV);
+    ASSERT_TRUE(status.ok) << status.message;
+    ASSERT_EQ(dc_dz0p.rows(), 2 * p.nq);
+    ASSERT_EQ(dc_dV.cols(), M * p.nv());
+    auto residual = [&](const Eigen::VectorXd& zz, const Eigen::MatrixXd& VV) {
+      ObjectiveValue v;
+      EXPECT_TRUE(adjoint.evaluate(zz, VV, v).ok);
+      return Eigen::VectorXd(adjoint.lastTakeoffResidual());
     };
-    return Eigen::VectorXd((4.0 * central(h) - central(2.0 * h)) / 3.0);
-  };
-  double worst_state = 0.0, worst_control = 0.0;
-  for (int i = 0; i < p.nz0(); ++i) {
-    const Eigen::VectorXd fd = derivative([&](double step) {
-      Eigen::VectorXd z = z0p;
-      z(i) += step;
-      return residual(z, V);
-    });
-    const double error = (dc_dz0p.col(i) - fd).cwiseAbs().maxCoeff() / fd.cwiseAbs().maxCoeff();
-    worst_state = std::max(worst_state, error);
-    EXPECT_LT(error, 1e-7) << "z0' entry " << i;
+    // Richardson's extrapolation of central differences at h and 2h: truncation O(h^4), so that
+    // h is large enough for the adaptive integrator's noise (1e-12 |c| / h) to stay below 1e-8.
+    const double h = 1e-3;
+    auto derivative = [&](const auto& shifted) {
+      auto central = [&](double step) {
+        return Eigen::VectorXd((shifted(step) - shifted(-step)) / (2.0 * step));
+      };
+      return Eigen::VectorXd((4.0 * central(h) - central(2.0 * h)) / 3.0);
+    };
+    double worst_state = 0.0, worst_control = 0.0;
+    for (int i = 0; i < p.nz0(); ++i) {
+      const Eigen::VectorXd fd = derivative([&](double step) {
+        Eigen::VectorXd z = z0p;
+        z(i) += step;
+        return residual(z, V);
+      });
+      const double error = (dc_dz0p.col(i) - fd).cwiseAbs().maxCoeff() / fd.cwiseAbs().maxCoeff();
+      worst_state = std::max(worst_state, error);
+      EXPECT_LT(error, 1e-7) << "z0' entry " << i;
+    }
+    const double control_scale = dc_dV.cwiseAbs().maxCoeff();
+    for (int i = 0; i < M * p.nv(); i += 3) {
+      const Eigen::VectorXd fd = derivative([&](double step) {
+        Eigen::MatrixXd W = V;
+        W.data()[i] += step;
+        return residual(z0p, W);
+      });
+      const double error = (dc_dV.col(i) - fd).cwiseAbs().maxCoeff();
+      worst_control = std::max(worst_control, error);
+      EXPECT_LT(error, 1e-7 * control_scale) << "control entry " << i;
+    }
+    std::printf(
+        "M = %d: worst z0' column error %.2e (relative), control column error %.2e (absolute; "
+        "block's largest entry %.3g)\n",
+        M, worst_state, worst_control, control_scale);
   }
-  const double control_scale = dc_dV.cwiseAbs().maxCoeff();
-  for (int i = 0; i < M * p.nv(); i += 3) {
-    const Eigen::VectorXd fd = derivative([&](double step) {
-      Eigen::MatrixXd W = V;
-      W.data()[i] += step;
-      return residual(z0p, W);
-    });
-    const double error = (dc_dV.col(i) - fd).cwiseAbs().maxCoeff();
-    worst_control = std::max(worst_control, error);
-    EXPECT_LT(error, 1e-7 * control_scale) << "control entry " << i;
-  }
-  std::printf(
-      "worst z0' column error %.2e (relative), control column error %.2e (absolute; "
-      "block's largest entry %.3g)\n",
-      worst_state, worst_control, control_scale);
 }
 
 // Runs the flight phase on a thread of the test's own, as a caller with a free core would.
