@@ -84,8 +84,9 @@ struct GaitJob {
   // Cost, minimiser, tolerances and the physical constraints (`physical`); `cancel` and
   // `callback` are left empty for the caller.
   GaitSolverOptions solver;
-  // Threads of the solve (`solver.threads`): 1, or 2 to integrate the flight phase on a second
-  // thread beside the support phase (api/phase_thread.hpp). The result is the same.
+  // Threads of the solve (`solver.threads`): 1, or 2 to integrate the flight phase and the
+  // support phase's second part on a second thread beside the support phase's first part
+  // (api/phase_thread.hpp). The result is the same.
   int threads = 1;
   StepSamplerOptions sampler;  // samples of the returned trajectory over [0, T]
   // Where the solve starts: the job's warm start as given (solveGait resamples its controls to

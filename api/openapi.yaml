@@ -771,7 +771,7 @@ components:
         integration_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-12}
         cost_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-9, description: 'rtol = atol of the cost integrals (the objective, the net work) in the state integration, where looser than integration_tolerance'}
         adjoint_tolerance: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1.0e-3, default: 1.0e-8, description: 'rtol = atol of the gradient''s costate solves (which carry the take-off Jacobian''s columns at trial points)'}
-        threads: {type: integer, minimum: 1, maximum: 2, default: 1, description: 'threads of the solve: 2 integrates the flight phase on a second thread beside the support phase, the same result sooner where a core is free'}
+        threads: {type: integer, minimum: 1, maximum: 2, default: 1, description: 'threads of the solve: 2 integrates the flight phase and the support phase''s last third on a second thread beside the rest of the support phase, the same result sooner where a core is free'}
         restoration:
           type: object
           additionalProperties: false
@@ -1022,7 +1022,7 @@ components:
             energy_J: {type: number}
             objective: {type: number}
             initial_residual: {type: number}
-            residual: {type: number, description: '|c| at the result'}
+            residual: {type: number, description: '|c| at the result: the continuity residual (rad, m, rad/s, m/s), the support phase''s two parts'' mismatch where they meet and the stance foot''s at take-off (docs/solver.md)'}
             initial_gradient_norm: {type: number}
             gradient_norm: {type: number}
             support_ratio: {type: number}

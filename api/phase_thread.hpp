@@ -1,5 +1,6 @@
-// A second thread for one solve: the flight phase's integrations run on it while the support
-// phase's run on the solve's own thread (core/solver/phase_executor.hpp). A job asks for it
+// A second thread for one solve: the flight phase's integrations and the support phase's second
+// part run on it while the support phase's first part runs on the solve's own thread
+// (core/solver/phase_executor.hpp, core/solver/adjoint_gradient_impl.hpp). A job asks for it
 // with `solver.threads: 2`; it is worth it only where a core is free, so the service's default
 // is 1 (docs/solver.md has the figures).
 #pragma once

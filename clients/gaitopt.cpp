@@ -321,7 +321,8 @@ int main(int argc, char** argv) {
   solve_cmd
       ->add_option("--threads", args.threads,
                    "threads of the solve, instead of the job's solver.threads: 2 integrates the "
-                   "flight phase beside the support phase (the same result, sooner on a free core)")
+                   "flight phase and the support phase's last third beside the rest of the "
+                   "support phase (the same result, sooner on a free core)")
       ->check(CLI::Range(1, 2));
 
   CLI::App* check_cmd = app.add_subcommand("check", "Validate a job without solving it");

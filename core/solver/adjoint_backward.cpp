@@ -1,7 +1,7 @@
-// The backward solve of the adjoint method: each phase's rows of the matrix costate (the
-// gradient's column and one per take-off residual row) from tau = 1 to 0 with CVODES's adjoint
-// module, the moments of its quadratures at the control nodes, and from their sums the gradient
-// (eq. 33-34) and the take-off Jacobian (core/solver/adjoint_gradient_impl.hpp).
+// The backward solve of the adjoint method: each part's rows of the matrix costate (the
+// gradient's column and one per continuity residual row) from its end back to its start with
+// CVODES's adjoint module, the moments of its quadratures at the control nodes, and from their
+// sums the gradient (eq. 33-34) and the take-off Jacobian (core/solver/adjoint_gradient_impl.hpp).
 #include <algorithm>
 #include <cmath>
 
@@ -12,44 +12,13 @@ namespace gaitopt {
 
 using sundials::view;
 
-AdjointStatus PhaseIntegration::backward(const Eigen::MatrixXd& lambda1, int first, int count,
+AdjointStatus PhaseIntegration::backward(const Eigen::MatrixXd& terminal, int first, int count,
                                          double tolerance) {
   first_column = first;
   column_count = count;
   source_column = first == 0 ? 0 : -1;
-  Eigen::Map<Eigen::MatrixXd> lambda(N_VGetArrayPointer(yB.get()), rows + 1, ncol);
-  lambda.topRows(rows) = lambda1.middleRows(row0, rows);
-  // alpha's costate collects every part's share; its terminal value is counted once.
-  if (carries_alpha)
-    lambda.row(rows) = lambda1.row(alpha_row);
-  else
-    lambda.row(rows).setZero();
+  Eigen::Map<Eigen::MatrixXd>(N_VGetArrayPointer(yB.get()), rows + 1, ncol) = terminal;
   view(qB.get()).setZero();
-  return integrateBackward(tolerance);
-}
-
-AdjointStatus PhaseIntegration::backwardAfter(const PhaseIntegration& later, int first, int count,
-                                              double tolerance) {
-  first_column = first;
-  column_count = count;
-  source_column = first == 0 ? 0 : -1;
-  view(yB.get()) = view(later.yB.get());
-  view(qB.get()) = view(later.qB.get());
-  return integrateBackward(tolerance);
-}
-
-AdjointStatus PhaseIntegration::backwardBasis(bool source, double tolerance) {
-  first_column = 0;
-  column_count = rows + 1 + (source ? 1 : 0);
-  source_column = source ? rows + 1 : -1;
-  Eigen::Map<Eigen::MatrixXd> lambda(N_VGetArrayPointer(yB.get()), rows + 1, ncol);
-  lambda.setZero();
-  lambda.leftCols(rows + 1).setIdentity();
-  view(qB.get()).setZero();
-  return integrateBackward(tolerance);
-}
-
-AdjointStatus PhaseIntegration::integrateBackward(double tolerance) {
   stats.backward_steps = stats.backward_rhs_evals = 0;
   // The inactive columns stay exactly zero but count in CVODES's RMS norms: scaling the
   // tolerances by sqrt(count / columns) makes the error test on the active ones exactly that
@@ -60,7 +29,11 @@ AdjointStatus PhaseIntegration::integrateBackward(double tolerance) {
   // Through the intervals from the last to the first, each from the costate and the moments
   // the later one ended with; the moments read at each node by CVODES's interpolation
   // (CV_NORMAL: within a memory the step sequence is that of one call to its first node).
-  node_moments.col(last_node) = view(qB.get());
+  // Backward in tau the moments run from tau_m up: each node's is taken negative, so that the
+  // differences between nodes are the integrals over tau as the forward parts' are.
+  const double sign = reversed ? -1.0 : 1.0;
+  const int step = reversed ? -1 : 1;  // from one node to the next in integration order
+  node_moments.col(last_node).setZero();
   for (auto it = intervals.rbegin(); it != intervals.rend(); ++it) {
     Interval& interval = *it;
     void* cv = interval.mem.get();
@@ -90,11 +63,11 @@ AdjointStatus PhaseIntegration::integrateBackward(double tolerance) {
       interval.backward_tolerance = rtol;
     }
     sunrealtype t = 0.0;
-    for (int k = interval.last_node - 1; k >= interval.first_node; --k) {
+    for (int k = interval.last_node - step; k != interval.first_node - step; k -= step) {
       const int flag = CVodeB(cv, nodeTime(k), CV_NORMAL);
       if (flag < 0) return failure("backward (costate) solve failed", flag);
       GAITOPT_CV(CVodeGetQuadB(cv, interval.which, &t, qB.get()));
-      node_moments.col(k) = view(qB.get());
+      node_moments.col(k) = sign * view(qB.get());
     }
     GAITOPT_CV(CVodeGetB(cv, interval.which, &t, yB.get()));
     void* memB = CVodeGetAdjCVodeBmem(cv, interval.which);
@@ -109,18 +82,40 @@ AdjointStatus PhaseIntegration::integrateBackward(double tolerance) {
 
 AdjointStatus AdjointGradient::Impl::backward(int first, int count, double tolerance) {
   const Stopwatch watch;
-  // Lambda(1): dphi/dz1 for the gradient (the penalty of eq. 20), dc_i/dz1 for row i of c.
-  lambda1.setZero();
-  if (first == 0) lambda1.col(0).noalias() = dc.transpose() * (2.0 * opt.penalty_weight * c);
-  for (int j = std::max(first, 1); j < first + count; ++j)
-    lambda1.col(j) = dc.row(j - 1).transpose();
+  // dphi/dc: the penalty of eq. 20 for the gradient, row i of c for column 1 + i.
+  dphi_dc.setZero();
+  if (first == 0) dphi_dc.col(0) = 2.0 * opt.penalty_weight * c;
+  for (int j = std::max(first, 1); j < first + count; ++j) dphi_dc(j - 1, j) = 1.0;
+  // The parts' terminal values. c's support rows are the first part's state at tau_m less the
+  // second's; its base rows depend on the flight phase's end, directly and through the support
+  // coordinates z1 holds (the second part's start, or one-sided the first part's end). The
+  // second part's own share through its start is added once its costate is solved (run()).
+  // alpha's row starts at zero in every part.
+  const int ns = p.ns, nq = p.nq;
+  dphi_base = dphi_dc;
+  dphi_base.topRows(ns).setZero();
+  dphi_base.middleRows(nq, ns).setZero();
+  terminal_early.setZero();
+  terminal_early.topRows(ns) = dphi_dc.topRows(ns);
+  terminal_early.middleRows(ns, ns) = dphi_dc.middleRows(nq, ns);
+  terminal_late.setZero();
+  terminal_late.topRows(2 * ns) = -terminal_early.topRows(2 * ns);
+  terminal_flight.setZero();
+  terminal_flight.topRows(2 * nq).noalias() =
+      dc.middleCols(p.xf(), 2 * nq).transpose().lazyProduct(dphi_base);
+  if (opt.two_sided_support) {
+    terminal_flight.topRows(ns).noalias() +=
+        dc.middleCols(p.xs(), ns).transpose().lazyProduct(dphi_base);
+    terminal_flight.middleRows(nq, ns).noalias() +=
+        dc.middleCols(p.xsd(), ns).transpose().lazyProduct(dphi_base);
+  } else {
+    terminal_early.topRows(2 * ns).noalias() +=
+        dc.middleCols(p.xs(), 2 * ns).transpose().lazyProduct(dphi_base);
+  }
   pending_forward = false;
   pending_first = first;
   pending_count = count;
   pending_tolerance = tolerance;
-  // The basis of the support costate on [0, tau_m] has a column per row of the phase's backward
-  // state (and one for the source): worth it only when the columns asked are at least as many.
-  pending_basis = split && support_early.rows + 1 + (first == 0 ? 1 : 0) <= count;
   runPhases();
   stats.backward_steps = stats.backward_rhs_evals = 0;
   for (const PhaseIntegration* part : integrations) {
@@ -129,59 +124,29 @@ AdjointStatus AdjointGradient::Impl::backward(int first, int count, double toler
   }
   stats.backward_seconds = watch.seconds();
   if (AdjointStatus status = phaseStatus(); !status.ok) return status;
-  combineSupport();
-  // The costate equation is linear: the two phases' solutions add up to the whole, alpha's row
-  // the sum of both shares; each phase's moments are those of its own controls.
-  const int rs = support_early.rows;
-  lambda0.middleRows(p.xs(), rs) = support_lambda0.topRows(rs);
-  lambda0.row(p.alpha()) = support_lambda0.row(rs);
-  lambda0.middleRows(flight.row0, flight.rows) = flight.costate().topRows(flight.rows);
-  lambda0.row(p.alpha()) += flight.costate().row(flight.rows);
-  const int na = p.model->n_actuated;
-  for (const auto& [moments, c0] : {std::pair{&support_moments, support_early.control0},
-                                    std::pair{&flight.node_moments, flight.control0}}) {
-    for (int j = 0; j < ncol; ++j) {
-      node_moments.middleRows(2 * nv * j + c0, na) = moments->middleRows(2 * na * j, na);
-      node_moments.middleRows(2 * nv * j + nv + c0, na) = moments->middleRows(2 * na * j + na, na);
+  // The costate equation is linear: the parts starting at tau = 0 give lambda(0), alpha's row
+  // the sum of their shares (the second part's is in the flight phase's); each phase's moments
+  // are those of its own controls, the support phase's from its two parts at their nodes.
+  const auto support0 = support_early.costate();
+  const auto flight0 = flight.costate();
+  lambda0.middleRows(p.xs(), 2 * ns) = support0.topRows(2 * ns);
+  lambda0.middleRows(p.xf(), 2 * nq) = flight0.topRows(2 * nq);
+  lambda0.row(p.alpha()) = support0.row(2 * ns) + flight0.row(2 * nq);
+  const int na = p.model->n_actuated, k_m = meeting_node;
+  for (int k = 0; k < M; ++k) {
+    const PhaseIntegration& support = k <= k_m ? support_early : support_late;
+    for (const PhaseIntegration* phase :
+         {&support, static_cast<const PhaseIntegration*>(&flight)}) {
+      const int c0 = phase->control0;
+      for (int j = 0; j < ncol; ++j) {
+        node_moments.block(2 * nv * j + c0, k, na, 1) =
+            phase->node_moments.block(2 * na * j, k, na, 1);
+        node_moments.block(2 * nv * j + nv + c0, k, na, 1) =
+            phase->node_moments.block(2 * na * j + na, k, na, 1);
+      }
     }
   }
   return {};
-}
-
-void AdjointGradient::Impl::combineSupport() {
-  const int k_m = split_node;
-  if (!split || !pending_basis) {
-    // One costate through both parts (or the whole phase in one): the earlier part's moments
-    // continue the later one's.
-    support_lambda0 = support_early.costate();
-    support_moments = support_early.node_moments;
-    if (split) support_moments.rightCols(M - k_m) = support_late.node_moments.rightCols(M - k_m);
-    return;
-  }
-  // lambda(0) = Psi(0) lambda(tau_m) + r(0) per column, and the moments on [0, tau_m] likewise,
-  // after the later part's moments at tau_m (coefficient-wise products: no GEMM workspace).
-  const int basis = support_early.rows + 1;
-  const int na = support_early.na;
-  const auto lambda_m = support_late.costate();
-  const auto psi = support_early.costate();
-  const int first = pending_first, count = pending_count;
-  support_lambda0.setZero();
-  support_lambda0.middleCols(first, count).noalias() =
-      psi.leftCols(basis).lazyProduct(lambda_m.middleCols(first, count));
-  if (first == 0) support_lambda0.col(0) += psi.col(basis);
-  support_moments.setZero();
-  support_moments.rightCols(M - k_m) = support_late.node_moments.rightCols(M - k_m);
-  for (int k = 0; k < k_m; ++k) {
-    const Eigen::Map<const Eigen::MatrixXd> early(support_early.node_moments.col(k).data(), 2 * na,
-                                                  ncol);
-    const Eigen::Map<const Eigen::MatrixXd> at_m(support_late.node_moments.col(k_m).data(), 2 * na,
-                                                 ncol);
-    Eigen::Map<Eigen::MatrixXd> out(support_moments.col(k).data(), 2 * na, ncol);
-    out.middleCols(first, count) = at_m.middleCols(first, count);
-    out.middleCols(first, count).noalias() +=
-        early.leftCols(basis).lazyProduct(lambda_m.middleCols(first, count));
-    if (first == 0) out.col(0) += early.col(basis);
-  }
 }
 
 void AdjointGradient::Impl::hatIntegrals(int column,

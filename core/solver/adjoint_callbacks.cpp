@@ -18,7 +18,7 @@ void PhaseIntegration::expand(const double* y_phase) {
 }
 
 bool PhaseIntegration::linearise(double t, const Eigen::VectorXd& z) {
-  interpolateControls(*V, t, v);
+  interpolateControls(*V, tauOf(t), v);
   if (cache_valid && t == cache_t &&
       std::memcmp(z.data(), cache_z.data(), sizeof(double) * nz) == 0)
     return true;
@@ -65,7 +65,7 @@ void PhaseIntegration::noteDynamicsFailure(double t) {
   if (dynamics_failed) return;
   dynamics_failed = true;
   char buffer[96];
-  std::snprintf(buffer, sizeof(buffer), "dynamics failed at tau = %.6g", t);
+  std::snprintf(buffer, sizeof(buffer), "dynamics failed at tau = %.6g", tauOf(t));
   dynamics_message = buffer;
 }
 
@@ -74,21 +74,25 @@ void PhaseIntegration::noteDynamicsFailure(double t) {
 // torque regularisation[, physical penalty]) from the same evaluation of its dynamics:
 // integrated as part of the state, they cost no evaluation of their own (a CVODES quadrature
 // is evaluated at the corrected state, where the right-hand side has not been called, and
-// needed the dynamics again: about 40 % of a forward solve).
+// needed the dynamics again: about 40 % of a forward solve). A part integrated backward in tau
+// (on sigma = 1 - tau) has dz/dsigma = -dz/dtau, and its integrals over sigma are those over
+// tau.
 int PhaseIntegration::rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
   auto* self = static_cast<PhaseIntegration*>(data);
   if (self->cancelRequested()) return -1;  // unrecoverable: CVODES stops
   const Phases phase = self->phase;
   self->expand(N_VGetArrayPointer(yv));
   const Eigen::VectorXd& z = self->z_full;
-  interpolateControls(*self->V, t, self->v);
+  interpolateControls(*self->V, self->tauOf(t), self->v);
   if (!bolzaDynamics(self->p, self->ws, z, self->v, self->f_full, nullptr, nullptr, phase)) {
     self->noteDynamicsFailure(t);
     return 1;  // recoverable: CVODES retries with a smaller step
   }
   const int rows = self->rows;
   double* out = N_VGetArrayPointer(ydot);
-  Eigen::Map<Eigen::VectorXd>(out, rows) = self->f_full.segment(self->row0, rows);
+  Eigen::Map<Eigen::VectorXd> dz(out, rows);
+  dz = self->f_full.segment(self->row0, rows);
+  if (self->reversed) dz = -dz;
   out[rows] = 0.0;
   double* q = out + rows + 1;
   q[0] = runningCost(self->p, self->opt.cost, self->ws, z, nullptr, nullptr, phase);
@@ -132,7 +136,8 @@ int PhaseIntegration::errorWeights(N_Vector yv, N_Vector ewt, void* data) {
 // alpha's row of A is zero. Only the active columns are computed: the others stay zero. The phase's
 // block of A is [0, T I; T D_x, T D_xd] (eq. 35, n coordinates) and the joint rows of D are zero,
 // the joints being double integrators of their controls: A^T Lambda needs only D's rows of the
-// unactuated coordinates (the base's, the last ones), 1 to 6 of them.
+// unactuated coordinates (the base's, the last ones), 1 to 6 of them. Backward in tau the
+// dynamics change sign, and with them A's terms (not the source's).
 int PhaseIntegration::rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldot, void* data) {
   auto* self = static_cast<PhaseIntegration*>(data);
   if (self->cancelRequested()) return -1;
@@ -155,6 +160,7 @@ int PhaseIntegration::rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldo
   // A row of `out` is strided: a general product into it would go through a heap temporary.
   out.block(nr, first, 1, count).noalias() =
       -A.block(r0, alpha, nr, 1).transpose().lazyProduct(lambda.block(0, first, nr, count));
+  if (self->reversed) out.middleCols(first, count) = -out.middleCols(first, count);
   if (const int j = self->source_column; j >= 0) {
     out.col(j).head(nr) -= self->df0dz.segment(r0, nr);
     out(nr, j) -= self->df0dz(alpha);
@@ -169,7 +175,8 @@ int PhaseIntegration::rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldo
 // function's integral exactly; integrating g h_k itself would put a kink at every node into
 // the error test and its step count would grow with M. The phase's block of B is
 // [0; T D_u] (eq. 40) with D_u's joint rows the identity, so g = T lambda_xd's joint rows plus
-// D_u's base rows against lambda_xd's base rows.
+// D_u's base rows against lambda_xd's base rows. Backward in tau B's terms change sign, and the
+// moments are still those in tau.
 int PhaseIntegration::quadratureB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector qdot,
                                   void* data) {
   auto* self = static_cast<PhaseIntegration*>(data);
@@ -185,9 +192,10 @@ int PhaseIntegration::quadratureB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vec
   for (int j = self->first_column; j < self->first_column + self->column_count; ++j) {
     self->gv = T * lambda.col(j).segment(n, na);
     self->gv.noalias() += B_base.transpose() * lambda.col(j).segment(n + na, nu);
+    if (self->reversed) self->gv = -self->gv;
     if (j == self->source_column) self->gv += self->df0dv.segment(c0, na);
     Q.col(j).head(na) = -self->gv;
-    Q.col(j).tail(na) = -t * self->gv;
+    Q.col(j).tail(na) = -self->tauOf(t) * self->gv;
   }
   return 0;
 }

@@ -1,6 +1,6 @@
-// The forward solve of the adjoint method: the landing state (eq. 22-25), each phase's share of
-// the Bolza state on tau in [0, 1] with CVODES keeping checkpoints for the costate, the cost
-// integrals, and the take-off residual with its derivative at z1
+// The forward solve of the adjoint method: the landing state (eq. 22-25), each part's share of
+// the Bolza state with CVODES keeping checkpoints for the costate, the cost integrals, and the
+// continuity residual with its derivative at the take-off state
 // (core/solver/adjoint_gradient_impl.hpp).
 #include <algorithm>
 #include <cmath>
@@ -16,8 +16,7 @@ namespace gaitopt {
 using sundials::view;
 
 AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z_start,
-                                        const Eigen::MatrixXd& controls, double rtol, double atol,
-                                        const double* integrals_start) {
+                                        const Eigen::MatrixXd& controls, double rtol, double atol) {
   dynamics_failed = false;
   cancelled = false;
   dynamics_message.clear();
@@ -33,8 +32,7 @@ AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z_start,
   Eigen::Map<Eigen::VectorXd> y_all = view(y.get());
   y_all.head(rows) = z_start.segment(row0, rows);
   y_all(rows) = z_start(alpha_row);
-  for (int i = 0; i < n_integrals; ++i)
-    y_all(rows + 1 + i) = integrals_start != nullptr ? integrals_start[i] : 0.0;
+  y_all.tail(n_integrals).setZero();
   // Interval by interval, each memory started at its first node from the previous one's end
   // state (stopping at the nodes of one memory instead made the following CVodeB crash in
   // SUNDIALS 6.4.1's checkpoint lookup). Each keeps its whole forward solution for the
@@ -97,6 +95,20 @@ AdjointStatus PhaseIntegration::forward(const Eigen::VectorXd& z_start,
   return {};
 }
 
+void AdjointGradient::Impl::continuityResidual(bool jacobian) {
+  // Eq. 20's take-off residual of the flight phase's end with the support coordinates the
+  // second part starts from (two-sided) or the first part ends at: its base rows (the stance
+  // foot's position and velocity) are c's. c's support rows are the mismatch of the two parts
+  // at tau_m (one-sided: of the support phase's end and the flight phase's, as in eq. 20).
+  z1 = late_start;
+  if (!opt.two_sided_support)
+    z1.segment(p.xs(), 2 * p.ns) = support_early.z1.segment(p.xs(), 2 * p.ns);
+  takeoffResidual(p, ws, z1, c, jacobian ? &dc : nullptr);
+  const int ns = p.ns, nq = p.nq;
+  c.head(ns) = support_early.z1.segment(p.xs(), ns) - support_late.z1.segment(p.xs(), ns);
+  c.segment(nq, ns) = support_early.z1.segment(p.xsd(), ns) - support_late.z1.segment(p.xsd(), ns);
+}
+
 AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::VectorXd>& z0p,
                                              const Eigen::Ref<const Eigen::MatrixXd>& controlsV,
                                              ObjectiveValue& value, bool gradient, double rtol,
@@ -116,7 +128,7 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   if (integrated && gradient) {
     if (!landingState(p, ws, z0p, z0, &D))
       return failure("the landing state (eq. 22-25) failed", 0);
-    takeoffResidual(p, ws, z1, c, &dc);
+    continuityResidual(true);
     value = last_value;
     last_forward_ok = true;
     stats.forward_seconds = watch.seconds();
@@ -131,20 +143,15 @@ AdjointStatus AdjointGradient::Impl::forward(const Eigen::Ref<const Eigen::Vecto
   pending_atol = atol;
   runPhases();
   double integrals[4] = {0.0, 0.0, 0.0, 0.0};
-  z1 = z0;  // alpha is constant (eq. 16)
   for (const PhaseIntegration* part : integrations) {
     stats.forward_steps += part->stats.forward_steps;
     stats.forward_rhs_evals += part->stats.forward_rhs_evals;
-  }
-  // The support phase's later part continues the earlier one's integrals.
-  for (const PhaseIntegration* end : {split ? &support_late : &support_early, &flight}) {
-    z1.segment(end->row0, end->rows) = end->z1.segment(end->row0, end->rows);
-    for (int i = 0; i < n_integrals; ++i) integrals[i] += end->integrals[i];
+    for (int i = 0; i < n_integrals; ++i) integrals[i] += part->integrals[i];
   }
   stats.forward_seconds = watch.seconds();
   if (AdjointStatus status = phaseStatus(); !status.ok) return status;
 
-  takeoffResidual(p, ws, z1, c, gradient ? &dc : nullptr);
+  continuityResidual(gradient);
   value.running_cost = integrals[0];
   value.net_work = integrals[1];
   value.regularisation = integrals[2];

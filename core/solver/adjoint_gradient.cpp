@@ -3,6 +3,7 @@
 #include "core/solver/adjoint_gradient.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "core/problem/control_nodes.hpp"
@@ -31,7 +32,7 @@ PhaseIntegration::PhaseIntegration(const GaitProblem& problem, Phases which_phas
       alpha_row(p.alpha()),
       first_node(first),
       last_node(last),
-      carries_alpha(which_phase == Phases::kSupport && last == nodes - 1),
+      reversed(last < first),
       max_stored_steps(max_stored),
       z_full(Eigen::VectorXd::Zero(p.nz)),
       f_full(Eigen::VectorXd::Zero(p.nz)),
@@ -51,8 +52,8 @@ PhaseIntegration::PhaseIntegration(const GaitProblem& problem, Phases which_phas
       y(sundials::makeVector(rows + 1 + n_integrals, ctx.get())),
       yB(sundials::makeVector(static_cast<long>(rows + 1) * ncol, ctx.get())),
       qB(sundials::makeVector(2L * na * ncol, ctx.get())) {
-  const int span = last_node - first_node;
-  const int count = std::min(span, kMaxIntervals);
+  const int span = last_node - first_node;  // negative when reversed
+  const int count = std::min(std::abs(span), kMaxIntervals);
   intervals.reserve(count);
   for (int j = 0; j < count; ++j) {
     Interval& interval = intervals.emplace_back();
@@ -81,12 +82,14 @@ AdjointStatus PhaseIntegration::failure(const std::string& what, int flag) const
 
 namespace {
 
-// The node tau_m that splits the support phase: about two thirds in, where its costate on
-// [0, tau_m] (from its basis, on one thread) takes about as long as the rest of the support
-// phase's with the flight phase's (on the other; docs/solver.md). M - 1: no split.
-int supportSplitNode(int nodes) { return (2 * (nodes - 1) + 1) / 3; }
+// The node tau_m where the support phase's two parts meet: about two thirds in, where the part
+// on [0, tau_m] (on one thread) takes about as long as the flight phase with the other part (on
+// the other; docs/solver.md). At M = 2, or one-sided, the second part is empty.
+int meetingNode(int nodes, bool two_sided) {
+  return two_sided ? (2 * (nodes - 1) + 1) / 3 : nodes - 1;
+}
 
-// The support part's share of the phase's store bound.
+// A support part's share of the phase's store bound.
 long storeShare(const AdjointOptions& options, int span, int nodes) {
   return std::max(1L, options.max_stored_steps * span / (nodes - 1));
 }
@@ -103,12 +106,11 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       nc(2 * p.nq),
       n_integrals(options.physical.any() ? 4 : 3),
       ncol(1 + nc),
-      split_node(supportSplitNode(nodes)),
-      split(split_node < nodes - 1),
-      support_early(p, Phases::kSupport, nodes, 0, split_node, opt, n_integrals, ncol,
-                    storeShare(opt, split_node, nodes)),
-      support_late(p, Phases::kSupport, nodes, split_node, nodes - 1, opt, n_integrals, ncol,
-                   storeShare(opt, nodes - 1 - split_node, nodes)),
+      meeting_node(meetingNode(nodes, options.two_sided_support)),
+      support_early(p, Phases::kSupport, nodes, 0, meeting_node, opt, n_integrals, ncol,
+                    storeShare(opt, meeting_node, nodes)),
+      support_late(p, Phases::kSupport, nodes, nodes - 1, meeting_node, opt, n_integrals, ncol,
+                   storeShare(opt, nodes - 1 - meeting_node, nodes)),
       flight(p, Phases::kFlight, nodes, 0, nodes - 1, opt, n_integrals, ncol, opt.max_stored_steps),
       integrations{&support_early, &support_late, &flight},
       V(Eigen::MatrixXd::Zero(nodes, p.nv())),
@@ -118,11 +120,14 @@ AdjointGradient::Impl::Impl(const GaitProblem& problem, int nodes, const Adjoint
       D(Eigen::MatrixXd::Zero(p.nz, p.nz0())),
       c(Eigen::VectorXd::Zero(2 * p.nq)),
       dc(Eigen::MatrixXd::Zero(2 * p.nq, p.nz)),
-      lambda1(Eigen::MatrixXd::Zero(p.nz, ncol)),
+      dphi_dc(Eigen::MatrixXd::Zero(2 * p.nq, ncol)),
+      dphi_base(Eigen::MatrixXd::Zero(2 * p.nq, ncol)),
       lambda0(Eigen::MatrixXd::Zero(p.nz, ncol)),
       node_moments(Eigen::MatrixXd::Zero(2 * p.nv() * ncol, nodes)),
-      support_lambda0(Eigen::MatrixXd::Zero(2 * p.ns + 1, ncol)),
-      support_moments(Eigen::MatrixXd::Zero(2 * p.model->n_actuated * ncol, nodes)),
+      late_start(Eigen::VectorXd::Zero(p.nz)),
+      terminal_early(Eigen::MatrixXd::Zero(2 * p.ns + 1, ncol)),
+      terminal_late(Eigen::MatrixXd::Zero(2 * p.ns + 1, ncol)),
+      terminal_flight(Eigen::MatrixXd::Zero(2 * p.nq + 1, ncol)),
       scratch_V(Eigen::MatrixXd::Zero(nodes, p.nv())) {}
 
 AdjointStatus AdjointGradient::Impl::failure(const std::string& what, int flag) const {
@@ -136,36 +141,34 @@ AdjointStatus AdjointGradient::Impl::failure(const std::string& what, int flag) 
 void AdjointGradient::Impl::run(int phase) {
   const int first = pending_first, count = pending_count;
   const double tolerance = pending_tolerance;
+  if (phase == 0) {
+    support_early.status = pending_forward
+                               ? support_early.forward(z0, V, pending_rtol, pending_atol)
+                               : support_early.backward(terminal_early, first, count, tolerance);
+    return;
+  }
   if (pending_forward) {
-    if (phase == 1) {
-      flight.status = flight.forward(z0, V, pending_rtol, pending_atol);
-      return;
-    }
-    support_early.status = support_early.forward(z0, V, pending_rtol, pending_atol);
+    flight.status = flight.forward(z0, V, pending_rtol, pending_atol);
     support_late.status = {};
     support_late.stats = AdjointStats{};
-    if (split && support_early.status.ok)
-      support_late.status = support_late.forward(support_early.z1, V, pending_rtol, pending_atol,
-                                                 support_early.integrals);
+    if (!flight.status.ok) return;
+    // The support phase's second part starts at take-off from the flight phase's end.
+    late_start = flight.z1;
+    late_start.segment(p.xs(), p.ns) = flight.z1.segment(p.xf(), p.ns);
+    late_start.segment(p.xsd(), p.ns) = flight.z1.segment(p.xfd(), p.ns);
+    support_late.status = support_late.forward(late_start, V, pending_rtol, pending_atol);
     return;
   }
-  if (phase == 1) {
-    // After a basis solve the support phase's later part runs here, beside it.
-    if (pending_basis)
-      support_late.status = support_late.backward(lambda1, first, count, tolerance);
-    flight.status = flight.backward(lambda1, first, count, tolerance);
-    return;
-  }
-  if (pending_basis) {
-    support_early.status = support_early.backwardBasis(first == 0, tolerance);
-  } else if (split) {
-    support_late.status = support_late.backward(lambda1, first, count, tolerance);
-    support_early.status = support_late.status.ok
-                               ? support_early.backwardAfter(support_late, first, count, tolerance)
-                               : AdjointStatus{};
-  } else {
-    support_early.status = support_early.backward(lambda1, first, count, tolerance);
-  }
+  // Its costate at take-off is the flight phase's end's share through those coordinates.
+  support_late.status = support_late.backward(terminal_late, first, count, tolerance);
+  flight.status = {};
+  if (!support_late.status.ok) return;
+  const int ns = p.ns, nq = p.nq;
+  const auto at_takeoff = support_late.costate();
+  terminal_flight.topRows(ns) += at_takeoff.topRows(ns);
+  terminal_flight.middleRows(nq, ns) += at_takeoff.middleRows(ns, ns);
+  terminal_flight.row(2 * nq) += at_takeoff.row(2 * ns);
+  flight.status = flight.backward(terminal_flight, first, count, tolerance);
 }
 
 void AdjointGradient::Impl::runPhases() {

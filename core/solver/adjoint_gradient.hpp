@@ -1,10 +1,12 @@
 // The objective of the reference's Bolza problem and its exact gradient by the adjoint method
 // (section 3, eq. 30-34): one forward solve of z on tau in [0, 1] with SUNDIALS CVODES keeping
 // checkpoints, then one backward solve of the costate with CVODES's adjoint module, whose
-// quadratures give the gradient with respect to the controls. Each solve is two: the support
-// and the flight phase do not interact inside the interval, and each is integrated alone
-// (possibly at once, AdjointOptions::phase_executor), restarting at every control node, where
-// the controls kink.
+// quadratures give the gradient with respect to the controls. The support and the flight phase
+// do not interact inside the interval, and each is integrated alone (possibly at once,
+// AdjointOptions::phase_executor), restarting at every control node, where the controls kink.
+// The support phase is integrated in two parts that meet at a node about two thirds in: from
+// landing forward and from take-off backward (AdjointOptions::two_sided_support), so that the
+// flight phase with the second part runs beside the first.
 //
 // Controls: per phase, piecewise linear on a uniform grid of M nodes tau_k = k / (M - 1); the
 // (M x 2N) matrix V holds node k in row k, columns v = (u_s, u_f), the joint accelerations
@@ -12,15 +14,18 @@
 // (core/problem/bolza_dynamics.hpp).
 //
 // Objective:
-//   J(z0', V) = W ||c(z1)||^2 + int_0^1 (L(z, v) + P(z, v)) dtau
+//   J(z0', V) = W ||c||^2 + int_0^1 (L(z, v) + P(z, v)) dtau
 //               + rho int_0^1 ||n||^2 dtau,
-// z solving dz/dtau = f(z, v) (eq. 19) from z(0) = z0(z0') (eq. 22-25), c the take-off
-// residual (eq. 20), L the running cost (core/problem/running_cost.hpp; the net work f0 of
+// z solving dz/dtau = f(z, v) (eq. 19) from z(0) = z0(z0') (eq. 22-25), c the continuity
+// residual (2 nq; eq. 20's take-off residual, or with two-sided support its base rows at
+// take-off and in its support rows the two support parts' mismatch where they meet: zero
+// exactly where eq. 20's is), L the running cost (core/problem/running_cost.hpp; the net work f0 of
 // eq. 18 by default, whose integral is the step's net actuator work [J], eq. 9), P the
 // physical-validity penalty (core/problem/physical_penalty.hpp; zero unless
 // AdjointOptions::physical switches a condition on), which enters the costate as L does.
 //
-// Sign convention: CVODES's costate is the reference's -lambda. With lambda(1) = dphi/dz1 and
+// Sign convention: CVODES's costate is the reference's -lambda. With lambda at each part's end
+// from dphi/dc and
 // lambda' = -(df/dz)^T lambda - (dg/dz)^T backward, dJ/dz0' = (dz0/dz0')^T lambda(0) (eq. 33)
 // and dJ/dV(k, j) = int_0^1 (dg/dv + lambda^T df/dv)_j h_k dtau (eq. 34), h_k the hat function
 // of node k. The gradient in V is the Euclidean one of the node values (not the L2 one of the
@@ -74,6 +79,11 @@ struct AdjointOptions {
   // Raised by another thread: the integration in progress stops at its next right-hand side
   // evaluation (within milliseconds) and the evaluation reports `cancelled`.
   const std::atomic<bool>* cancel = nullptr;
+  // The support phase in two parts that meet at a control node about two thirds in, the second
+  // integrated backward from take-off (so that the flight phase and it run beside the first;
+  // c is then their mismatch there, core/solver/adjoint_gradient_impl.hpp), or (false) in one
+  // from landing to take-off, where c is eq. 20's. Both vanish on the same periodic steps.
+  bool two_sided_support = true;
   // Runs the support and the flight phase's solves of each evaluation, possibly at once on two
   // threads (core/solver/phase_executor.hpp); null: one after the other on the caller's thread.
   // The results do not depend on it.
@@ -85,10 +95,10 @@ struct ObjectiveValue {
   double objective = 0.0;       // J [J]
   double running_cost = 0.0;    // int of the running cost dtau [J, or N^2 m^2 s for torque squared]
   double net_work = 0.0;        // int f0 dtau: the step's net actuator work [J], whatever the cost
-  double penalty = 0.0;         // W ||c(z1)||^2 [J] (eq. 20)
+  double penalty = 0.0;         // W ||c||^2 [J] (eq. 20)
   double regularisation = 0.0;  // rho int ||v||^2 dtau [J]
   double physical_penalty = 0.0;  // int P dtau, the physical-validity penalty [J]
-  double residual_norm = 0.0;     // ||c(z1)|| (mixed units: rad, m, rad/s, m/s)
+  double residual_norm = 0.0;     // ||c|| (mixed units: rad, m, rad/s, m/s)
 };
 
 struct AdjointStatus {
@@ -139,9 +149,9 @@ class AdjointGradient {
                          const Eigen::Ref<const Eigen::MatrixXd>& V, ObjectiveValue& value,
                          Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
 
-  // The take-off residual c (2 nq) at (z0', V) and its Jacobian: dc_dz0p (2 nq x nz0) and
+  // The continuity residual c (2 nq) at (z0', V) and its Jacobian: dc_dz0p (2 nq x nz0) and
   // dc_dV (2 nq x M 2N, V's entries column-major), one costate per row of c (eq. 30-34 with
-  // the running cost left out and lambda(1) = dc_i/dz1), all of them in one backward solve as
+  // the running cost left out, from dc_i at each part's end), all of them in one backward solve as
   // the columns of one matrix costate. `value` as from evaluate(). The costate solves at rtol
   // `costate_tolerance` when it is positive, else at the options' jacobian_tolerance; the
   // forward solve, and so c, at the options' own accuracy either way.
@@ -157,10 +167,11 @@ class AdjointGradient {
                          Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V,
                          Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
 
-  // The take-off residual c(z1) of the last forward solve (2 nq).
+  // The continuity residual c of the last forward solve (2 nq).
   const Eigen::VectorXd& lastTakeoffResidual() const;
 
-  // The final state z1 of the last successful forward solve (nz).
+  // The take-off state of the last successful forward solve (nz): the flight phase's end, and in
+  // the support rows its support coordinates (two-sided) or the support phase's end.
   const Eigen::VectorXd& finalState() const;
 
   struct Impl;

@@ -9,18 +9,18 @@
 // then takes the steps its own dynamics need (on biped12 the flight phase takes a quarter of the
 // support phase's), where one integration of both evaluated both at every step of either, and
 // the two can run at once on two threads (AdjointOptions::phase_executor). They meet at the
-// ends: the landing state z0 starts both, c reads both halves of z1, and the costates at
-// tau = 0 and the quadratures are the sums of the two phases' (the costate equation is linear
-// and block-diagonal but for alpha's row, which collects both phases' shares; the support
-// phase carries its terminal value).
+// ends: the landing state z0 starts both, c reads both, and the costates at tau = 0 and the
+// quadratures are the sums of the parts' (the costate equation is linear and block-diagonal but
+// for alpha's row, which collects every part's share).
 //
-// The support phase, the longer, is integrated in two parts, split at a control node tau_m: its
-// forward solve runs through both in turn, but its costate on [0, tau_m] need not wait for the
-// costate at tau_m. Being linear, it is Psi(tau) lambda(tau_m) + r(tau), Psi from the unit
-// terminal values (one column per row of the phase's backward state) and r from zero with the
-// source: that basis is solved beside the costate on [tau_m, 1], and the columns asked are
-// combined from it after both. Only where the columns asked are at least as many as the
-// basis's (the take-off Jacobian's), so that the basis is no more work than they are.
+// The support phase, the longer, is integrated in two parts that meet at a control node tau_m
+// about two thirds in: from the landing state forward to tau_m, and from the take-off state (the
+// flight phase's end, whose support coordinates it takes) backward in tau to tau_m, reflected
+// as the flight phase is (sigma = 1 - tau). The continuity residual c is then the two parts'
+// mismatch at tau_m in the support coordinates, with the base rows of eq. 20's at take-off:
+// zero exactly when the take-off residual is, and each part's costate has its terminal value at
+// once. So the first part runs on one thread while the flight phase and the second part run on
+// the other, forward and backward alike.
 #pragma once
 
 #include <string>
@@ -40,35 +40,26 @@ namespace gaitopt {
 // other phase's rows stay at z0), so CVODES's vectors hold only what moves: its work per step
 // (the Nordsieck history, the norms) grows with their length.
 struct PhaseIntegration {
-  // Integrates the node intervals between first_node and last_node (the phase's part of
-  // [0, 1]); its stores hold at most max_stored steps together.
+  // Integrates the node intervals from first_node to last_node (the phase's part of [0, 1];
+  // first_node > last_node: backward in tau, on sigma = 1 - tau); its stores hold at most
+  // max_stored steps together.
   PhaseIntegration(const GaitProblem& problem, Phases phase, int nodes, int first_node,
                    int last_node, const AdjointOptions& options, int n_integrals, int ncol,
                    long max_stored);
 
   // ---- adjoint_forward.cpp ----
   // From z_start (nz: the state at its first node) under the controls V (M x nv, read only) at
-  // the tolerances rtol, atol; the state at its last node lands in z1, the cost integrals in
-  // `integrals` (from integrals_start, or from zero when null).
+  // the tolerances rtol, atol; the state at its last node lands in z1, the cost integrals over
+  // its part in `integrals`.
   AdjointStatus forward(const Eigen::VectorXd& z_start, const Eigen::MatrixXd& V, double rtol,
-                        double atol, const double* integrals_start = nullptr);
+                        double atol);
 
   // ---- adjoint_backward.cpp ----
-  // The costate columns [first, first + count) from this phase's rows of lambda1 (nz x ncol;
-  // alpha's row where carries_alpha) at its last node to its first, into yB ((rows + 1) x ncol:
-  // the phase's rows, then alpha's), and the moments of the quadratures at the nodes, into
-  // node_moments (column 0 with the running cost as source).
-  AdjointStatus backward(const Eigen::MatrixXd& lambda1, int first, int count, double tolerance);
-  // The same from the costate and moments the `later` part (which starts at this one's last
-  // node) ended with.
-  AdjointStatus backwardAfter(const PhaseIntegration& later, int first, int count,
-                              double tolerance);
-  // The same for the basis of the costates: column b < rows + 1 from the unit terminal value of
-  // row b without source, then (with `source`) column rows + 1 from zero with the running cost.
-  AdjointStatus backwardBasis(bool source, double tolerance);
-  // The backward solve of the active columns from the terminal values yB and the moments qB
-  // hold.
-  AdjointStatus integrateBackward(double tolerance);
+  // The costate columns [first, first + count) from their terminal values at the last node
+  // (`terminal`, (rows + 1) x ncol: the phase's rows, then alpha's) to the first node, into yB,
+  // and the moments of the quadratures at the nodes, into node_moments (column 0 with the
+  // running cost as source).
+  AdjointStatus backward(const Eigen::MatrixXd& terminal, int first, int count, double tolerance);
 
   // ---- adjoint_callbacks.cpp ----
   // A = df/dz, B = df/dv and, when the gradient's column is integrated, df0/dz, df0/dv at
@@ -102,8 +93,8 @@ struct PhaseIntegration {
   int row0, rows;             // this phase's rows of z: [row0, row0 + rows); y holds rows + 1
   int control0, na;           // this phase's controls in v: [control0, control0 + na)
   int alpha_row;              // z's last row
-  int first_node, last_node;  // the part of [0, 1] integrated: [tau(first_node), tau(last_node)]
-  bool carries_alpha;  // alpha's terminal costate is this part's (the one that ends at tau = 1)
+  int first_node, last_node;  // the part of [0, 1] integrated, from tau(first_node)
+  bool reversed;              // backward in tau: CVODES's time is sigma = 1 - tau
   long max_stored_steps;
   AdjointStats stats;    // steps and right-hand sides of this phase's last solves
   AdjointStatus status;  // of the last call, for the caller once both phases are done
@@ -111,6 +102,7 @@ struct PhaseIntegration {
   double integral_rtol = 0.0, integral_atol = 0.0;  // the cost integrals'
   int first_column = 0, column_count = 1;
   int source_column = 0;  // the active column with the running cost as source, or -1
+  double tauOf(double t) const { return reversed ? 1.0 - t : t; }  // CVODES's time to tau
 
   const Eigen::MatrixXd* V = nullptr;  // the controls of the current solve
   Eigen::VectorXd z_full, f_full;      // the whole z and f (nz) the dynamics read and write
@@ -122,7 +114,7 @@ struct PhaseIntegration {
   double cache_t = 0.0;
   Eigen::VectorXd cache_z;
   Eigen::VectorXd y_start;                     // y at the start of the interval being solved
-  Eigen::VectorXd z1;                          // z at tau = 1 (nz)
+  Eigen::VectorXd z1;                          // z at the last node (nz)
   double integrals[4] = {0.0, 0.0, 0.0, 0.0};  // running cost, net work, regularisation, P
   Eigen::MatrixXd node_moments;                // qB at node k in column k (2 na ncol x M)
 
@@ -149,7 +141,8 @@ struct PhaseIntegration {
   };
   static constexpr int kMaxIntervals = 32;  // bounds the memories a fine mesh of nodes makes
   long stored_steps = 0;                    // what the intervals' stores hold together
-  double nodeTime(int k) const { return static_cast<double>(k) / (M - 1); }
+  // Node k's time on CVODES's axis (tau, or sigma when reversed).
+  double nodeTime(int k) const { return tauOf(static_cast<double>(k) / (M - 1)); }
   // The costate at the first node (rows + 1) x ncol, in yB after a backward solve.
   Eigen::Map<const Eigen::MatrixXd> costate() const {
     return {N_VGetArrayPointer(yB.get()), rows + 1, ncol};
@@ -171,12 +164,15 @@ struct AdjointGradient::Impl final : PhaseTask {
                         const Eigen::Ref<const Eigen::MatrixXd>& controlsV, ObjectiveValue& value,
                         bool gradient, double rtol, double atol);
 
+  // c (and dc) from the parts' last forward solve, z1 with them.
+  void continuityResidual(bool jacobian);
+
   // ---- adjoint_backward.cpp ----
   // The costates of the columns [first, first + count) after a forward solve with its
-  // derivatives: column 0 is the gradient of J (lambda(1) = dphi/dz1, the running cost and the
-  // regularisation included), column 1 + i the take-off residual's row i (lambda(1) =
-  // dc_i/dz1, nothing else). Their value at tau = 0 lands in lambda0, the moments of the
-  // quadratures in node_moments: both phases' summed.
+  // derivatives: column 0 is the gradient of J (from dphi/dc, the running cost and the
+  // regularisation included), column 1 + i the continuity residual's row i (from dc_i/dc,
+  // nothing else). Their value at tau = 0 lands in lambda0, the moments of the quadratures in
+  // node_moments: every part's summed.
   AdjointStatus backward(int first, int count, double tolerance);
   // Column j's integrals of g_j h_k for every node k (eq. 34) into `node_integrals` (M x nv),
   // from the moments at the nodes.
@@ -186,13 +182,11 @@ struct AdjointGradient::Impl final : PhaseTask {
   AdjointStatus gradientFromColumn0(Eigen::VectorXd& grad_z0p, Eigen::MatrixXd& grad_V);
   AdjointStatus jacobianFromColumns(Eigen::MatrixXd& dc_dz0p, Eigen::MatrixXd& dc_dV);
 
-  // Both phases' pending solve, on the executor when there is one: run(0) the support phase's
-  // (but for its costate on [tau_m, 1] after a basis solve), run(1) the flight phase's.
+  // The pending solve, on the executor when there is one: run(0) the support phase's part on
+  // [0, tau_m], run(1) the flight phase's and then (forward; before it backward) the support
+  // phase's part on [tau_m, 1].
   void runPhases();
   void run(int phase) override;
-  // The support phase's costate at tau = 0 and moments at the nodes (support_lambda0,
-  // support_moments) from its two parts' backward solves.
-  void combineSupport();
   // The first failure of the integrations (a cancellation first), or ok.
   AdjointStatus phaseStatus() const;
 
@@ -211,10 +205,9 @@ struct AdjointGradient::Impl final : PhaseTask {
   // linearisation A, B of the dynamics shared by all of them.
   int ncol;
   AdjointStats stats;
-  // The support phase on [0, tau_m] and [tau_m, 1] (split: tau_m < 1, else support_late
-  // integrates nothing), the flight phase on [0, 1].
-  int split_node;
-  bool split;
+  // The support phase on [0, tau_m] and from take-off back to tau_m, the flight phase on
+  // [0, 1].
+  int meeting_node;
   PhaseIntegration support_early, support_late, flight;
   const PhaseIntegration* integrations[3];
 
@@ -223,24 +216,28 @@ struct AdjointGradient::Impl final : PhaseTask {
   double pending_rtol = 0.0, pending_atol = 0.0;
   int pending_first = 0, pending_count = 1;
   double pending_tolerance = 0.0;
-  bool pending_basis = false;  // the support costate on [0, tau_m] from its basis
 
   Eigen::MatrixXd V;  // the controls of the current solve (M x nv)
-  Eigen::VectorXd z0, z1;
+  Eigen::VectorXd z0;
+  // The take-off state: the flight phase's end, its support coordinates in the support rows too.
+  Eigen::VectorXd z1;
   // The last successful forward solve's inputs, tolerances and value: its integration is what
   // the CVODES memories hold.
   bool last_forward_ok = false;
   double last_rtol = 0.0, last_atol = 0.0;
   Eigen::VectorXd last_z0p;
   ObjectiveValue last_value;
-  Eigen::MatrixXd D;  // dz0/dz0'
-  Eigen::VectorXd c;
-  Eigen::MatrixXd dc;
-  Eigen::MatrixXd lambda1, lambda0;  // the costates at tau = 1 and 0 (nz x ncol)
-  Eigen::MatrixXd node_moments;      // both phases' (2 nv ncol x M)
-  Eigen::MatrixXd support_lambda0;   // (2 ns + 1) x ncol
-  Eigen::MatrixXd support_moments;   // 2 na ncol x M
-  Eigen::MatrixXd scratch_V;         // M x nv
+  Eigen::MatrixXd D;             // dz0/dz0'
+  Eigen::VectorXd c;             // the continuity residual (2 nq)
+  Eigen::MatrixXd dc;            // its base rows' Jacobian at take-off (takeoffResidual's at z1)
+  Eigen::MatrixXd dphi_dc;       // dphi/dc per costate column (2 nq x ncol)
+  Eigen::MatrixXd dphi_base;     // its base rows alone (the support rows zero)
+  Eigen::MatrixXd lambda0;       // the costates at tau = 0 (nz x ncol)
+  Eigen::MatrixXd node_moments;  // both phases' (2 nv ncol x M)
+  Eigen::VectorXd late_start;    // z with the take-off state's support coordinates (nz)
+  // The costates' terminal values ((rows + 1) x ncol) of each part.
+  Eigen::MatrixXd terminal_early, terminal_late, terminal_flight;
+  Eigen::MatrixXd scratch_V;  // M x nv
 };
 
 // Returns the failure from the enclosing member when a CVODES call fails.

@@ -16,6 +16,7 @@
 #include "core/problem/landing_state.hpp"
 #include "core/problem/physical_constraints.hpp"
 #include "core/problem/problem_workspace.hpp"
+#include "core/problem/takeoff_continuity.hpp"
 #include "core/solver/gait_solver.hpp"
 #include "tests/support/test_models.hpp"
 
@@ -61,6 +62,7 @@ struct GradientCase {
   double adjoint_tolerance = AdjointOptions{}.rtol_adjoint;  // rtol = atol of the costate
   // Control directions: white noise over the nodes, or smooth (three sine modes in tau).
   bool smooth_directions = false;
+  bool two_sided = true;  // AdjointOptions::two_sided_support
   GaitProblem problem = testing::fiveLinkRunningProblem();
 };
 
@@ -73,6 +75,7 @@ void checkGradient(const GradientCase& test) {
   options.physical = test.physical;
   options.penalty_weight = test.takeoff_weight;
   options.rtol_adjoint = options.atol_adjoint = test.adjoint_tolerance;
+  options.two_sided_support = test.two_sided;
   AdjointGradient solver(p, M, options);
   // The finite differences need tighter tolerances than the adjoint: an adaptive integrator's
   // error is not smooth in the inputs, and the open-loop unstable step amplifies it (at 1e-10
@@ -229,7 +232,8 @@ GaitProblem lowLimitBiped() {
   return makeGaitProblem(model, spec);
 }
 
-// Every physical condition is violated somewhere on the step at the test point: each alone
+// Every physical condition is violated somewhere on the step at the test point (on one support
+// arc from landing; the two-sided arcs meet states where the normal force is not): each alone
 // gives a positive penalty, and the penalty is part of J but not of the running cost.
 TEST(AdjointGradient, PhysicalConstraintsAreViolatedAtTheTestPoint) {
   const GaitProblem p = lowLimitProblem();
@@ -245,6 +249,7 @@ TEST(AdjointGradient, PhysicalConstraintsAreViolatedAtTheTestPoint) {
   double sum = 0.0;
   for (int kind = 0; kind < 6; ++kind) {
     AdjointOptions options;
+    options.two_sided_support = false;
     options.physical.friction_coefficient = all.friction_coefficient;
     options.physical.*flags[kind] = true;
     AdjointGradient solver(p, 10, options);
@@ -255,6 +260,7 @@ TEST(AdjointGradient, PhysicalConstraintsAreViolatedAtTheTestPoint) {
     sum += value.physical_penalty;
   }
   AdjointOptions options;
+  options.two_sided_support = false;
   options.physical = all;
   AdjointGradient solver(p, 10, options);
   ObjectiveValue value;
@@ -265,7 +271,9 @@ TEST(AdjointGradient, PhysicalConstraintsAreViolatedAtTheTestPoint) {
               value.running_cost + value.penalty + value.regularisation + value.physical_penalty,
               1e-12 * std::abs(value.objective));
   ObjectiveValue without;
-  AdjointGradient plain(p, 10);
+  AdjointOptions none;
+  none.two_sided_support = false;
+  AdjointGradient plain(p, 10, none);
   ASSERT_TRUE(plain.evaluate(z0p, V, without).ok);
   EXPECT_EQ(without.physical_penalty, 0.0);
   // The same up to the integration error (the penalty's quadrature changes the steps).
@@ -304,6 +312,8 @@ TEST(AdjointGradient, MatchesFiniteDifferencesOfThePhysicalPenaltyAlone) {
                  .problem = lowLimitProblem()});
 }
 
+// One-sided, where the test point's support arc violates the normal force too (the
+// two-sided arcs meet other states there: friction alone is violated on them).
 TEST(AdjointGradient, MatchesFiniteDifferencesOfTheGroundForcePenalty) {
   PhysicalConstraints ground;
   ground.normal_force = ground.friction = true;
@@ -311,6 +321,7 @@ TEST(AdjointGradient, MatchesFiniteDifferencesOfTheGroundForcePenalty) {
   checkGradient({.physical = ground,
                  .takeoff_weight = 0.0,
                  .control_amplitude = kPhysicalAmplitude,
+                 .two_sided = false,
                  .problem = lowLimitProblem()});
 }
 
@@ -553,10 +564,8 @@ TEST(AdjointGradient, AGradientAtTheLastSolvedPointReusesItsIntegration) {
 
 // The gradient and the take-off Jacobian from one backward solve (the minimiser's evaluation at
 // a trial point) against each from a solve of its own at the same tolerance (1e-10), on both
-// models: the same within 2e-8 of each block's largest entry (measured 1.8e-9 to 3.5e-9; the
-// step sequences differ). The gradient's own solve carries its one column through the support
-// phase's two parts in turn; with the Jacobian's columns the part on [0, tau_m] is solved for
-// its basis and combined, so this also checks the one against the other.
+// models: the same within 2e-8 of each block's largest entry (measured 1.5e-9 to 4.3e-9; the
+// step sequences differ).
 TEST(AdjointGradient, TheGradientAndTheJacobianInOneSolveAreThoseOfTheirOwnSolves) {
   for (const GaitProblem& p :
        {testing::fiveLinkRunningProblem(), testing::biped12RunningProblem()}) {
@@ -589,15 +598,16 @@ TEST(AdjointGradient, TheGradientAndTheJacobianInOneSolveAreThoseOfTheirOwnSolve
 
 // The take-off Jacobian (one costate per row of c) against central differences of c: each z0'
 // column to 1e-7 of its own largest entry, the control columns to 1e-7 of the largest entry of
-// the control block (measured: 2.4e-9 and 5.2e-9 of it). At M = 2 the support phase's costate
-// is one solve; at M = 5 its part on [0, tau_m] comes from its basis (the Jacobian's 14
-// columns outnumber the basis's 11). Before the integrations restarted at the control nodes, the
+// the control block (measured: up to 1.6e-9 and 7e-9 of it). Two-sided at M = 2, where the
+// support phase's second part is empty, and at M = 5; one-sided (eq. 20's c, the guess's
+// restoration's) at M = 5. Before the integrations restarted at the control nodes, the
 // quadratures through the kinks left a floor of up to 8.5e-7 absolute under the control columns,
 // 1e-5 of the block.
 TEST(AdjointGradient, TakeoffJacobianMatchesFiniteDifferences) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
-  for (const int M : {2, 5}) {
+  for (const auto& [M, two_sided] : {std::pair{2, true}, std::pair{5, true}, std::pair{5, false}}) {
     AdjointOptions options;
+    options.two_sided_support = two_sided;
     options.rtol = options.atol = options.rtol_adjoint = options.atol_adjoint = 1e-12;
     AdjointGradient adjoint(p, M, options);
     const Eigen::VectorXd z0p = testing::runningTestPoint(p);
@@ -663,56 +673,96 @@ class TwoThreads final : public PhaseExecutor {
   int calls = 0;
 };
 
-// The phases integrated apart are the Bolza problem integrated whole: the final state and the
-// net work agree with a classical Runge-Kutta integration of the whole state z (bolzaDynamics
-// over both phases), 256 steps per control interval so that no step straddles a node, on one
-// thread and on two. Measured: state within 2e-10, net work within 1e-9 (five-link) and 3e-9
-// (biped12), where the Runge-Kutta figures from 128 and 256 steps per interval differ by 1e-9.
-TEST(AdjointGradient, ThePhasesIntegratedApartAreTheWholeState) {
+// The parts integrated apart are the Bolza problem's arcs: a classical Runge-Kutta integration
+// of each (bolzaDynamics of its phase, 256 steps per control interval so that no step straddles
+// a node) gives the same take-off state, continuity residual and net work, on one thread and on
+// two. Two-sided: the flight phase from landing, the support phase from landing to tau_m and
+// from the flight phase's end (its support coordinates) back to tau_m, c their mismatch there
+// with the base rows of eq. 20 at take-off. One-sided: the support phase from landing to
+// take-off, c eq. 20's. Measured: states within 8e-12, c within 9e-12, net work within 3e-11
+// (five-link) and 3e-10 (biped12).
+TEST(AdjointGradient, ThePartsIntegratedApartAreTheBolzaProblemsArcs) {
   for (const GaitProblem& p :
        {testing::fiveLinkRunningProblem(), testing::biped12RunningProblem()}) {
     SCOPED_TRACE(p.model->name);
-    const int M = 6;
+    const int M = 7;
+    const double tau_m = 4.0 / 6.0;  // the meeting node at M = 7
     const Eigen::VectorXd z0p = testing::runningTestPoint(p);
     const Eigen::MatrixXd V = testControls(p, M, 2.0);
+    const int ns = p.ns, nq = p.nq;
 
     ProblemWorkspace ws(p);
-    Eigen::VectorXd z(p.nz);
-    ASSERT_TRUE(landingState(p, ws, z0p, z, nullptr));
-    const int n = p.nz + 1;  // z and the net work
-    auto rhs = [&](double tau, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
-      Eigen::VectorXd v(p.nv());
-      interpolateControls(V, tau, v);
-      ASSERT_TRUE(bolzaDynamics(p, ws, y.head(p.nz), v, dy.head(p.nz), nullptr, nullptr));
-      dy(p.nz) = netWorkIntegrand(p, ws, y.head(p.nz), nullptr, nullptr);
+    Eigen::VectorXd z0(p.nz);
+    ASSERT_TRUE(landingState(p, ws, z0p, z0, nullptr));
+    const int n = p.nz + 1;  // z and the phase's net work
+    // z from tau0 to tau1 (either way) under one phase's dynamics; returns its net work.
+    auto integrate = [&](Eigen::VectorXd& z, double tau0, double tau1, Phases phase) {
+      auto rhs = [&](double tau, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
+        Eigen::VectorXd v(p.nv());
+        interpolateControls(V, tau, v);
+        EXPECT_TRUE(bolzaDynamics(p, ws, y.head(p.nz), v, dy.head(p.nz), nullptr, nullptr, phase));
+        dy(p.nz) = netWorkIntegrand(p, ws, y.head(p.nz), nullptr, nullptr, phase);
+      };
+      Eigen::VectorXd y = Eigen::VectorXd::Zero(n), k1(n), k2(n), k3(n), k4(n);
+      y.head(p.nz) = z;
+      const int steps = static_cast<int>(std::lround(256 * (M - 1) * std::abs(tau1 - tau0)));
+      const double h = (tau1 - tau0) / steps;
+      for (int i = 0; i < steps; ++i) {
+        const double t = tau0 + i * h;
+        rhs(t, y, k1);
+        rhs(t + 0.5 * h, y + 0.5 * h * k1, k2);
+        rhs(t + 0.5 * h, y + 0.5 * h * k2, k3);
+        rhs(t + h, y + h * k3, k4);
+        y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      }
+      z = y.head(p.nz);
+      return tau1 > tau0 ? y(p.nz) : -y(p.nz);  // the integral over tau either way
     };
-    Eigen::VectorXd y = Eigen::VectorXd::Zero(n), k1(n), k2(n), k3(n), k4(n);
-    y.head(p.nz) = z;
-    const int steps = 256 * (M - 1);
-    const double h = 1.0 / steps;
-    for (int i = 0; i < steps; ++i) {
-      const double t = i * h;
-      rhs(t, y, k1);
-      rhs(t + 0.5 * h, y + 0.5 * h * k1, k2);
-      rhs(t + 0.5 * h, y + 0.5 * h * k2, k3);
-      rhs(t + h, y + h * k3, k4);
-      y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    }
+    Eigen::VectorXd flight_end = z0;
+    const double flight_work = integrate(flight_end, 0.0, 1.0, Phases::kFlight);
+
     TwoThreads threads;
-    for (PhaseExecutor* executor :
-         {static_cast<PhaseExecutor*>(nullptr), static_cast<PhaseExecutor*>(&threads)}) {
-      SCOPED_TRACE(executor == nullptr ? "one thread" : "two threads");
-      AdjointOptions options;
-      options.rtol = options.atol = 1e-13;
-      options.phase_executor = executor;
-      AdjointGradient adjoint(p, M, options);
-      ObjectiveValue value;
-      ASSERT_TRUE(adjoint.evaluate(z0p, V, value).ok);
-      const Eigen::VectorXd& z1 = adjoint.finalState();
-      const double scale = 1.0 + y.head(p.nz).cwiseAbs().maxCoeff();
-      EXPECT_LT((z1 - y.head(p.nz)).cwiseAbs().maxCoeff(), 1e-9 * scale);
-      EXPECT_NEAR(value.net_work, y(p.nz), 1e-8 * (1.0 + std::abs(y(p.nz))));
-      EXPECT_EQ(z1(p.alpha()), z(p.alpha()));  // constant (eq. 16)
+    for (const bool two_sided : {true, false}) {
+      SCOPED_TRACE(two_sided ? "two-sided" : "one-sided");
+      // The take-off state's support coordinates: the flight phase's end's, or the support
+      // phase's end.
+      Eigen::VectorXd takeoff = flight_end;
+      takeoff.segment(p.xs(), ns) = flight_end.segment(p.xf(), ns);
+      takeoff.segment(p.xsd(), ns) = flight_end.segment(p.xfd(), ns);
+      Eigen::VectorXd early = z0, late = takeoff;
+      double work = flight_work;
+      work += integrate(early, 0.0, two_sided ? tau_m : 1.0, Phases::kSupport);
+      if (two_sided) {
+        work += integrate(late, 1.0, tau_m, Phases::kSupport);
+      } else {
+        takeoff.head(2 * ns) = early.head(2 * ns);
+      }
+      Eigen::VectorXd c(2 * nq);
+      takeoffResidual(p, ws, takeoff, c, nullptr);
+      c.head(ns) = early.segment(p.xs(), ns) - late.segment(p.xs(), ns);
+      c.segment(nq, ns) = early.segment(p.xsd(), ns) - late.segment(p.xsd(), ns);
+      for (PhaseExecutor* executor :
+           {static_cast<PhaseExecutor*>(nullptr), static_cast<PhaseExecutor*>(&threads)}) {
+        SCOPED_TRACE(executor == nullptr ? "one thread" : "two threads");
+        AdjointOptions options;
+        options.rtol = options.atol = 1e-13;
+        options.two_sided_support = two_sided;
+        options.phase_executor = executor;
+        AdjointGradient adjoint(p, M, options);
+        ObjectiveValue value;
+        ASSERT_TRUE(adjoint.evaluate(z0p, V, value).ok);
+        const Eigen::VectorXd& z1 = adjoint.finalState();
+        const double scale = 1.0 + takeoff.cwiseAbs().maxCoeff();
+        const double state_error = (z1 - takeoff).cwiseAbs().maxCoeff();
+        const double c_error = (adjoint.lastTakeoffResidual() - c).cwiseAbs().maxCoeff();
+        std::printf("%s, %s: take-off state within %.1e, c within %.1e, net work within %.1e\n",
+                    p.model->name.c_str(), two_sided ? "two-sided" : "one-sided", state_error,
+                    c_error, std::abs(value.net_work - work));
+        EXPECT_LT(state_error, 1e-9 * scale);
+        EXPECT_LT(c_error, 1e-9 * scale);
+        EXPECT_NEAR(value.net_work, work, 1e-8 * (1.0 + std::abs(work)));
+        EXPECT_EQ(z1(p.alpha()), z0(p.alpha()));  // constant (eq. 16)
+      }
     }
   }
 }

@@ -151,7 +151,7 @@ std::string GaitSolverSummary::fullReport() const {
   out << "Solver summary (gaitopt)\n";
   add("  minimizer               %s on periodic steps, M = %d control nodes\n",
       minimizer == MinimizerType::kLbfgs ? "L-BFGS" : "conjugate gradient (PR+)", nodes);
-  add("  termination             %s: %s\n", toString(termination), message.c_str());
+  out << "  termination             " << toString(termination) << ": " << message << "\n";
   add("  iterations              %d (restoration of the guess: %d)\n", iterations,
       restoration_iterations);
   add("  evaluations             %d trial points, %d gradients, %d restoring solves, "
@@ -198,10 +198,9 @@ GaitSolverSummary solveFrom(const GaitProblem& problem, const GaitSolverOptions&
   adjoint_options.cancel = options.cancel;
   adjoint_options.phase_executor = options.phase_executor;
   AdjointGradient adjoint(problem, options.nodes, adjoint_options);
-  GaitObjective objective(
-      adjoint,
-      options.control_scale > 0.0 ? options.control_scale : 4.0 / (problem.period * problem.period),
-      hold_support_ratio);
+  const double control_scale =
+      options.control_scale > 0.0 ? options.control_scale : 4.0 / (problem.period * problem.period);
+  GaitObjective objective(adjoint, control_scale, hold_support_ratio);
   PeriodicObjectiveOptions periodic_options;
   periodic_options.tolerance = 0.1 * options.continuity_tolerance;
   // A forward solve at 1e-9 takes about 60 % of the steps of one at 1e-12, and its c is exact
@@ -264,7 +263,15 @@ GaitSolverSummary solveFrom(const GaitProblem& problem, const GaitSolverOptions&
   RestorationOptions restoration = options.restoration;
   restoration.tolerance = std::min(restoration.tolerance, periodic_options.tolerance);
   restoration.max_time_seconds = options.max_time_seconds - elapsed();
-  const RestorationSummary r = restoreContinuity(objective, y, restoration);
+  // Far from periodic the flight phase's end is far from the support phase's, and a support
+  // arc started from it can reach configurations no step passes (a free base's Euler angles at
+  // pi / 2): the guess is restored on one support arc from landing, as eq. 20 states c. Both
+  // residuals vanish on the same periodic steps.
+  AdjointOptions one_sided = adjoint_options;
+  one_sided.two_sided_support = false;
+  AdjointGradient restoring_adjoint(problem, options.nodes, one_sided);
+  GaitObjective restoring(restoring_adjoint, control_scale, hold_support_ratio);
+  const RestorationSummary r = restoreContinuity(restoring, y, restoration);
   summary.restoration_iterations = r.iterations;
   summary.jacobian_evaluations += r.jacobian_evaluations;
   summary.residual_evaluations += r.residual_evaluations;
@@ -274,16 +281,18 @@ GaitSolverSummary solveFrom(const GaitProblem& problem, const GaitSolverOptions&
   if (elapsed() > options.max_time_seconds)
     return finish(SolverTermination::kTimeLimit, "time limit in the restoration");
   if (!(r.converged() || r.final_residual <= options.continuity_tolerance)) {
-    char message[160];
+    char message[96];
     std::snprintf(message, sizeof(message),
                   "the initial guess could not be made periodic: |c| = %.3e after %d "
-                  "restoration steps (%s)",
-                  r.final_residual, r.iterations, r.message.c_str());
+                  "restoration steps",
+                  r.final_residual, r.iterations);
+    // The restoration's reason in full: it may carry CVODES's own message.
     return finish(r.stop == RestorationStop::kIterationLimit ? SolverTermination::kIterationLimit
                                                              : SolverTermination::kStalled,
-                  message);
+                  std::string(message) + " (" + r.message + ")");
   }
-  if (const AdjointStatus s = periodic.linearise(y, &r.jacobian); !s.ok)
+  // The minimiser's linearisation is of the two-sided residual: its own Jacobian.
+  if (const AdjointStatus s = periodic.linearise(y); !s.ok)
     return finish(s.cancelled ? SolverTermination::kCancelled : SolverTermination::kDiverged,
                   "linearisation at the periodic start failed: " + s.message);
 

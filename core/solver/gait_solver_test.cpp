@@ -13,6 +13,7 @@
 #include "core/problem/control_nodes.hpp"
 #include "core/problem/landing_state.hpp"
 #include "core/problem/problem_workspace.hpp"
+#include "core/solver/adjoint_gradient.hpp"
 #include "core/solver/periodic_objective.hpp"
 #include "tests/support/test_models.hpp"
 
@@ -268,12 +269,26 @@ TEST(PeriodicObjective, CoarseCorrectionsEndAtFullAccuracy) {
 // A warm start from a converged result stops at once at the same step, and a neighbouring
 // gait (stride + 5 %) warm-started from it needs at most a third of its cold start's
 // iterations: both tests measure the gradient on the cold start's scale (warm_start).
+// The solver's continuity residual is that of the support phase's two parts meeting at tau_m;
+// at the optimum eq. 20's take-off residual, of one support arc from landing, is as small
+// (measured 6.0e-8 and 8.9e-8).
 TEST(GaitSolver, AWarmStartFromAnOptimumStopsThereAndANeighbourFollowsQuickly) {
   const GaitProblem p = testing::fiveLinkRunningProblem();
   GaitSolverOptions o;
   GaitSolution optimum = defaultInitialGuess(p, o.nodes);
   const GaitSolverSummary cold = solveGait(p, o, optimum);
   ASSERT_TRUE(cold.converged()) << cold.fullReport();
+  {
+    AdjointOptions one_sided;
+    one_sided.rtol = one_sided.atol = o.integration_tolerance;
+    one_sided.two_sided_support = false;
+    AdjointGradient adjoint(p, o.nodes, one_sided);
+    ObjectiveValue value;
+    ASSERT_TRUE(adjoint.evaluate(optimum.z0p, optimum.V, value).ok);
+    std::printf("continuity at the optimum: two-sided %.2e, eq. 20's %.2e\n", cold.final_residual,
+                value.residual_norm);
+    EXPECT_LT(value.residual_norm, o.continuity_tolerance);
+  }
 
   o.warm_start = true;
   GaitSolution again = optimum;

@@ -7,8 +7,9 @@
 
 namespace gaitopt {
 
-// The work of one phase: run(0) the support phase's, run(1) the flight phase's. It does not
-// throw (failures are kept in the task).
+// The work of one side: run(0) the support phase's first part, run(1) the flight phase's and
+// the support phase's second part (core/solver/adjoint_gradient_impl.hpp). It does not throw
+// (failures are kept in the task).
 class PhaseTask {
  public:
   virtual void run(int phase) = 0;
