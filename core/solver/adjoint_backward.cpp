@@ -16,7 +16,6 @@ AdjointStatus PhaseIntegration::backward(const Eigen::MatrixXd& terminal, int fi
                                          double tolerance) {
   first_column = first;
   column_count = count;
-  source_column = first == 0 ? 0 : -1;
   Eigen::Map<Eigen::MatrixXd>(N_VGetArrayPointer(yB.get()), rows + 1, ncol) = terminal;
   view(qB.get()).setZero();
   stats.backward_steps = stats.backward_rhs_evals = 0;

@@ -27,7 +27,7 @@ bool PhaseIntegration::linearise(double t, const Eigen::VectorXd& z) {
     noteDynamicsFailure(t);
     return false;
   }
-  const bool with_cost = source_column >= 0;  // only the gradient's column has a source
+  const bool with_cost = first_column == 0;  // only the gradient's column has a source
   if (with_cost) {
     // bolzaDynamics above left the phase's dynamics and their derivatives at (z, v) in ws.
     runningCost(p, opt.cost, ws, z, &df0dz, &df0dv, phase);
@@ -131,11 +131,11 @@ int PhaseIntegration::errorWeights(N_Vector yv, N_Vector ewt, void* data) {
 }
 
 // Lambda' = -A^T Lambda, minus (df0/dz)^T (running cost and physical penalty) in the
-// column with the source (the gradient's), on the phase's rows and alpha's (the last row of the
-// backward state): the phase's rows of A are nonzero only in its own columns and alpha's, and
-// alpha's row of A is zero. Only the active columns are computed: the others stay zero. The phase's
-// block of A is [0, T I; T D_x, T D_xd] (eq. 35, n coordinates) and the joint rows of D are zero,
-// the joints being double integrators of their controls: A^T Lambda needs only D's rows of the
+// gradient's column 0, on the phase's rows and alpha's (the last row of the backward state):
+// the phase's rows of A are nonzero only in its own columns and alpha's, and alpha's row of A
+// is zero. Only the active columns are computed: the others stay zero. The phase's block of A
+// is [0, T I; T D_x, T D_xd] (eq. 35, n coordinates) and the joint rows of D are zero, the
+// joints being double integrators of their controls: A^T Lambda needs only D's rows of the
 // unactuated coordinates (the base's, the last ones), 1 to 6 of them. Backward in tau the
 // dynamics change sign, and with them A's terms (not the source's).
 int PhaseIntegration::rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldot, void* data) {
@@ -161,15 +161,15 @@ int PhaseIntegration::rhsB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vector ldo
   out.block(nr, first, 1, count).noalias() =
       -A.block(r0, alpha, nr, 1).transpose().lazyProduct(lambda.block(0, first, nr, count));
   if (self->reversed) out.middleCols(first, count) = -out.middleCols(first, count);
-  if (const int j = self->source_column; j >= 0) {
-    out.col(j).head(nr) -= self->df0dz.segment(r0, nr);
-    out(nr, j) -= self->df0dz(alpha);
+  if (first == 0) {
+    out.col(0).head(nr) -= self->df0dz.segment(r0, nr);
+    out(nr, 0) -= self->df0dz(alpha);
   }
   return 0;
 }
 
 // The quadratures of eq. 34 per column j, as two smooth moments of g_j = B^T lambda_j
-// (+ df0/dv in the column with the source) on the phase's controls (B's other columns are zero):
+// (+ df0/dv in the gradient's column) on the phase's controls (B's other columns are zero):
 // qB = (int_tau^1 g dtau, int_tau^1 g tau dtau), 2 na values per column (CVODES integrates
 // qB' = -(integrand) backward from qB(1) = 0). Their values at the nodes give each hat
 // function's integral exactly; integrating g h_k itself would put a kink at every node into
@@ -193,7 +193,7 @@ int PhaseIntegration::quadratureB(sunrealtype t, N_Vector yv, N_Vector lv, N_Vec
     self->gv = T * lambda.col(j).segment(n, na);
     self->gv.noalias() += B_base.transpose() * lambda.col(j).segment(n + na, nu);
     if (self->reversed) self->gv = -self->gv;
-    if (j == self->source_column) self->gv += self->df0dv.segment(c0, na);
+    if (j == 0) self->gv += self->df0dv.segment(c0, na);
     Q.col(j).head(na) = -self->gv;
     Q.col(j).tail(na) = -self->tauOf(t) * self->gv;
   }

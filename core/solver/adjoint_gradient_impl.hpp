@@ -95,13 +95,12 @@ struct PhaseIntegration {
   int alpha_row;              // z's last row
   int first_node, last_node;  // the part of [0, 1] integrated, from tau(first_node)
   bool reversed;              // backward in tau: CVODES's time is sigma = 1 - tau
-  long max_stored_steps;
-  AdjointStats stats;    // steps and right-hand sides of this phase's last solves
-  AdjointStatus status;  // of the last call, for the caller once both phases are done
+  long max_stored_steps;      // what its stores may hold together
+  AdjointStats stats;         // steps and right-hand sides of this phase's last solves
+  AdjointStatus status;       // of the last call, for the caller once both phases are done
   double forward_rtol = 0.0, forward_atol = 0.0;    // the state's
   double integral_rtol = 0.0, integral_atol = 0.0;  // the cost integrals'
   int first_column = 0, column_count = 1;
-  int source_column = 0;  // the active column with the running cost as source, or -1
   double tauOf(double t) const { return reversed ? 1.0 - t : t; }  // CVODES's time to tau
 
   const Eigen::MatrixXd* V = nullptr;  // the controls of the current solve
