@@ -41,7 +41,7 @@ asan_exclude='^(Minimizers/FiveLinkRunning\.|FreeBase\.ThePlanarRunnerOnTheFreeB
 # thread, DDS end to end (gaitoptd's publisher thread, gaitopt-listen, gaitopt-play) and
 # several gaitoptd on one database (solver, lease and HTTP threads across servers), and the
 # two phases of a solve on two threads (the adjoint's tests with a second thread, a job's).
-tsan_tests='^(AdjointGradient\.(ThePhasesIntegratedApartAreTheWholeState|TwoThreadsGiveTheNumbersOfOneBitForBit|CancelFlagStopsTheIntegration)$|JobRun\.|HttpApiTest\.|SqliteJobStoreTest\.|Stores/JobStoreContract\.|Stores/PostgresJobStoreTest\.|JobDocumentCacheTest\.|HttpConnections[A-Za-z]*\.|Models/ThreadSafety\.|GaitSolver\.CancellationAndTimeLimitWithinOneSecond$|gaitopt_dds$|gaitoptd_several_servers$)'
+tsan_tests='^(AdjointGradient\.(ThePartsIntegratedApartAreTheBolzaProblemsArcs|TwoThreadsGiveTheNumbersOfOneBitForBit|CancelFlagStopsTheIntegration)$|JobRun\.|HttpApiTest\.|SqliteJobStoreTest\.|Stores/JobStoreContract\.|Stores/PostgresJobStoreTest\.|JobDocumentCacheTest\.|HttpConnections[A-Za-z]*\.|Models/ThreadSafety\.|GaitSolver\.CancellationAndTimeLimitWithinOneSecond$|gaitopt_dds$|gaitoptd_several_servers$)'
 tsan_targets='adjoint_gradient_test job_run_test http_api_test http_connections_test sqlite_job_store_test job_store_test job_document_cache_test thread_safety_test gait_solver_test gaitoptd gaitopt gaitopt-listen gaitopt-play ros2_listener publish_large_trajectory'
 
 stamp() { date -u '+%H:%M:%S'; }
