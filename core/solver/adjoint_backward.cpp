@@ -131,20 +131,20 @@ AdjointStatus AdjointGradient::Impl::backward(int first, int count, double toler
   lambda0.middleRows(p.xs(), 2 * ns) = support0.topRows(2 * ns);
   lambda0.middleRows(p.xf(), 2 * nq) = flight0.topRows(2 * nq);
   lambda0.row(p.alpha()) = support0.row(2 * ns) + flight0.row(2 * nq);
-  const int na = p.model->n_actuated, k_m = meeting_node;
-  for (int k = 0; k < M; ++k) {
-    const PhaseIntegration& support = k <= k_m ? support_early : support_late;
-    for (const PhaseIntegration* phase :
-         {&support, static_cast<const PhaseIntegration*>(&flight)}) {
-      const int c0 = phase->control0;
-      for (int j = 0; j < ncol; ++j) {
-        node_moments.block(2 * nv * j + c0, k, na, 1) =
-            phase->node_moments.block(2 * na * j, k, na, 1);
-        node_moments.block(2 * nv * j + nv + c0, k, na, 1) =
-            phase->node_moments.block(2 * na * j + na, k, na, 1);
-      }
+  // A part's moments at the nodes [k0, k1] into the whole's, in its phase's control rows.
+  const int na = p.model->n_actuated;
+  auto place = [&](const PhaseIntegration& part, int k0, int k1) {
+    const int c0 = part.control0, nodes = k1 - k0 + 1;
+    for (int j = 0; j < ncol; ++j) {
+      node_moments.block(2 * nv * j + c0, k0, na, nodes) =
+          part.node_moments.block(2 * na * j, k0, na, nodes);
+      node_moments.block(2 * nv * j + nv + c0, k0, na, nodes) =
+          part.node_moments.block(2 * na * j + na, k0, na, nodes);
     }
-  }
+  };
+  place(support_early, 0, meeting_node);
+  if (meeting_node < M - 1) place(support_late, meeting_node + 1, M - 1);
+  place(flight, 0, M - 1);
   return {};
 }
 

@@ -281,10 +281,10 @@ TEST(AdjointGradient, PhysicalConstraintsAreViolatedAtTheTestPoint) {
 }
 
 // The gradient check above with every physical condition on, each violated on the step. At the
-// test point the take-off term is W |c|^2 = 1.6e5 J against a physical penalty of 94 J, so a
+// test point the take-off term is W |c|^2 = 2.8e4 J against a physical penalty of 4.3e3 J, so a
 // second check leaves it out (W = 0), where the penalty's gradient is not hidden by it, and a
-// third keeps only the ground-force conditions (7 J of the 94), whose integrand reuses the
-// support dynamics of the costate's linearisation.
+// third keeps only the ground-force conditions (18 J of the 8.7e3 J all conditions give on one
+// support arc), whose integrand reuses the support dynamics of the costate's linearisation.
 //
 // The FD step is 1e-4, not 1e-5: the kinks of max(0, g)^2 where a condition starts or stops
 // being violated make the integrator's error rougher in the inputs. Measured on dJ/dz0'[8] with
@@ -598,7 +598,7 @@ TEST(AdjointGradient, TheGradientAndTheJacobianInOneSolveAreThoseOfTheirOwnSolve
 
 // The take-off Jacobian (one costate per row of c) against central differences of c: each z0'
 // column to 1e-7 of its own largest entry, the control columns to 1e-7 of the largest entry of
-// the control block (measured: up to 1.6e-9 and 7e-9 of it). Two-sided at M = 2, where the
+// the control block (measured: up to 2.0e-9 and 7.2e-9 of it). Two-sided at M = 2, where the
 // support phase's second part is empty, and at M = 5; one-sided (eq. 20's c, the guess's
 // restoration's) at M = 5. Before the integrations restarted at the control nodes, the
 // quadratures through the kinks left a floor of up to 8.5e-7 absolute under the control columns,
